@@ -1,0 +1,121 @@
+//! `airgun`: internal ballistics of spring-piston airguns from the command line.
+
+mod report;
+
+use airgun::{fire, Integrator, Setup, ShotSettings};
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+
+#[derive(Parser)]
+#[command(name = "airgun", version, about = "Internal ballistics of spring-piston airguns (Tavella's model)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fire one shot (default: the paper's benchmark, RS2 with the 0.670 g JSB pellet).
+    Shot(ShotArgs),
+    /// List the built-in presets.
+    Presets,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SpringArg {
+    /// Finite-element spring (EQ 3-18).
+    Fe,
+    /// Mass-corrected spring (EQ 2).
+    MassCorrected,
+    /// Massless spring (EQ 1).
+    Massless,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum IntegratorArg {
+    /// The paper's explicit Euler with a fixed step (--dt).
+    Euler,
+}
+
+#[derive(clap::Args)]
+struct ShotArgs {
+    /// Gun: preset name or path to a TOML file.
+    #[arg(long, default_value = "rs2")]
+    gun: String,
+    /// Pellet: preset name or path to a TOML file.
+    #[arg(long, default_value = "jsb-0.670")]
+    pellet: String,
+    /// Barrel length, m (overrides barrel.length_m).
+    #[arg(long)]
+    barrel_length: Option<f64>,
+    /// Finite-element count of the spring (overrides model.elements).
+    #[arg(long)]
+    elements: Option<i64>,
+    /// Spring model (overrides model.spring_model).
+    #[arg(long, value_enum)]
+    spring: Option<SpringArg>,
+    /// Integrator.
+    #[arg(long, value_enum, default_value = "euler")]
+    integrator: IntegratorArg,
+    /// Euler step, s.
+    #[arg(long, default_value_t = airgun::DEFAULT_EULER_DT)]
+    dt: f64,
+    /// Time limit of the shot, s.
+    #[arg(long, default_value_t = 0.05)]
+    t_end: f64,
+    /// Override any input field, e.g. `--set chamber.port_diameter_mm=3.0` or
+    /// `--set pellet.mass_g=0.6` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Print one JSON object instead of the report.
+    #[arg(long)]
+    json: bool,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Shot(args) => shot(args),
+        Command::Presets => {
+            report::presets();
+            Ok(())
+        }
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn shot(a: ShotArgs) -> Result<()> {
+    let mut setup = Setup::load(&a.gun, &a.pellet)?;
+    if let Some(l) = a.barrel_length {
+        setup.set(&format!("barrel.length_m={l}"))?;
+    }
+    if let Some(s) = a.spring {
+        let name = match s {
+            SpringArg::Fe => "fe",
+            SpringArg::MassCorrected => "mass-corrected",
+            SpringArg::Massless => "massless",
+        };
+        setup.set(&format!("model.spring_model=\"{name}\""))?;
+    }
+    if let Some(n) = a.elements {
+        setup.set(&format!("model.elements={n}"))?;
+    }
+    for s in &a.set {
+        setup.set(s)?;
+    }
+    let model = setup.model()?;
+    let integrator = match a.integrator {
+        IntegratorArg::Euler => Integrator::Euler { dt: a.dt },
+    };
+    let settings = ShotSettings { integrator, t_end: a.t_end };
+    let shot = fire(&model, &settings).context("the shot failed")?;
+    if a.json {
+        println!("{}", report::json(&setup, &model, &settings, &shot)?);
+    } else {
+        print!("{}", report::text(&setup, &model, &settings, &shot));
+    }
+    Ok(())
+}

@@ -1,0 +1,178 @@
+//! Human-readable and JSON reports of a shot.
+
+use airgun::model::{Model, SpringModel};
+use airgun::units::{to_fps, to_ft_lbf, KPA};
+use airgun::{Integrator, Outcome, Setup, Shot, ShotSettings, GUN_PRESETS, PELLET_PRESETS};
+use std::fmt::Write;
+
+fn spring_name(m: &Model) -> String {
+    match m.options.spring_model {
+        SpringModel::Massless => "massless".into(),
+        SpringModel::MassCorrected => "mass-corrected".into(),
+        SpringModel::FiniteElement(n) => format!("finite elements (n = {n})"),
+    }
+}
+
+fn integrator_name(s: &ShotSettings) -> String {
+    match s.integrator {
+        Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
+    }
+}
+
+/// The text report.
+pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) -> String {
+    let (gun, pellet) = setup.names();
+    let mut o = String::new();
+    let _ = writeln!(o, "{gun}, {pellet}, barrel {:.4} m", model.gun.barrel.length);
+    let _ = writeln!(o, "spring: {}; integrator: {}", spring_name(model), integrator_name(settings));
+    let _ = writeln!(o);
+    match shot.outcome {
+        Outcome::MuzzleExit => {
+            let _ = writeln!(
+                o,
+                "muzzle velocity  {:9.2} m/s   {:8.1} ft/s",
+                shot.muzzle_velocity,
+                to_fps(shot.muzzle_velocity)
+            );
+            let _ = writeln!(
+                o,
+                "muzzle energy    {:9.3} J     {:8.2} ft-lbf",
+                shot.muzzle_energy,
+                to_ft_lbf(shot.muzzle_energy)
+            );
+            let _ = writeln!(o, "exit time        {:9.4} ms", shot.exit_time * 1e3);
+        }
+        Outcome::PelletStopped => {
+            let _ = writeln!(
+                o,
+                "the pellet stopped in the barrel after {:.4} m at t = {:.4} ms",
+                shot.pellet_travel,
+                shot.exit_time * 1e3
+            );
+        }
+        Outcome::PelletNeverStarted => {
+            let _ = writeln!(
+                o,
+                "the pellet never left the breech within {:.1} ms (breaking force not reached)",
+                shot.exit_time * 1e3
+            );
+        }
+        Outcome::TimeLimit => {
+            let _ = writeln!(
+                o,
+                "time limit {:.1} ms reached with the pellet {:.4} m down the barrel at {:.2} m/s",
+                shot.exit_time * 1e3,
+                shot.pellet_travel,
+                shot.muzzle_velocity
+            );
+        }
+    }
+    let _ = writeln!(o, "\nevents");
+    for e in &shot.events {
+        let _ = writeln!(o, "  {:9.4} ms  {}", e.time * 1e3, e.kind.replace('_', " "));
+    }
+    let p = &shot.peaks;
+    let _ = writeln!(o, "\npeaks                 pressure           temperature");
+    let _ = writeln!(
+        o,
+        "  chamber   {:10.0} kPa at {:.4} ms   {:6.0} K at {:.4} ms",
+        p.chamber_pressure.value / KPA,
+        p.chamber_pressure.time * 1e3,
+        p.chamber_temperature.value,
+        p.chamber_temperature.time * 1e3
+    );
+    let _ = writeln!(
+        o,
+        "  breech    {:10.0} kPa at {:.4} ms   {:6.0} K at {:.4} ms",
+        p.breech_pressure.value / KPA,
+        p.breech_pressure.time * 1e3,
+        p.breech_temperature.value,
+        p.breech_temperature.time * 1e3
+    );
+    let _ = writeln!(o, "  port Mach {:10.3}", p.port_mach.value);
+    let b = &shot.energy;
+    let e0 = b.rows.iter().find(|r| r.group == "spring" && r.row == "elastic").map_or(1.0, |r| r.start);
+    let _ = writeln!(o, "\nenergy budget (J)        start     finish       diff   fraction");
+    let mut last = "";
+    let mut group = (0.0, 0.0);
+    let groups: Vec<&str> = {
+        let mut g: Vec<&str> = b.rows.iter().map(|r| r.group.as_str()).collect();
+        g.dedup();
+        g
+    };
+    for gname in groups {
+        group = (0.0, 0.0);
+        for r in b.rows.iter().filter(|r| r.group == gname) {
+            let label = if r.group != last { r.group.as_str() } else { "" };
+            last = &r.group;
+            let d = r.end - r.start;
+            let _ = writeln!(
+                o,
+                "  {label:8} {:13} {:9.4} {:9.4} {:9.4} {:8.1}%",
+                r.row.replace('_', " "),
+                r.start,
+                r.end,
+                d,
+                100.0 * d / e0
+            );
+            group.0 += r.start;
+            group.1 += r.end;
+        }
+        let d = group.1 - group.0;
+        let _ = writeln!(
+            o,
+            "  {:8} {:13} {:9.4} {:9.4} {:9.4} {:8.1}%",
+            "",
+            "total",
+            group.0,
+            group.1,
+            d,
+            100.0 * d / e0
+        );
+    }
+    let _ = group;
+    let _ = writeln!(
+        o,
+        "  net energy change (closure) {:+.6} J  ({:+.2e} of the initial spring energy)",
+        b.closure,
+        b.closure / e0
+    );
+    let s = &shot.stats;
+    let _ = writeln!(
+        o,
+        "\n{} steps, {} rhs evaluations, {:.3} s wall time",
+        s.steps, s.rhs_evals, s.wall_time_s
+    );
+    o
+}
+
+/// The JSON report.
+pub fn json(
+    setup: &Setup,
+    model: &Model,
+    settings: &ShotSettings,
+    shot: &Shot,
+) -> serde_json::Result<String> {
+    let (gun, pellet) = setup.names();
+    let mut v = serde_json::to_value(shot)?;
+    let obj = v.as_object_mut().expect("object");
+    obj.insert("gun".into(), gun.into());
+    obj.insert("pellet".into(), pellet.into());
+    obj.insert("barrel_length".into(), model.gun.barrel.length.into());
+    obj.insert("spring_model".into(), spring_name(model).into());
+    obj.insert("elements".into(), model.nodes().into());
+    obj.insert("integrator".into(), integrator_name(settings).into());
+    serde_json::to_string_pretty(&v)
+}
+
+/// List the presets.
+pub fn presets() {
+    println!("guns:");
+    for (name, _) in GUN_PRESETS {
+        println!("  {name}");
+    }
+    println!("pellets:");
+    for (name, _) in PELLET_PRESETS {
+        println!("  {name}");
+    }
+}

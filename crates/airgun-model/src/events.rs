@@ -1,0 +1,280 @@
+//! Hybrid modes, root functions and state edits at events (MODEL-NOTES 8-10, 12).
+//!
+//! Every root function is positive while its event has not happened and the
+//! event fires when it reaches zero from above. Root functions of events that
+//! cannot happen in the current mode are the constant 1.
+
+use crate::error::{ModelError, Result};
+use crate::model::Model;
+
+/// Direction of piston motion, which fixes the sign of the seal friction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dir {
+    /// Towards the chamber end (positive velocity).
+    Forward,
+    /// Away from the chamber end (negative velocity).
+    Backward,
+}
+
+impl Dir {
+    /// +1 or -1.
+    pub fn sign(self) -> f64 {
+        match self {
+            Dir::Forward => 1.0,
+            Dir::Backward => -1.0,
+        }
+    }
+}
+
+/// State of the piston node.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PistonMode {
+    /// Moving; Coulomb seal friction opposes `Dir`.
+    Moving(Dir),
+    /// Held against the chamber end by the net force.
+    AtWall,
+    /// At rest away from the wall, held by static seal friction.
+    Stuck,
+}
+
+/// State of the pellet.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PelletMode {
+    /// Held in the breech until `A_b (p_b - p_a)` reaches the breaking force.
+    Seated,
+    /// Travelling down the barrel.
+    Moving,
+}
+
+/// Discrete state of the hybrid system.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Mode {
+    /// Piston.
+    pub piston: PistonMode,
+    /// Pellet.
+    pub pellet: PelletMode,
+}
+
+/// What happened at an event.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventKind {
+    /// The pellet broke free and started to move.
+    PelletStart,
+    /// The pellet came to rest in the barrel (terminal).
+    PelletStop,
+    /// The pellet base reached the muzzle (terminal).
+    MuzzleExit,
+    /// The piston struck the chamber end and stays against it.
+    PistonImpact,
+    /// The piston struck the chamber end and rebounded (restitution > 0),
+    /// or struck it while the net force already pulls it back.
+    PistonBounce,
+    /// The piston velocity changed sign.
+    PistonReversal,
+    /// The piston came to rest and is held by seal friction.
+    PistonStick,
+    /// The piston left the wall or broke free of static friction.
+    PistonRelease,
+}
+
+impl EventKind {
+    /// Stable snake_case name (used in JSON output).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventKind::PelletStart => "pellet_start",
+            EventKind::PelletStop => "pellet_stop",
+            EventKind::MuzzleExit => "muzzle_exit",
+            EventKind::PistonImpact => "piston_impact",
+            EventKind::PistonBounce => "piston_bounce",
+            EventKind::PistonReversal => "piston_reversal",
+            EventKind::PistonStick => "piston_stick",
+            EventKind::PistonRelease => "piston_release",
+        }
+    }
+}
+
+/// Result of handling a root.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transition {
+    /// The new mode.
+    pub mode: Mode,
+    /// What happened.
+    pub kind: EventKind,
+    /// Whether the shot ends here.
+    pub terminal: bool,
+}
+
+/// Root function indices.
+pub mod root {
+    /// Pellet start: `F_break - A_b (p_b - p_a)`.
+    pub const PELLET_START: usize = 0;
+    /// Pellet stop: `v_b`.
+    pub const PELLET_STOP: usize = 1;
+    /// Muzzle: `L_m - x_b`.
+    pub const MUZZLE: usize = 2;
+    /// Chamber end: `L - x_p`.
+    pub const WALL: usize = 3;
+    /// Velocity reversal: `sign(dir) v_n`.
+    pub const REVERSAL: usize = 4;
+    /// Release from wall or static friction.
+    pub const RELEASE: usize = 5;
+    /// Number of root functions.
+    pub const COUNT: usize = 6;
+}
+
+/// Rebound speeds below this are treated as a plastic impact, m/s.
+const MIN_REBOUND: f64 = 1e-4;
+
+impl Model {
+    /// Initial mode: pellet seated, piston released by the sear.
+    pub fn initial_mode(&self, y: &[f64]) -> Mode {
+        Mode { piston: self.settle_piston(y), pellet: PelletMode::Seated }
+    }
+
+    /// Net force on the resting piston node without friction (positive forward), N.
+    pub fn piston_net_force(&self, y: &[f64]) -> f64 {
+        let l = self.layout;
+        let c = &self.c;
+        let x_prev = if l.n > 1 { y[l.x(l.n - 1)] } else { 0.0 };
+        let held = Mode { piston: PistonMode::Stuck, pellet: PelletMode::Seated };
+        let b = self.border_at(&held, y);
+        c.k_seg * (c.rest - (y[l.x(l.n)] - x_prev)) - (b.p_c - c.p_a) * c.a_p
+    }
+
+    fn at_wall(&self, y: &[f64]) -> bool {
+        let x_p = self.piston_travel(y[self.layout.x(self.layout.n)]);
+        x_p >= self.c.stroke * (1.0 - 1e-12)
+    }
+
+    /// Mode of a piston at rest (Coulomb sticking, MODEL-NOTES 9-10).
+    fn settle_piston(&self, y: &[f64]) -> PistonMode {
+        let f = self.piston_net_force(y);
+        let s = self.c.seal;
+        if self.at_wall(y) {
+            if f + s >= 0.0 {
+                PistonMode::AtWall
+            } else {
+                PistonMode::Moving(Dir::Backward)
+            }
+        } else if f.abs() <= s {
+            PistonMode::Stuck
+        } else if f > 0.0 {
+            PistonMode::Moving(Dir::Forward)
+        } else {
+            PistonMode::Moving(Dir::Backward)
+        }
+    }
+
+    /// Evaluate the root functions (`g.len() == root::COUNT`).
+    pub fn roots(&self, mode: &Mode, y: &[f64], g: &mut [f64]) {
+        let l = self.layout;
+        let c = &self.c;
+        g.fill(1.0);
+        match mode.pellet {
+            PelletMode::Seated => {
+                let b = self.border_at(mode, y);
+                g[root::PELLET_START] = c.f_break - c.a_b * (b.p_b - c.p_a);
+            }
+            PelletMode::Moving => {
+                g[root::PELLET_STOP] = y[l.v_b()];
+                g[root::MUZZLE] = c.l_m - y[l.x_b()];
+            }
+        }
+        match mode.piston {
+            PistonMode::Moving(dir) => {
+                g[root::WALL] = c.stroke - self.piston_travel(y[l.x(l.n)]);
+                g[root::REVERSAL] = dir.sign() * y[l.v(l.n)];
+            }
+            PistonMode::AtWall => g[root::RELEASE] = self.piston_net_force(y) + c.seal,
+            PistonMode::Stuck => g[root::RELEASE] = c.seal - self.piston_net_force(y).abs(),
+        }
+    }
+
+    /// Handle root `which` at time `t`: edit the state (clamped to the safe side
+    /// of the root) and return the new mode.
+    pub fn apply_root(&self, mode: &Mode, which: usize, t: f64, y: &mut [f64]) -> Result<Transition> {
+        let l = self.layout;
+        let c = &self.c;
+        let mut m = *mode;
+        let (kind, terminal) = match which {
+            root::PELLET_START => {
+                m.pellet = PelletMode::Moving;
+                (EventKind::PelletStart, false)
+            }
+            root::PELLET_STOP => {
+                y[l.v_b()] = 0.0;
+                (EventKind::PelletStop, true)
+            }
+            root::MUZZLE => {
+                y[l.x_b()] = c.l_m;
+                (EventKind::MuzzleExit, true)
+            }
+            root::WALL => {
+                let v = y[l.v(l.n)];
+                y[l.x(l.n)] = c.x_s0 + c.stroke;
+                let v_after = -c.restitution * v;
+                y[l.q(crate::layout::Quad::Impact)] += 0.5 * c.m_last * (v * v - v_after * v_after);
+                if v_after.abs() > MIN_REBOUND {
+                    y[l.v(l.n)] = v_after;
+                    m.piston = PistonMode::Moving(Dir::Backward);
+                    (EventKind::PistonBounce, false)
+                } else {
+                    y[l.v(l.n)] = 0.0;
+                    m.piston = self.settle_piston(y);
+                    let kind = if m.piston == PistonMode::AtWall {
+                        EventKind::PistonImpact
+                    } else {
+                        EventKind::PistonBounce
+                    };
+                    (kind, false)
+                }
+            }
+            root::REVERSAL => {
+                y[l.v(l.n)] = 0.0;
+                m.piston = self.settle_piston(y);
+                let kind = match m.piston {
+                    PistonMode::Stuck => EventKind::PistonStick,
+                    PistonMode::AtWall => EventKind::PistonImpact,
+                    PistonMode::Moving(_) => EventKind::PistonReversal,
+                };
+                (kind, false)
+            }
+            root::RELEASE => {
+                let dir = match mode.piston {
+                    PistonMode::AtWall => Dir::Backward,
+                    _ if self.piston_net_force(y) > 0.0 => Dir::Forward,
+                    _ => Dir::Backward,
+                };
+                m.piston = PistonMode::Moving(dir);
+                (EventKind::PistonRelease, false)
+            }
+            _ => {
+                return Err(ModelError::InvalidState { t, what: format!("unknown root index {which}") })
+            }
+        };
+        Ok(Transition { mode: m, kind, terminal })
+    }
+
+    /// Check that a state is physically meaningful.
+    pub fn check_state(&self, mode: &Mode, t: f64, y: &[f64]) -> Result<()> {
+        let l = self.layout;
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError::InvalidState { t, what: format!("state component {i} is {}", y[i]) });
+        }
+        let b = self.border_at(mode, y);
+        let bad = |what: &str, v: f64| Err(ModelError::InvalidState { t, what: format!("{what} = {v:e}") });
+        if y[l.m_c()] <= 0.0 {
+            return bad("chamber gas mass (kg)", y[l.m_c()]);
+        }
+        if y[l.m_b()] <= 0.0 {
+            return bad("breech gas mass (kg)", y[l.m_b()]);
+        }
+        if !(b.p_c > 0.0 && b.t_c > 0.0) {
+            return bad("chamber pressure (Pa) / temperature (K)", if b.p_c > 0.0 { b.t_c } else { b.p_c });
+        }
+        if !(b.p_b > 0.0 && b.t_b > 0.0) {
+            return bad("breech pressure (Pa) / temperature (K)", if b.p_b > 0.0 { b.t_b } else { b.p_b });
+        }
+        Ok(())
+    }
+}

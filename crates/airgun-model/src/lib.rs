@@ -1,0 +1,28 @@
+#![doc = include_str!("../MODEL.md")]
+#![warn(missing_docs)]
+
+mod border;
+mod error;
+mod events;
+mod layout;
+mod ledger;
+mod model;
+mod params;
+mod port;
+mod rhs;
+mod scalar;
+mod spring;
+
+pub use border::{Border, NB_IN, NB_OUT};
+pub use error::{describe, Bound, ModelError, Result};
+pub use events::{root, Dir, EventKind, Mode, PelletMode, PistonMode, Transition};
+pub use layout::{Layout, Quad, NQUAD};
+pub use ledger::Ledger;
+pub use model::Model;
+pub use params::{
+    Air, Barrel, ChannelApprox, Chamber, DeadSpace, Gun, Options, Pellet, Piston, SkirtPressure,
+    SpringModel, MAX_ELEMENTS,
+};
+pub use port::{PortFlow, PortLaw};
+pub use scalar::{Dual, Scalar};
+pub use spring::{Spring, SpringSpec};

@@ -1,0 +1,183 @@
+//! The model: validated parameters turned into the constants of the equations.
+
+use crate::error::Result;
+use crate::layout::Layout;
+use crate::params::{Air, ChannelApprox, Gun, Options, Pellet, SkirtPressure, SpringModel};
+use crate::port::PortLaw;
+use std::f64::consts::PI;
+
+/// Tavella's spring-piston airgun model for one gun, pellet and set of options.
+///
+/// A plain struct of constants; every method is a pure function of its
+/// arguments. See the crate documentation for the equations.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// The gun as given.
+    pub gun: Gun,
+    /// The pellet as given.
+    pub pellet: Pellet,
+    /// Air and atmosphere.
+    pub air: Air,
+    /// Model options.
+    pub options: Options,
+    /// State layout.
+    pub layout: Layout,
+    pub(crate) c: Consts,
+}
+
+/// Derived constants used in the hot path.
+#[derive(Clone, Debug)]
+pub(crate) struct Consts {
+    pub cv: f64,
+    pub gm1: f64,
+    pub p_a: f64,
+    pub t_a: f64,
+    pub rho_a: f64,
+    /// Segment stiffness k = n k_a (EQ 14), N/m.
+    pub k_seg: f64,
+    /// Interior node mass m = m_s / n (EQ 16-17), kg.
+    pub m_int: f64,
+    /// Piston node mass M (EQ 18; M_p + m_s/3 or M_p for lumped springs), kg.
+    pub m_last: f64,
+    /// Rest length of one segment Delta = h / n, m.
+    pub rest: f64,
+    /// Cocked position of the spring front end, m.
+    pub x_s0: f64,
+    /// Guide friction per node, N.
+    pub guide_node: f64,
+    pub fric_w: f64,
+    pub seal: f64,
+    pub a_p: f64,
+    pub stroke: f64,
+    pub delta: f64,
+    pub v_ch: f64,
+    pub d_p: f64,
+    pub mu_h: f64,
+    pub port: PortLaw,
+    pub channel: ChannelApprox,
+    pub a_b: f64,
+    pub d_b: f64,
+    pub v_dead: f64,
+    pub l_m: f64,
+    pub m_b: f64,
+    pub f_break: f64,
+    pub g_n: f64,
+    /// mu pi D_b delta_s of EQ 47, m^2.
+    pub c_skirt: f64,
+    pub gauge_skirt: bool,
+    /// Effective pellet mass m_b + 4 pi T_R I_b (pi T_R + mu / D_b) (EQ 50), kg.
+    pub m_eff: f64,
+    /// mu 4 pi T_R I_b / D_b of EQ 49, kg.
+    pub c_rifling: f64,
+    /// (2 pi T_R)^2 I_b, kg: rotational inertia seen by translation.
+    pub m_rot: f64,
+    pub restitution: f64,
+    pub breech_ke: bool,
+    pub vented: bool,
+}
+
+impl Model {
+    /// Validate the inputs and build the model.
+    pub fn new(gun: Gun, pellet: Pellet, air: Air, options: Options) -> Result<Self> {
+        gun.validate()?;
+        pellet.validate()?;
+        air.validate()?;
+        options.validate()?;
+        let spring = &gun.spring;
+        let ka = spring.rate();
+        let ms = spring.mass();
+        let mp = gun.piston.mass;
+        let (n, m_last) = match options.spring_model {
+            SpringModel::Massless => (1, mp),
+            SpringModel::MassCorrected => (1, mp + ms / 3.0),
+            SpringModel::FiniteElement(n) => (n, mp + 0.5 * ms / n as f64),
+        };
+        let nf = n as f64;
+        let ch = &gun.chamber;
+        let br = &gun.barrel;
+        let tr = br.twist_rate;
+        let i_b = pellet.inertia;
+        let mu_r = pellet.rifling_mu();
+        let c = Consts {
+            cv: air.cv(),
+            gm1: air.gamma - 1.0,
+            p_a: air.pressure,
+            t_a: air.temperature,
+            rho_a: air.density(),
+            k_seg: nf * ka,
+            m_int: ms / nf,
+            m_last,
+            rest: spring.free_length / nf,
+            x_s0: spring.cocked_length(ch.stroke),
+            guide_node: spring.guide_friction / nf,
+            fric_w: options.spring_friction_velocity,
+            seal: gun.piston.seal_friction,
+            a_p: ch.area(),
+            stroke: ch.stroke,
+            delta: ch.seal_cavity_depth,
+            v_ch: ch.channel_volume(),
+            d_p: ch.diameter,
+            mu_h: ch.heat_transfer,
+            port: PortLaw::new(
+                air.gamma,
+                air.gas_constant,
+                ch.discharge_coefficient * ch.port_area(),
+                options.flow_regularisation,
+            ),
+            channel: options.channel,
+            a_b: br.area(),
+            d_b: br.bore,
+            v_dead: br.dead_volume(),
+            l_m: br.length,
+            m_b: pellet.mass,
+            f_break: pellet.breaking_force,
+            g_n: pellet.elastic_friction,
+            c_skirt: pellet.skirt_friction * PI * br.bore * pellet.skirt_depth,
+            gauge_skirt: options.skirt_pressure == SkirtPressure::Gauge,
+            m_eff: pellet.mass + 4.0 * PI * tr * i_b * (PI * tr + mu_r / br.bore),
+            c_rifling: mu_r * 4.0 * PI * tr * i_b / br.bore,
+            m_rot: (2.0 * PI * tr).powi(2) * i_b,
+            restitution: options.restitution,
+            breech_ke: options.breech_kinetic_energy,
+            vented: options.vented_chamber,
+        };
+        Ok(Self { gun, pellet, air, options, layout: Layout { n }, c })
+    }
+
+    /// Length of the state vector.
+    pub fn dim(&self) -> usize {
+        self.layout.dim()
+    }
+
+    /// Number of moving spring nodes.
+    pub fn nodes(&self) -> usize {
+        self.layout.n
+    }
+
+    /// Mass of the piston node (piston plus its share of spring mass), kg.
+    pub fn piston_node_mass(&self) -> f64 {
+        self.c.m_last
+    }
+
+    /// Piston travel x_p from the cocked position, m, given the piston-node position.
+    pub fn piston_travel(&self, x_n: f64) -> f64 {
+        x_n - self.c.x_s0
+    }
+
+    /// The cocked, resting state at t = 0: uniformly compressed spring, all
+    /// velocities zero, chamber and breech gas at atmospheric conditions.
+    pub fn initial_state(&self) -> Vec<f64> {
+        let l = self.layout;
+        let c = &self.c;
+        let mut y = vec![0.0; l.dim()];
+        for i in 1..=l.n {
+            y[l.x(i)] = c.x_s0 * i as f64 / l.n as f64;
+        }
+        let v_c = c.a_p * (c.stroke + c.delta) + c.v_ch;
+        y[l.m_c()] = c.rho_a * v_c;
+        y[l.u_c()] = y[l.m_c()] * c.cv * c.t_a;
+        y[l.m_b()] = c.rho_a * c.v_dead;
+        y[l.e_b()] = y[l.m_b()] * c.cv * c.t_a;
+        y
+    }
+}

@@ -1,0 +1,198 @@
+//! Right-hand side `dy/dt = f(t, y)` and its analytic Jacobian.
+
+use crate::border::{NB_IN, NB_OUT};
+use crate::events::{Mode, PistonMode};
+use crate::layout::Quad;
+use crate::model::Model;
+use crate::scalar::Dual;
+
+impl Model {
+    /// Right-hand side of the ODE system in mode `mode`.
+    ///
+    /// Spring nodes `i = 1..n-1` (EQ 7-9 with the friction sign of
+    /// MODEL-NOTES): `dx_i/dt = v_i`,
+    /// `m dv_i/dt = k (x_{i-1} - 2 x_i + x_{i+1}) - F_g(v_i)`, with `x_0 = 0`.
+    /// The piston node and the gas and pellet equations are in
+    /// [`Model::border`]. The system is autonomous; `t` is unused.
+    pub fn rhs(&self, mode: &Mode, _t: f64, y: &[f64], dy: &mut [f64]) {
+        let l = self.layout;
+        let c = &self.c;
+        let n = l.n;
+        let kk = c.k_seg / c.m_int;
+        let mut guide_power = 0.0;
+        let mut x_left = 0.0;
+        for i in 1..n {
+            let (xi, vi) = (y[l.x(i)], y[l.v(i)]);
+            let x_right = y[l.x(i + 1)];
+            dy[l.x(i)] = vi;
+            let mut a = kk * (x_left - 2.0 * xi + x_right);
+            if c.guide_node != 0.0 {
+                let f = self.guide_force(vi);
+                a -= f / c.m_int;
+                guide_power += f * vi;
+            }
+            dy[l.v(i)] = a;
+            x_left = xi;
+        }
+        let b = self.border_at(mode, y);
+        let moving = matches!(mode.piston, PistonMode::Moving(_));
+        let v_n = y[l.v(n)];
+        dy[l.x(n)] = if moving { v_n } else { 0.0 };
+        dy[l.v(n)] = b.a_n;
+        if moving {
+            guide_power += self.guide_force(v_n) * v_n;
+        }
+        dy[l.m_c()] = b.dm_c;
+        dy[l.u_c()] = b.du_c;
+        dy[l.m_b()] = b.dm_b;
+        dy[l.e_b()] = b.de_b;
+        dy[l.x_b()] = y[l.v_b()];
+        dy[l.v_b()] = b.a_b;
+        dy[l.q(Quad::Guide)] = guide_power;
+        dy[l.q(Quad::Seal)] = b.q_seal;
+        dy[l.q(Quad::Atmosphere)] = b.q_atm;
+        dy[l.q(Quad::ChamberHeat)] = b.q_heat_c;
+        dy[l.q(Quad::BreechHeat)] = b.q_heat_b;
+        dy[l.q(Quad::Muzzle)] = b.q_muzzle;
+        dy[l.q(Quad::PelletFriction)] = b.q_pfric;
+        dy[l.q(Quad::Impact)] = 0.0;
+    }
+
+    /// Border columns of the state vector (`None` for x_0 when n = 1).
+    fn border_cols(&self) -> [Option<usize>; NB_IN] {
+        let l = self.layout;
+        let n = l.n;
+        [
+            if n > 1 { Some(l.x(n - 1)) } else { None },
+            Some(l.x(n)),
+            Some(l.v(n)),
+            Some(l.m_c()),
+            Some(l.u_c()),
+            Some(l.m_b()),
+            Some(l.e_b()),
+            Some(l.x_b()),
+            Some(l.v_b()),
+        ]
+    }
+
+    /// Border rows of the state vector, in the order of [`crate::Border::rates`].
+    fn border_rows(&self) -> [usize; NB_OUT] {
+        let l = self.layout;
+        [
+            l.v(l.n),
+            l.m_c(),
+            l.u_c(),
+            l.m_b(),
+            l.e_b(),
+            l.v_b(),
+            l.q(Quad::Seal),
+            l.q(Quad::Atmosphere),
+            l.q(Quad::ChamberHeat),
+            l.q(Quad::BreechHeat),
+            l.q(Quad::Muzzle),
+            l.q(Quad::PelletFriction),
+        ]
+    }
+
+    /// Sparsity pattern of the Jacobian `df/dy` as `(row, col)` pairs, the same
+    /// in every mode (entries that vanish in a mode are stored as zeros).
+    ///
+    /// Order: spring block (per interior node: `dx_i/dv_i`, then `dv_i/dx_{i-1}`,
+    /// `dv_i/dx_i`, `dv_i/dv_i`, `dv_i/dx_{i+1}`), `dx_n/dv_n`, the dense border
+    /// block (rows of [`crate::Border::rates`] times border columns),
+    /// `dx_b/dv_b`, then the guide-friction quadrature row.
+    pub fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        let l = self.layout;
+        let n = l.n;
+        let mut p = Vec::with_capacity(5 * n + NB_IN * NB_OUT + n + 2);
+        for i in 1..n {
+            p.push((l.x(i), l.v(i)));
+            if i > 1 {
+                p.push((l.v(i), l.x(i - 1)));
+            }
+            p.push((l.v(i), l.x(i)));
+            p.push((l.v(i), l.v(i)));
+            p.push((l.v(i), l.x(i + 1)));
+        }
+        p.push((l.x(n), l.v(n)));
+        for r in self.border_rows() {
+            for col in self.border_cols().into_iter().flatten() {
+                p.push((r, col));
+            }
+        }
+        p.push((l.x_b(), l.v_b()));
+        for i in 1..=n {
+            p.push((l.q(Quad::Guide), l.v(i)));
+        }
+        p
+    }
+
+    /// Values of the Jacobian in the order of [`Model::jacobian_pattern`].
+    ///
+    /// The spring block is linear apart from the smoothed guide friction and is
+    /// written out by hand; the border block is differentiated exactly with
+    /// forward-mode dual numbers through the same code as [`Model::rhs`].
+    pub fn jacobian(&self, mode: &Mode, _t: f64, y: &[f64], vals: &mut [f64]) {
+        let l = self.layout;
+        let c = &self.c;
+        let n = l.n;
+        let kk = c.k_seg / c.m_int;
+        let dguide = |v: f64| {
+            if c.guide_node == 0.0 {
+                0.0
+            } else {
+                let w2 = c.fric_w * c.fric_w;
+                c.guide_node * w2 / (v * v + w2).powf(1.5)
+            }
+        };
+        let mut k = 0;
+        let mut put = |v: f64| {
+            vals[k] = v;
+            k += 1;
+        };
+        for i in 1..n {
+            put(1.0);
+            if i > 1 {
+                put(kk);
+            }
+            put(-2.0 * kk);
+            put(-dguide(y[l.v(i)]) / c.m_int);
+            put(kk);
+        }
+        let moving = matches!(mode.piston, PistonMode::Moving(_));
+        put(if moving { 1.0 } else { 0.0 });
+        let z = self.border_inputs(y);
+        let mut zd = [Dual::<NB_IN>::var(0.0, 0); NB_IN];
+        for (j, zj) in zd.iter_mut().enumerate() {
+            *zj = Dual::var(z[j], j);
+        }
+        let rates = self.border(mode, &zd).rates();
+        let first_col = if n > 1 { 0 } else { 1 };
+        for r in rates {
+            for j in first_col..NB_IN {
+                put(r.d[j]);
+            }
+        }
+        put(1.0);
+        for i in 1..=n {
+            let v = y[l.v(i)];
+            let active = i < n || moving;
+            // d(F_g(v) v)/dv = F_g'(v) v + F_g(v)
+            put(if active { dguide(v) * v + self.guide_force(v) } else { 0.0 });
+        }
+        debug_assert_eq!(k, vals.len());
+    }
+
+    /// Dense Jacobian (row-major `dim x dim`), for tests and small systems.
+    pub fn jacobian_dense(&self, mode: &Mode, t: f64, y: &[f64]) -> Vec<f64> {
+        let d = self.dim();
+        let pat = self.jacobian_pattern();
+        let mut vals = vec![0.0; pat.len()];
+        self.jacobian(mode, t, y, &mut vals);
+        let mut j = vec![0.0; d * d];
+        for ((r, c), v) in pat.into_iter().zip(vals) {
+            j[r * d + c] += v;
+        }
+        j
+    }
+}

@@ -1,0 +1,155 @@
+//! The main spring: rate and mass from wire geometry (EQ 12-16) or from a
+//! catalogue, and the geometry of the cocked spring (MODEL-NOTES 3).
+
+use crate::error::{check, non_negative, positive, Bound, ModelError, Result};
+use std::f64::consts::PI;
+
+/// How the spring is specified.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SpringSpec {
+    /// Helical compression spring with ground ends, from its wire geometry.
+    Wire {
+        /// Total number of coils N_t (Table 1: 43). Active coils N_a = N_t - 2 (EQ 13).
+        total_coils: f64,
+        /// Outside coil diameter, m (Table 1: 17.78 mm).
+        outside_diameter: f64,
+        /// Wire diameter D_w, m (Table 1: 3.02 mm).
+        wire_diameter: f64,
+        /// Shear modulus G, Pa (MODEL-NOTES 2: 78.08 GPa).
+        shear_modulus: f64,
+        /// Density of the wire rho_s, kg/m^3 (MODEL-NOTES 2: 7850).
+        density: f64,
+    },
+    /// Spring given directly by catalogue values.
+    Rate {
+        /// Spring rate k_a, N/m.
+        rate: f64,
+        /// Mass of the active coils m_s, kg.
+        mass: f64,
+        /// Solid (fully closed) length, m; `None` skips the solid-length check.
+        solid_length: Option<f64>,
+    },
+}
+
+/// The main spring as installed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spring {
+    /// Rate and mass specification.
+    pub spec: SpringSpec,
+    /// Free length h, m (Table 1: 285.75 mm).
+    pub free_length: f64,
+    /// Precompression at rest, spacers included, m (Table 1: 52.705 mm).
+    pub precompression: f64,
+    /// Total Coulomb friction of the spring on its guide, N, shared equally by
+    /// the moving spring nodes (Table 1: none measurable).
+    pub guide_friction: f64,
+}
+
+impl Spring {
+    /// Active coils, mean radius, wire diameter: (N_a, R_s, D_w) for a wire spec.
+    fn wire_geometry(&self) -> Option<(f64, f64, f64)> {
+        match self.spec {
+            SpringSpec::Wire { total_coils, outside_diameter, wire_diameter, .. } => Some((
+                total_coils - 2.0,
+                0.5 * (outside_diameter - wire_diameter),
+                wire_diameter,
+            )),
+            SpringSpec::Rate { .. } => None,
+        }
+    }
+
+    /// Overall rate k_a, N/m: EQ 12, `k_a = G D_w^4 / (64 N_a R_s^3)`.
+    pub fn rate(&self) -> f64 {
+        match self.spec {
+            SpringSpec::Wire { shear_modulus, .. } => {
+                let (na, rs, dw) = self.wire_geometry().expect("wire");
+                shear_modulus * dw.powi(4) / (64.0 * na * rs.powi(3))
+            }
+            SpringSpec::Rate { rate, .. } => rate,
+        }
+    }
+
+    /// Mass of the active coils m_s, kg: n times EQ 16, `pi^2 D_w^2 rho_s R_s N_a / 2`.
+    pub fn mass(&self) -> f64 {
+        match self.spec {
+            SpringSpec::Wire { density, .. } => {
+                let (na, rs, dw) = self.wire_geometry().expect("wire");
+                PI * PI * dw * dw * density * rs * na / 2.0
+            }
+            SpringSpec::Rate { mass, .. } => mass,
+        }
+    }
+
+    /// Solid length, m: `N_t D_w` for a wire spring.
+    pub fn solid_length(&self) -> Option<f64> {
+        match self.spec {
+            SpringSpec::Wire { total_coils, wire_diameter, .. } => Some(total_coils * wire_diameter),
+            SpringSpec::Rate { solid_length, .. } => solid_length,
+        }
+    }
+
+    /// Length of the cocked spring for a given stroke, m (MODEL-NOTES 3).
+    pub fn cocked_length(&self, stroke: f64) -> f64 {
+        self.free_length - self.precompression - stroke
+    }
+
+    /// Elastic energy stored in the cocked spring, J: `k_a (x_pre + L)^2 / 2`.
+    pub fn cocked_energy(&self, stroke: f64) -> f64 {
+        let d = self.precompression + stroke;
+        0.5 * self.rate() * d * d
+    }
+
+    /// Check every field.
+    pub fn validate(&self) -> Result<()> {
+        match self.spec {
+            SpringSpec::Wire {
+                total_coils,
+                outside_diameter,
+                wire_diameter,
+                shear_modulus,
+                density,
+            } => {
+                check("spring.total_coils", total_coils, Bound::Excl(2.0), Bound::None)?;
+                positive("spring.wire_diameter", wire_diameter)?;
+                check(
+                    "spring.outside_diameter",
+                    outside_diameter,
+                    Bound::Excl(wire_diameter),
+                    Bound::None,
+                )?;
+                positive("spring.shear_modulus", shear_modulus)?;
+                positive("spring.density", density)?;
+            }
+            SpringSpec::Rate { rate, mass, solid_length } => {
+                positive("spring.rate", rate)?;
+                non_negative("spring.mass", mass)?;
+                if let Some(s) = solid_length {
+                    non_negative("spring.solid_length", s)?;
+                }
+            }
+        }
+        positive("spring.free_length", self.free_length)?;
+        check(
+            "spring.precompression",
+            self.precompression,
+            Bound::Incl(0.0),
+            Bound::Excl(self.free_length),
+        )?;
+        non_negative("spring.guide_friction", self.guide_friction)
+    }
+
+    /// The cocked spring must be longer than its solid length.
+    pub fn check_stroke(&self, stroke: f64) -> Result<()> {
+        let cocked = self.cocked_length(stroke);
+        let solid = self.solid_length().unwrap_or(0.0);
+        if cocked <= solid {
+            return Err(ModelError::Inconsistent(format!(
+                "the cocked spring would be {cocked:.6} m long (free length {} m - precompression {} m - \
+                 stroke {stroke} m), which is not longer than its solid length {solid:.6} m; \
+                 reduce spring.precompression or chamber.stroke",
+                self.free_length, self.precompression
+            )));
+        }
+        Ok(())
+    }
+}

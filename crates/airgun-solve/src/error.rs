@@ -1,0 +1,47 @@
+//! The error type of the solver crate.
+
+use thiserror::Error;
+
+/// Everything that can go wrong while integrating.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SolveError {
+    /// A solver setting is out of range.
+    #[error("{field} = {value} is out of range: must be {allowed}")]
+    BadSetting {
+        /// Name of the setting.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is accepted.
+        allowed: &'static str,
+    },
+    /// The system reported a state it cannot represent.
+    #[error("the system rejected the state at t = {t:.6e} s after {steps} steps: {what}")]
+    InvalidState {
+        /// Time, s.
+        t: f64,
+        /// Steps taken so far.
+        steps: u64,
+        /// The system's description.
+        what: String,
+    },
+    /// The system could not handle an event.
+    #[error("event handling failed at t = {t:.6e} s: {what}")]
+    Event {
+        /// Time, s.
+        t: f64,
+        /// The system's description.
+        what: String,
+    },
+    /// The step budget was exhausted.
+    #[error("step limit of {max_steps} steps reached at t = {t:.6e} s")]
+    StepLimit {
+        /// The limit.
+        max_steps: u64,
+        /// Time reached, s.
+        t: f64,
+    },
+}
+
+/// Result alias of this crate.
+pub type SolveResult<T> = std::result::Result<T, SolveError>;

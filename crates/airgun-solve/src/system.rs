@@ -1,0 +1,101 @@
+//! The problem interface and the solution type shared by all integrators.
+
+use std::fmt::Debug;
+
+/// What a system does when one of its roots fires.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Jump<M> {
+    /// The mode after the event.
+    pub mode: M,
+    /// A short, stable label of what happened (for logs and JSON).
+    pub label: &'static str,
+    /// The integration stops here.
+    pub terminal: bool,
+}
+
+/// A hybrid ODE system: continuous dynamics in a discrete mode, with root
+/// functions that trigger mode changes and state edits.
+///
+/// Root functions are positive while their event has not happened; an event
+/// fires when one goes from positive to zero or below.
+pub trait HybridSystem {
+    /// The discrete mode.
+    type Mode: Copy + Debug + PartialEq;
+
+    /// Length of the state vector.
+    fn dim(&self) -> usize;
+    /// Number of root functions (the same in every mode).
+    fn num_roots(&self) -> usize;
+    /// Right-hand side `dy = f(mode, t, y)`.
+    fn rhs(&self, mode: &Self::Mode, t: f64, y: &[f64], dy: &mut [f64]);
+    /// Root functions `g(mode, t, y)`.
+    fn roots(&self, mode: &Self::Mode, t: f64, y: &[f64], g: &mut [f64]);
+    /// Handle root `which` at `t`: edit `y` in place and return the new mode.
+    fn on_root(
+        &self,
+        mode: &Self::Mode,
+        which: usize,
+        t: f64,
+        y: &mut [f64],
+    ) -> Result<Jump<Self::Mode>, String>;
+    /// Reject states the system cannot represent (checked after every step).
+    fn check(&self, mode: &Self::Mode, t: f64, y: &[f64]) -> Result<(), String>;
+}
+
+/// One event on the timeline.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Event {
+    /// Label given by the system.
+    pub label: &'static str,
+    /// Index of the root function that fired.
+    pub root: usize,
+    /// Time, s.
+    pub t: f64,
+}
+
+/// Why the integration ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StopReason {
+    /// A terminal event fired (label of the event).
+    Terminal(&'static str),
+    /// The final time was reached.
+    TimeLimit,
+}
+
+/// Work counters of one integration.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (always 0 for fixed-step methods).
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Jacobian evaluations.
+    pub jacobian_evals: u64,
+    /// Matrix factorisations.
+    pub factorisations: u64,
+    /// Failed Newton iterations.
+    pub newton_failures: u64,
+    /// Root-function evaluations.
+    pub root_evals: u64,
+    /// Wall-clock time of the integration, s.
+    pub wall_time_s: f64,
+}
+
+/// The end of an integration.
+#[derive(Clone, Debug)]
+pub struct Solution<M> {
+    /// Final time, s.
+    pub t: f64,
+    /// Final state.
+    pub y: Vec<f64>,
+    /// Final mode.
+    pub mode: M,
+    /// Events in the order they happened.
+    pub events: Vec<Event>,
+    /// Why the integration stopped.
+    pub stop: StopReason,
+    /// Work counters.
+    pub stats: Stats,
+}

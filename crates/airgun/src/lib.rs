@@ -1,0 +1,21 @@
+//! Spring-piston airgun internal ballistics on top of the physics
+//! ([`airgun_model`]) and the integrators ([`airgun_solve`]): input files and
+//! presets with explicit units, `--set` overrides, and shots with their
+//! timeline, peaks and energy budget.
+
+#![warn(missing_docs)]
+
+mod error;
+pub mod input;
+mod setup;
+mod shot;
+pub mod units;
+
+pub use airgun_model as model;
+pub use airgun_solve as solve;
+pub use error::{Error, Result};
+pub use setup::{Setup, GUN_PRESETS, PELLET_PRESETS};
+pub use shot::{
+    fire, Budget, EnergyRow, EventRecord, Hybrid, Integrator, Outcome, Peak, Peaks, Shot,
+    ShotSettings, ShotStats, DEFAULT_EULER_DT,
+};

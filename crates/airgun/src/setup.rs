@@ -1,0 +1,134 @@
+//! A gun and a pellet as TOML tables (from presets or files), with `--set`
+//! overrides, turned into a validated [`Model`].
+
+use crate::error::{Error, Result};
+use crate::input::{localise, GunFile, PelletFile};
+use airgun_model::Model;
+use serde::Deserialize;
+use toml::{Table, Value};
+
+/// Built-in gun presets: (name, TOML text).
+pub const GUN_PRESETS: &[(&str, &str)] = &[("rs2", include_str!("../presets/guns/rs2.toml"))];
+
+/// Built-in pellet presets: (name, TOML text).
+pub const PELLET_PRESETS: &[(&str, &str)] = &[
+    ("jsb-0.510", include_str!("../presets/pellets/jsb-0.510.toml")),
+    ("jsb-0.547", include_str!("../presets/pellets/jsb-0.547.toml")),
+    ("jsb-0.670", include_str!("../presets/pellets/jsb-0.670.toml")),
+    ("jsb-0.870", include_str!("../presets/pellets/jsb-0.870.toml")),
+];
+
+/// Where a table came from, for error messages.
+#[derive(Clone, Debug)]
+struct Source {
+    origin: String,
+    table: Table,
+}
+
+/// A gun and a pellet, editable before the model is built.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    gun: Source,
+    pellet: Source,
+}
+
+fn parse(origin: &str, text: &str) -> Result<Table> {
+    text.parse::<Table>().map_err(|e| Error::Parse {
+        origin: origin.into(),
+        message: e.to_string().trim_end().replace('\n', " "),
+    })
+}
+
+fn load(kind: &'static str, presets: &[(&str, &str)], spec: &str) -> Result<Source> {
+    if let Some((name, text)) = presets.iter().find(|p| p.0 == spec) {
+        let origin = format!("{kind} preset `{name}`");
+        return Ok(Source { table: parse(&origin, text)?, origin });
+    }
+    let looks_like_path = spec.contains('/') || spec.contains('\\') || spec.ends_with(".toml");
+    if !looks_like_path {
+        return Err(Error::UnknownPreset {
+            kind,
+            name: spec.into(),
+            known: presets.iter().map(|p| p.0).collect::<Vec<_>>().join(", "),
+        });
+    }
+    let text = std::fs::read_to_string(spec)
+        .map_err(|source| Error::Io { path: spec.into(), source })?;
+    Ok(Source { table: parse(spec, &text)?, origin: spec.into() })
+}
+
+fn decode<T: for<'de> Deserialize<'de>>(src: &Source) -> Result<T> {
+    T::deserialize(Value::Table(src.table.clone())).map_err(|e| Error::Parse {
+        origin: src.origin.clone(),
+        message: e.to_string().trim_end().replace('\n', " "),
+    })
+}
+
+impl Setup {
+    /// Load a gun and a pellet, each a preset name or a path to a TOML file.
+    pub fn load(gun: &str, pellet: &str) -> Result<Self> {
+        Ok(Self {
+            gun: load("gun", GUN_PRESETS, gun)?,
+            pellet: load("pellet", PELLET_PRESETS, pellet)?,
+        })
+    }
+
+    /// The benchmark: RS2 with the 0.670 g JSB pellet.
+    pub fn benchmark() -> Self {
+        Self::load("rs2", "jsb-0.670").expect("built-in presets parse")
+    }
+
+    /// Apply `key=value`. Keys starting with `pellet.` edit the pellet file;
+    /// all others (`spring.`, `piston.`, `chamber.`, `barrel.`, `air.`,
+    /// `model.`, optionally prefixed by `gun.`) edit the gun file. The value is
+    /// read as TOML (number, boolean, quoted or bare string).
+    pub fn set(&mut self, assignment: &str) -> Result<()> {
+        let origin = format!("--set {assignment}");
+        let (key, raw) = assignment.split_once('=').ok_or_else(|| Error::Invalid {
+            origin: origin.clone(),
+            message: "expected KEY=VALUE, e.g. chamber.port_diameter_mm=3.0".into(),
+        })?;
+        let key = key.trim();
+        let raw = raw.trim();
+        let value = match parse(&origin, &format!("v = {raw}")) {
+            Ok(mut t) => t.remove("v").expect("key v"),
+            Err(_) => Value::String(raw.to_string()),
+        };
+        let (table, path) = if let Some(rest) = key.strip_prefix("pellet.") {
+            (&mut self.pellet.table, rest)
+        } else {
+            (&mut self.gun.table, key.strip_prefix("gun.").unwrap_or(key))
+        };
+        let parts: Vec<&str> = path.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(Error::Invalid { origin, message: format!("malformed key `{key}`") });
+        }
+        let mut t = table;
+        for p in &parts[..parts.len() - 1] {
+            let entry = t.entry(p.to_string()).or_insert_with(|| Value::Table(Table::new()));
+            t = entry.as_table_mut().ok_or_else(|| Error::Invalid {
+                origin: origin.clone(),
+                message: format!("`{p}` is a value, not a section"),
+            })?;
+        }
+        t.insert(parts[parts.len() - 1].to_string(), value);
+        Ok(())
+    }
+
+    /// Display names of gun and pellet.
+    pub fn names(&self) -> (String, String) {
+        let name = |s: &Source| {
+            s.table.get("name").and_then(|v| v.as_str()).unwrap_or(&s.origin).to_string()
+        };
+        (name(&self.gun), name(&self.pellet))
+    }
+
+    /// Decode, convert to SI and validate.
+    pub fn model(&self) -> Result<Model> {
+        let gun: GunFile = decode(&self.gun)?;
+        let pellet: PelletFile = decode(&self.pellet)?;
+        let (g, air, options) = gun.to_model(&self.gun.origin)?;
+        Model::new(g, pellet.to_model(), air, options)
+            .map_err(|e| localise(e, &self.gun.origin, &self.pellet.origin))
+    }
+}

@@ -1,0 +1,272 @@
+//! Firing a shot: the model as a hybrid system, the integrator choice, and the
+//! result with timeline, peaks and the energy budget.
+
+use crate::error::Result;
+use airgun_model::{root, Ledger, Mode, Model, PelletMode};
+use airgun_solve::{euler, EulerSettings, HybridSystem, Jump, Stats, StopReason};
+use serde::Serialize;
+
+/// The model seen by the generic integrators.
+pub struct Hybrid<'a>(pub &'a Model);
+
+impl HybridSystem for Hybrid<'_> {
+    type Mode = Mode;
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn num_roots(&self) -> usize {
+        root::COUNT
+    }
+    fn rhs(&self, mode: &Mode, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.0.rhs(mode, t, y, dy)
+    }
+    fn roots(&self, mode: &Mode, _t: f64, y: &[f64], g: &mut [f64]) {
+        self.0.roots(mode, y, g)
+    }
+    fn on_root(&self, mode: &Mode, which: usize, t: f64, y: &mut [f64]) -> std::result::Result<Jump<Mode>, String> {
+        let tr = self.0.apply_root(mode, which, t, y).map_err(|e| e.to_string())?;
+        Ok(Jump { mode: tr.mode, label: tr.kind.as_str(), terminal: tr.terminal })
+    }
+    fn check(&self, mode: &Mode, t: f64, y: &[f64]) -> std::result::Result<(), String> {
+        self.0.check_state(mode, t, y).map_err(|e| e.to_string())
+    }
+}
+
+/// Integrator and its settings.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Integrator {
+    /// The paper's explicit Euler with a fixed step `dt` (s).
+    Euler {
+        /// Step, s.
+        dt: f64,
+    },
+}
+
+/// Default Euler step, s: the benchmark muzzle velocity is converged to
+/// better than 0.1% with it (see the README for the measurement).
+pub const DEFAULT_EULER_DT: f64 = 2e-8;
+
+impl Default for Integrator {
+    fn default() -> Self {
+        Integrator::Euler { dt: DEFAULT_EULER_DT }
+    }
+}
+
+/// How the shot ended.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The pellet left the muzzle.
+    MuzzleExit,
+    /// The pellet stopped inside the barrel.
+    PelletStopped,
+    /// The time limit was reached with the pellet still seated.
+    PelletNeverStarted,
+    /// The time limit was reached with the pellet still in the barrel.
+    TimeLimit,
+}
+
+/// A peak value and when it happened.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Peak {
+    /// Value (Pa, K or dimensionless).
+    pub value: f64,
+    /// Time, s.
+    pub time: f64,
+}
+
+impl Peak {
+    fn update(&mut self, v: f64, t: f64) {
+        if v > self.value {
+            *self = Peak { value: v, time: t };
+        }
+    }
+}
+
+/// Peak values over the shot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Peaks {
+    /// Chamber pressure, Pa.
+    pub chamber_pressure: Peak,
+    /// Chamber temperature, K.
+    pub chamber_temperature: Peak,
+    /// Breech pressure, Pa.
+    pub breech_pressure: Peak,
+    /// Breech temperature, K.
+    pub breech_temperature: Peak,
+    /// Largest port Mach number (absolute value).
+    pub port_mach: Peak,
+}
+
+/// One event on the timeline.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EventRecord {
+    /// Event label (`pellet_start`, `piston_impact`, ...).
+    pub kind: String,
+    /// Time, s.
+    pub time: f64,
+}
+
+/// One row of the energy budget, J.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EnergyRow {
+    /// Component (spring, piston, chamber, breech, muzzle, pellet).
+    pub group: String,
+    /// Row name.
+    pub row: String,
+    /// At t = 0, J.
+    pub start: f64,
+    /// At the end of the shot, J.
+    pub end: f64,
+}
+
+/// The energy budget in the form of Table 6.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Budget {
+    /// Rows in the order of Table 6.
+    pub rows: Vec<EnergyRow>,
+    /// Sum of all rows at the start, J.
+    pub start_total: f64,
+    /// Sum of all rows at the end, J.
+    pub end_total: f64,
+    /// Closure: end total minus start total, J.
+    pub closure: f64,
+}
+
+impl Budget {
+    fn new(a: &Ledger, b: &Ledger) -> Self {
+        let rows = a
+            .rows()
+            .iter()
+            .zip(b.rows())
+            .map(|(s, e)| EnergyRow { group: s.0.into(), row: s.1.into(), start: s.2, end: e.2 })
+            .collect();
+        Self { rows, start_total: a.total(), end_total: b.total(), closure: b.total() - a.total() }
+    }
+
+    /// Value of one row at the end, J.
+    pub fn end(&self, group: &str, row: &str) -> f64 {
+        self.rows.iter().find(|r| r.group == group && r.row == row).map_or(f64::NAN, |r| r.end)
+    }
+}
+
+/// Work counters (serialisable copy of the solver's).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ShotStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Jacobian evaluations.
+    pub jacobian_evals: u64,
+    /// Factorisations.
+    pub factorisations: u64,
+    /// Newton failures.
+    pub newton_failures: u64,
+    /// Wall time of the integration, s.
+    pub wall_time_s: f64,
+}
+
+impl From<&Stats> for ShotStats {
+    fn from(s: &Stats) -> Self {
+        Self {
+            steps: s.steps,
+            rejected_steps: s.rejected_steps,
+            rhs_evals: s.rhs_evals,
+            jacobian_evals: s.jacobian_evals,
+            factorisations: s.factorisations,
+            newton_failures: s.newton_failures,
+            wall_time_s: s.wall_time_s,
+        }
+    }
+}
+
+/// Everything a shot produces.
+#[derive(Clone, Debug, Serialize)]
+pub struct Shot {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Pellet velocity at the end (the muzzle velocity on a muzzle exit), m/s.
+    pub muzzle_velocity: f64,
+    /// Pellet kinetic energy (linear) at the end, J.
+    pub muzzle_energy: f64,
+    /// Time of the end of the shot, s.
+    pub exit_time: f64,
+    /// Pellet travel at the end, m.
+    pub pellet_travel: f64,
+    /// Piston travel from the cocked position at the end, m.
+    pub piston_travel: f64,
+    /// Events in order.
+    pub events: Vec<EventRecord>,
+    /// Peaks.
+    pub peaks: Peaks,
+    /// Energy budget.
+    pub energy: Budget,
+    /// Work counters.
+    pub stats: ShotStats,
+    /// Final state vector (layout of [`airgun_model::Layout`]).
+    #[serde(skip)]
+    pub final_state: Vec<f64>,
+}
+
+/// Shot settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShotSettings {
+    /// Integrator.
+    pub integrator: Integrator,
+    /// Time limit, s. Default 0.05 (the firing cycle lasts about 10 ms).
+    pub t_end: f64,
+}
+
+impl Default for ShotSettings {
+    fn default() -> Self {
+        Self { integrator: Integrator::default(), t_end: 0.05 }
+    }
+}
+
+/// Fire one shot.
+pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
+    let y0 = model.initial_state();
+    let mode0 = model.initial_mode(&y0);
+    let start_ledger = model.energies(&mode0, &y0);
+    let mut peaks = Peaks::default();
+    let observe = |t: f64, y: &[f64], m: &Mode| {
+        let b = model.border_at(m, y);
+        peaks.chamber_pressure.update(b.p_c, t);
+        peaks.chamber_temperature.update(b.t_c, t);
+        peaks.breech_pressure.update(b.p_b, t);
+        peaks.breech_temperature.update(b.t_b, t);
+        peaks.port_mach.update(b.flow.mach.abs(), t);
+    };
+    let sys = Hybrid(model);
+    let sol = match settings.integrator {
+        Integrator::Euler { dt } => {
+            let s = EulerSettings { dt, t_end: settings.t_end, ..EulerSettings::default() };
+            euler(&sys, 0.0, &y0, mode0, &s, observe)?
+        }
+    };
+    let l = model.layout;
+    let outcome = match sol.stop {
+        StopReason::Terminal("muzzle_exit") => Outcome::MuzzleExit,
+        StopReason::Terminal(_) => Outcome::PelletStopped,
+        StopReason::TimeLimit if sol.mode.pellet == PelletMode::Seated => Outcome::PelletNeverStarted,
+        StopReason::TimeLimit => Outcome::TimeLimit,
+    };
+    let end_ledger = model.energies(&sol.mode, &sol.y);
+    let v = sol.y[l.v_b()];
+    Ok(Shot {
+        outcome,
+        muzzle_velocity: v,
+        muzzle_energy: 0.5 * model.pellet.mass * v * v,
+        exit_time: sol.t,
+        pellet_travel: sol.y[l.x_b()],
+        piston_travel: model.piston_travel(sol.y[l.x(l.n)]),
+        events: sol.events.iter().map(|e| EventRecord { kind: e.label.into(), time: e.t }).collect(),
+        peaks,
+        energy: Budget::new(&start_ledger, &end_ledger),
+        stats: ShotStats::from(&sol.stats),
+        final_state: sol.y,
+    })
+}

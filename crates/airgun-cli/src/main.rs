@@ -7,7 +7,11 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
-#[command(name = "airgun", version, about = "Internal ballistics of spring-piston airguns (Tavella's model)")]
+#[command(
+    name = "airgun",
+    version,
+    about = "Internal ballistics of spring-piston airguns (Tavella's model)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -110,8 +114,17 @@ fn shot(a: ShotArgs) -> Result<()> {
     let integrator = match a.integrator {
         IntegratorArg::Euler => Integrator::Euler { dt: a.dt },
     };
-    let settings = ShotSettings { integrator, t_end: a.t_end };
-    let shot = fire(&model, &settings).context("the shot failed")?;
+    let settings = ShotSettings {
+        integrator,
+        t_end: a.t_end,
+    };
+    let shot = fire(&model, &settings).with_context(|| match settings.integrator {
+        Integrator::Euler { dt } => format!(
+            "the shot failed (explicit Euler is only stable for small steps; \
+             dt = {dt:e} s may be too large, the default is {:e} s)",
+            airgun::DEFAULT_EULER_DT
+        ),
+    })?;
     if a.json {
         println!("{}", report::json(&setup, &model, &settings, &shot)?);
     } else {

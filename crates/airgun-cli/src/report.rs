@@ -23,8 +23,17 @@ fn integrator_name(s: &ShotSettings) -> String {
 pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) -> String {
     let (gun, pellet) = setup.names();
     let mut o = String::new();
-    let _ = writeln!(o, "{gun}, {pellet}, barrel {:.4} m", model.gun.barrel.length);
-    let _ = writeln!(o, "spring: {}; integrator: {}", spring_name(model), integrator_name(settings));
+    let _ = writeln!(
+        o,
+        "{gun}, {pellet}, barrel {:.4} m",
+        model.gun.barrel.length
+    );
+    let _ = writeln!(
+        o,
+        "spring: {}; integrator: {}",
+        spring_name(model),
+        integrator_name(settings)
+    );
     let _ = writeln!(o);
     match shot.outcome {
         Outcome::MuzzleExit => {
@@ -91,8 +100,15 @@ pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) 
     );
     let _ = writeln!(o, "  port Mach {:10.3}", p.port_mach.value);
     let b = &shot.energy;
-    let e0 = b.rows.iter().find(|r| r.group == "spring" && r.row == "elastic").map_or(1.0, |r| r.start);
-    let _ = writeln!(o, "\nenergy budget (J)        start     finish       diff   fraction");
+    let e0 = b
+        .rows
+        .iter()
+        .find(|r| r.group == "spring" && r.row == "elastic")
+        .map_or(1.0, |r| r.start);
+    let _ = writeln!(
+        o,
+        "\nenergy budget (J)        start     finish       diff   fraction"
+    );
     let mut last = "";
     let mut group = (0.0, 0.0);
     let groups: Vec<&str> = {
@@ -103,7 +119,11 @@ pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) 
     for gname in groups {
         group = (0.0, 0.0);
         for r in b.rows.iter().filter(|r| r.group == gname) {
-            let label = if r.group != last { r.group.as_str() } else { "" };
+            let label = if r.group != last {
+                r.group.as_str()
+            } else {
+                ""
+            };
             last = &r.group;
             let d = r.end - r.start;
             let _ = writeln!(

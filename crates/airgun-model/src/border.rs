@@ -68,8 +68,18 @@ impl<S: Scalar> Border<S> {
     /// The rates in the fixed order used by the Jacobian.
     pub fn rates(&self) -> [S; NB_OUT] {
         [
-            self.a_n, self.dm_c, self.du_c, self.dm_b, self.de_b, self.a_b, self.q_seal,
-            self.q_atm, self.q_heat_c, self.q_heat_b, self.q_muzzle, self.q_pfric,
+            self.a_n,
+            self.dm_c,
+            self.du_c,
+            self.dm_b,
+            self.de_b,
+            self.a_b,
+            self.q_seal,
+            self.q_atm,
+            self.q_heat_c,
+            self.q_heat_b,
+            self.q_muzzle,
+            self.q_pfric,
         ]
     }
 }
@@ -159,7 +169,8 @@ impl Model {
             let rho_b = m_b / vol_b;
             let v0 = flow.mass_flow / (rho_b * c.a_b);
             let x0 = c.v_dead / c.a_b;
-            ke_b = rho_b * c.a_b * ((v_b * v_b + v0 * (v_b + v0)) * x_b / 6.0 + v0 * v0 * (0.5 * x0));
+            ke_b =
+                rho_b * c.a_b * ((v_b * v_b + v0 * (v_b + v0)) * x_b / 6.0 + v0 * v0 * (0.5 * x0));
             u_b = e_b - ke_b;
             (p_b, t_b) = breech(u_b);
             (ch, flow) = flow_of(p_b, t_b);
@@ -191,7 +202,10 @@ impl Model {
         let (dm_c, du_c) = if c.vented {
             (zero, zero)
         } else {
-            (-flow.mass_flow, p_c * v_pist * c.a_p - flow.energy_flow - q_heat_c)
+            (
+                -flow.mass_flow,
+                p_c * v_pist * c.a_p - flow.energy_flow - q_heat_c,
+            )
         };
 
         // Pellet (EQ 45-53).

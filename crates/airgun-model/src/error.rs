@@ -65,7 +65,12 @@ pub(crate) fn check(field: &str, v: f64, lo: Bound, hi: Bound) -> Result<()> {
     if v.is_finite() && ok_lo && ok_hi {
         return Ok(());
     }
-    Err(ModelError::OutOfRange { field: field.into(), value: v, lo, hi })
+    Err(ModelError::OutOfRange {
+        field: field.into(),
+        value: v,
+        lo,
+        hi,
+    })
 }
 
 /// A bound of an accepted range (SI units).

@@ -128,7 +128,10 @@ const MIN_REBOUND: f64 = 1e-4;
 impl Model {
     /// Initial mode: pellet seated, piston released by the sear.
     pub fn initial_mode(&self, y: &[f64]) -> Mode {
-        Mode { piston: self.settle_piston(y), pellet: PelletMode::Seated }
+        Mode {
+            piston: self.settle_piston(y),
+            pellet: PelletMode::Seated,
+        }
     }
 
     /// Net force on the resting piston node without friction (positive forward), N.
@@ -136,7 +139,10 @@ impl Model {
         let l = self.layout;
         let c = &self.c;
         let x_prev = if l.n > 1 { y[l.x(l.n - 1)] } else { 0.0 };
-        let held = Mode { piston: PistonMode::Stuck, pellet: PelletMode::Seated };
+        let held = Mode {
+            piston: PistonMode::Stuck,
+            pellet: PelletMode::Seated,
+        };
         let b = self.border_at(&held, y);
         c.k_seg * (c.rest - (y[l.x(l.n)] - x_prev)) - (b.p_c - c.p_a) * c.a_p
     }
@@ -192,7 +198,13 @@ impl Model {
 
     /// Handle root `which` at time `t`: edit the state (clamped to the safe side
     /// of the root) and return the new mode.
-    pub fn apply_root(&self, mode: &Mode, which: usize, t: f64, y: &mut [f64]) -> Result<Transition> {
+    pub fn apply_root(
+        &self,
+        mode: &Mode,
+        which: usize,
+        t: f64,
+        y: &mut [f64],
+    ) -> Result<Transition> {
         let l = self.layout;
         let c = &self.c;
         let mut m = *mode;
@@ -249,20 +261,35 @@ impl Model {
                 (EventKind::PistonRelease, false)
             }
             _ => {
-                return Err(ModelError::InvalidState { t, what: format!("unknown root index {which}") })
+                return Err(ModelError::InvalidState {
+                    t,
+                    what: format!("unknown root index {which}"),
+                })
             }
         };
-        Ok(Transition { mode: m, kind, terminal })
+        Ok(Transition {
+            mode: m,
+            kind,
+            terminal,
+        })
     }
 
     /// Check that a state is physically meaningful.
     pub fn check_state(&self, mode: &Mode, t: f64, y: &[f64]) -> Result<()> {
         let l = self.layout;
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(ModelError::InvalidState { t, what: format!("state component {i} is {}", y[i]) });
+            return Err(ModelError::InvalidState {
+                t,
+                what: format!("state component {i} is {}", y[i]),
+            });
         }
         let b = self.border_at(mode, y);
-        let bad = |what: &str, v: f64| Err(ModelError::InvalidState { t, what: format!("{what} = {v:e}") });
+        let bad = |what: &str, v: f64| {
+            Err(ModelError::InvalidState {
+                t,
+                what: format!("{what} = {v:e}"),
+            })
+        };
         if y[l.m_c()] <= 0.0 {
             return bad("chamber gas mass (kg)", y[l.m_c()]);
         }
@@ -270,10 +297,16 @@ impl Model {
             return bad("breech gas mass (kg)", y[l.m_b()]);
         }
         if !(b.p_c > 0.0 && b.t_c > 0.0) {
-            return bad("chamber pressure (Pa) / temperature (K)", if b.p_c > 0.0 { b.t_c } else { b.p_c });
+            return bad(
+                "chamber pressure (Pa) / temperature (K)",
+                if b.p_c > 0.0 { b.t_c } else { b.p_c },
+            );
         }
         if !(b.p_b > 0.0 && b.t_b > 0.0) {
-            return bad("breech pressure (Pa) / temperature (K)", if b.p_b > 0.0 { b.t_b } else { b.p_b });
+            return bad(
+                "breech pressure (Pa) / temperature (K)",
+                if b.p_b > 0.0 { b.t_b } else { b.p_b },
+            );
         }
         Ok(())
     }

@@ -79,7 +79,11 @@ impl Ledger {
 
     /// Sum of the rows of one group, J.
     pub fn group_total(&self, group: &str) -> f64 {
-        self.rows().iter().filter(|r| r.0 == group).map(|r| r.2).sum()
+        self.rows()
+            .iter()
+            .filter(|r| r.0 == group)
+            .map(|r| r.2)
+            .sum()
     }
 }
 

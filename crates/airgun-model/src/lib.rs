@@ -20,7 +20,7 @@ pub use layout::{Layout, Quad, NQUAD};
 pub use ledger::Ledger;
 pub use model::Model;
 pub use params::{
-    Air, Barrel, ChannelApprox, Chamber, DeadSpace, Gun, Options, Pellet, Piston, SkirtPressure,
+    Air, Barrel, Chamber, ChannelApprox, DeadSpace, Gun, Options, Pellet, Piston, SkirtPressure,
     SpringModel, MAX_ELEMENTS,
 };
 pub use port::{PortFlow, PortLaw};

@@ -141,7 +141,14 @@ impl Model {
             breech_ke: options.breech_kinetic_energy,
             vented: options.vented_chamber,
         };
-        Ok(Self { gun, pellet, air, options, layout: Layout { n }, c })
+        Ok(Self {
+            gun,
+            pellet,
+            air,
+            options,
+            layout: Layout { n },
+            c,
+        })
     }
 
     /// Length of the state vector.

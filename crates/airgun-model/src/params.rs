@@ -22,7 +22,12 @@ pub struct Air {
 
 impl Default for Air {
     fn default() -> Self {
-        Self { gas_constant: 287.05, gamma: 1.4, pressure: 101_325.0, temperature: 293.15 }
+        Self {
+            gas_constant: 287.05,
+            gamma: 1.4,
+            pressure: 101_325.0,
+            temperature: 293.15,
+        }
     }
 }
 
@@ -42,7 +47,12 @@ impl Air {
     /// Check every field.
     pub fn validate(&self) -> Result<()> {
         positive("air.gas_constant", self.gas_constant)?;
-        check("air.gamma", self.gamma, Bound::Excl(1.0), Bound::Incl(5.0 / 3.0))?;
+        check(
+            "air.gamma",
+            self.gamma,
+            Bound::Excl(1.0),
+            Bound::Incl(5.0 / 3.0),
+        )?;
         positive("air.pressure", self.pressure)?;
         positive("air.temperature", self.temperature)
     }
@@ -327,13 +337,21 @@ impl Options {
                 });
             }
         }
-        check("options.restitution", self.restitution, Bound::Incl(0.0), Bound::Incl(1.0))?;
+        check(
+            "options.restitution",
+            self.restitution,
+            Bound::Incl(0.0),
+            Bound::Incl(1.0),
+        )?;
         check(
             "options.flow_regularisation",
             self.flow_regularisation,
             Bound::Incl(0.0),
             Bound::Incl(0.1),
         )?;
-        positive("options.spring_friction_velocity", self.spring_friction_velocity)
+        positive(
+            "options.spring_friction_velocity",
+            self.spring_friction_velocity,
+        )
     }
 }

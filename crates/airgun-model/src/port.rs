@@ -55,7 +55,13 @@ impl PortLaw {
     /// Build the law for a gas and an effective port area.
     pub fn new(gamma: f64, gas_constant: f64, effective_area: f64, width: f64) -> Self {
         let critical_ratio = (2.0 / (gamma + 1.0)).powf(gamma / (gamma - 1.0));
-        Self { gamma, gas_constant, effective_area, width, critical_ratio }
+        Self {
+            gamma,
+            gas_constant,
+            effective_area,
+            width,
+            critical_ratio,
+        }
     }
 
     /// `g(r) = phi(r) / (1 - r)` evaluated stably for `x = 1 - r` in `[0, 1)`.
@@ -98,8 +104,11 @@ impl PortLaw {
     /// Flow between chamber (`p_c, T_c`) and breech (`p_b, T_b`).
     pub fn flow<S: Scalar>(&self, p_c: S, t_c: S, p_b: S, t_b: S, cp: f64) -> PortFlow<S> {
         let forward = p_c.re() >= p_b.re();
-        let (pu, tu, pl, sign) =
-            if forward { (p_c, t_c, p_b, 1.0) } else { (p_b, t_b, p_c, -1.0) };
+        let (pu, tu, pl, sign) = if forward {
+            (p_c, t_c, p_b, 1.0)
+        } else {
+            (p_b, t_b, p_c, -1.0)
+        };
         let gm = self.gamma;
         let x = -(pl / pu) + 1.0;
         let k = (2.0 * gm / ((gm - 1.0) * self.gas_constant)).sqrt();
@@ -145,7 +154,11 @@ mod tests {
     #[test]
     fn subsonic_flux_matches_paper_chain() {
         let law = PortLaw::new(G, R, 1.0, 0.0);
-        for &(pu, tu, pl) in &[(2.0e6, 600.0, 1.5e6), (3.0e7, 1400.0, 2.9e7), (5e5, 300.0, 4.9e5)] {
+        for &(pu, tu, pl) in &[
+            (2.0e6, 600.0, 1.5e6),
+            (3.0e7, 1400.0, 2.9e7),
+            (5e5, 300.0, 4.9e5),
+        ] {
             let f = law.flow(pu, tu, pl, 300.0, 1004.0);
             assert_relative_eq!(f.mass_flow, paper_flux(pu, tu, pl), max_relative = 1e-12);
         }
@@ -156,7 +169,8 @@ mod tests {
         let law = PortLaw::new(G, R, 1.0, 1e-4);
         let (pu, tu) = (4.0e6, 900.0);
         // Closed form: p_u sqrt(gamma / (R T_u)) (2/(gamma+1))^((gamma+1)/(2(gamma-1))).
-        let exact = pu * (G / (R * tu)).sqrt() * (2.0 / (G + 1.0)).powf((G + 1.0) / (2.0 * (G - 1.0)));
+        let exact =
+            pu * (G / (R * tu)).sqrt() * (2.0 / (G + 1.0)).powf((G + 1.0) / (2.0 * (G - 1.0)));
         for pl in [1.0e5, 1.0e6, 2.0e6] {
             let f = law.flow(pu, tu, pl, 300.0, 1004.0);
             assert_relative_eq!(f.mass_flow, exact, max_relative = 1e-8);
@@ -186,6 +200,10 @@ mod tests {
         // At equal pressures the regularised flux has a finite slope 1/sqrt(d) * sqrt(g(1)).
         let h = 1e-9;
         let slope = reg.flux_function(h) / h;
-        assert_relative_eq!(slope, ((G - 1.0) / G).sqrt() / 1e-4f64.sqrt(), max_relative = 1e-6);
+        assert_relative_eq!(
+            slope,
+            ((G - 1.0) / G).sqrt() / 1e-4f64.sqrt(),
+            max_relative = 1e-6
+        );
     }
 }

@@ -178,7 +178,11 @@ impl Model {
             let v = y[l.v(i)];
             let active = i < n || moving;
             // d(F_g(v) v)/dv = F_g'(v) v + F_g(v)
-            put(if active { dguide(v) * v + self.guide_force(v) } else { 0.0 });
+            put(if active {
+                dguide(v) * v + self.guide_force(v)
+            } else {
+                0.0
+            });
         }
         debug_assert_eq!(k, vals.len());
     }

@@ -132,14 +132,20 @@ impl<const N: usize> Add<f64> for Dual<N> {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: f64) -> Self {
-        Self { v: self.v + o, d: self.d }
+        Self {
+            v: self.v + o,
+            d: self.d,
+        }
     }
 }
 impl<const N: usize> Sub<f64> for Dual<N> {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: f64) -> Self {
-        Self { v: self.v - o, d: self.d }
+        Self {
+            v: self.v - o,
+            d: self.d,
+        }
     }
 }
 impl<const N: usize> Mul<f64> for Dual<N> {
@@ -170,7 +176,11 @@ impl<const N: usize> Scalar for Dual<N> {
     }
     fn powf(self, e: f64) -> Self {
         let p = self.v.powf(e);
-        let dp = if e == 0.0 { 0.0 } else { e * self.v.powf(e - 1.0) };
+        let dp = if e == 0.0 {
+            0.0
+        } else {
+            e * self.v.powf(e - 1.0)
+        };
         self.chain(p, dp)
     }
 }

@@ -49,7 +49,12 @@ impl Spring {
     /// Active coils, mean radius, wire diameter: (N_a, R_s, D_w) for a wire spec.
     fn wire_geometry(&self) -> Option<(f64, f64, f64)> {
         match self.spec {
-            SpringSpec::Wire { total_coils, outside_diameter, wire_diameter, .. } => Some((
+            SpringSpec::Wire {
+                total_coils,
+                outside_diameter,
+                wire_diameter,
+                ..
+            } => Some((
                 total_coils - 2.0,
                 0.5 * (outside_diameter - wire_diameter),
                 wire_diameter,
@@ -83,7 +88,11 @@ impl Spring {
     /// Solid length, m: `N_t D_w` for a wire spring.
     pub fn solid_length(&self) -> Option<f64> {
         match self.spec {
-            SpringSpec::Wire { total_coils, wire_diameter, .. } => Some(total_coils * wire_diameter),
+            SpringSpec::Wire {
+                total_coils,
+                wire_diameter,
+                ..
+            } => Some(total_coils * wire_diameter),
             SpringSpec::Rate { solid_length, .. } => solid_length,
         }
     }
@@ -109,7 +118,12 @@ impl Spring {
                 shear_modulus,
                 density,
             } => {
-                check("spring.total_coils", total_coils, Bound::Excl(2.0), Bound::None)?;
+                check(
+                    "spring.total_coils",
+                    total_coils,
+                    Bound::Excl(2.0),
+                    Bound::None,
+                )?;
                 positive("spring.wire_diameter", wire_diameter)?;
                 check(
                     "spring.outside_diameter",
@@ -120,7 +134,11 @@ impl Spring {
                 positive("spring.shear_modulus", shear_modulus)?;
                 positive("spring.density", density)?;
             }
-            SpringSpec::Rate { rate, mass, solid_length } => {
+            SpringSpec::Rate {
+                rate,
+                mass,
+                solid_length,
+            } => {
                 positive("spring.rate", rate)?;
                 non_negative("spring.mass", mass)?;
                 if let Some(s) = solid_length {

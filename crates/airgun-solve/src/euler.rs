@@ -24,7 +24,11 @@ pub struct EulerSettings {
 
 impl Default for EulerSettings {
     fn default() -> Self {
-        Self { dt: 2e-8, t_end: 0.05, max_steps: 100_000_000 }
+        Self {
+            dt: 2e-8,
+            t_end: 0.05,
+            max_steps: 100_000_000,
+        }
     }
 }
 
@@ -32,7 +36,11 @@ impl EulerSettings {
     /// Check the settings.
     pub fn validate(&self) -> SolveResult<()> {
         if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(SolveError::BadSetting { field: "dt", value: self.dt, allowed: "> 0 s" });
+            return Err(SolveError::BadSetting {
+                field: "dt",
+                value: self.dt,
+                allowed: "> 0 s",
+            });
         }
         if !(self.t_end.is_finite() && self.t_end > 0.0) {
             return Err(SolveError::BadSetting {
@@ -84,7 +92,10 @@ pub fn euler<S: HybridSystem>(
             break StopReason::TimeLimit;
         }
         if stats.steps >= settings.max_steps {
-            return Err(SolveError::StepLimit { max_steps: settings.max_steps, t });
+            return Err(SolveError::StepLimit {
+                max_steps: settings.max_steps,
+                t,
+            });
         }
         let h = settings.dt.min(settings.t_end - t);
         sys.rhs(&mode, t, &y, &mut f);
@@ -118,7 +129,11 @@ pub fn euler<S: HybridSystem>(
                 let jump = sys
                     .on_root(&mode, which, t, &mut y)
                     .map_err(|what| SolveError::Event { t, what })?;
-                events.push(Event { label: jump.label, root: which, t });
+                events.push(Event {
+                    label: jump.label,
+                    root: which,
+                    t,
+                });
                 mode = jump.mode;
                 if jump.terminal {
                     observe(t, &y, &mode);
@@ -129,9 +144,20 @@ pub fn euler<S: HybridSystem>(
             }
         }
         sys.check(&mode, t, &y)
-            .map_err(|what| SolveError::InvalidState { t, steps: stats.steps, what })?;
+            .map_err(|what| SolveError::InvalidState {
+                t,
+                steps: stats.steps,
+                what,
+            })?;
         observe(t, &y, &mode);
     };
     stats.wall_time_s = start.elapsed().as_secs_f64();
-    Ok(Solution { t, y, mode, events, stop, stats })
+    Ok(Solution {
+        t,
+        y,
+        mode,
+        events,
+        stop,
+        stats,
+    })
 }

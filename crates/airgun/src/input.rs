@@ -115,7 +115,7 @@ pub struct BarrelIn {
 
 /// `[air]`.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct AirIn {
     /// Atmospheric pressure, Pa.
     pub pressure_pa: f64,
@@ -225,10 +225,18 @@ const KEYS: &[(&str, &str, f64)] = &[
     ("piston.seal_friction", "piston.seal_friction_kgf", KGF),
     ("chamber.diameter", "chamber.diameter_mm", MM),
     ("chamber.stroke", "chamber.stroke_mm", MM),
-    ("chamber.seal_cavity_depth", "chamber.seal_cavity_depth_mm", MM),
+    (
+        "chamber.seal_cavity_depth",
+        "chamber.seal_cavity_depth_mm",
+        MM,
+    ),
     ("chamber.port_diameter", "chamber.port_diameter_mm", MM),
     ("chamber.port_length", "chamber.port_length_mm", MM),
-    ("chamber.discharge_coefficient", "chamber.discharge_coefficient", 1.0),
+    (
+        "chamber.discharge_coefficient",
+        "chamber.discharge_coefficient",
+        1.0,
+    ),
     ("chamber.heat_transfer", "chamber.heat_transfer_w_m2k", 1.0),
     ("barrel.bore", "barrel.bore_mm", MM),
     ("barrel.length", "barrel.length_m", 1.0),
@@ -247,16 +255,33 @@ const KEYS: &[(&str, &str, f64)] = &[
     ("air.temperature", "air.temperature_k", 1.0),
     ("options.elements", "model.elements", 1.0),
     ("options.restitution", "model.restitution", 1.0),
-    ("options.flow_regularisation", "model.flow_regularisation", 1.0),
-    ("options.spring_friction_velocity", "model.spring_friction_velocity_m_s", 1.0),
+    (
+        "options.flow_regularisation",
+        "model.flow_regularisation",
+        1.0,
+    ),
+    (
+        "options.spring_friction_velocity",
+        "model.spring_friction_velocity_m_s",
+        1.0,
+    ),
 ];
 
 /// Translate a model error into the keys and units of the input files.
 pub fn localise(err: ModelError, gun_origin: &str, pellet_origin: &str) -> Error {
     match err {
-        ModelError::OutOfRange { field, value, lo, hi } => {
-            let origin =
-                if field.starts_with("pellet.") { pellet_origin } else { gun_origin }.to_string();
+        ModelError::OutOfRange {
+            field,
+            value,
+            lo,
+            hi,
+        } => {
+            let origin = if field.starts_with("pellet.") {
+                pellet_origin
+            } else {
+                gun_origin
+            }
+            .to_string();
             match KEYS.iter().find(|k| k.0 == field) {
                 Some(&(_, key, scale)) => Error::Range {
                     origin,
@@ -264,16 +289,27 @@ pub fn localise(err: ModelError, gun_origin: &str, pellet_origin: &str) -> Error
                     value: value / scale,
                     allowed: describe(lo, hi, scale),
                 },
-                None => Error::Model(ModelError::OutOfRange { field, value, lo, hi }),
+                None => Error::Model(ModelError::OutOfRange {
+                    field,
+                    value,
+                    lo,
+                    hi,
+                }),
             }
         }
-        ModelError::Inconsistent(m) => Error::Invalid { origin: gun_origin.into(), message: m },
+        ModelError::Inconsistent(m) => Error::Invalid {
+            origin: gun_origin.into(),
+            message: m,
+        },
         other => Error::Model(other),
     }
 }
 
 fn invalid(origin: &str, message: impl Into<String>) -> Error {
-    Error::Invalid { origin: origin.into(), message: message.into() }
+    Error::Invalid {
+        origin: origin.into(),
+        message: message.into(),
+    }
 }
 
 impl GunFile {
@@ -294,9 +330,16 @@ impl GunFile {
                 ));
             }
             let mass = s.mass_kg.ok_or_else(|| {
-                invalid(origin, "[spring] with rate_n_per_m also needs mass_kg (active-coil mass)")
+                invalid(
+                    origin,
+                    "[spring] with rate_n_per_m also needs mass_kg (active-coil mass)",
+                )
             })?;
-            SpringSpec::Rate { rate, mass, solid_length: s.solid_length_mm.map(|v| v * MM) }
+            SpringSpec::Rate {
+                rate,
+                mass,
+                solid_length: s.solid_length_mm.map(|v| v * MM),
+            }
         } else {
             if !wire.iter().all(|&w| w) {
                 return Err(invalid(
@@ -326,8 +369,10 @@ impl GunFile {
             precompression: s.precompression_mm * MM,
             guide_friction: s.guide_friction_kgf * KGF,
         };
-        let piston =
-            Piston { mass: self.piston.mass_kg, seal_friction: self.piston.seal_friction_kgf * KGF };
+        let piston = Piston {
+            mass: self.piston.mass_kg,
+            seal_friction: self.piston.seal_friction_kgf * KGF,
+        };
         let c = &self.chamber;
         let chamber = Chamber {
             diameter: c.diameter_mm * MM,
@@ -343,7 +388,10 @@ impl GunFile {
             (Some(g), None) => DeadSpace::Gap(g * MM),
             (None, Some(v)) => DeadSpace::Volume(v * 1e-9),
             _ => {
-                return Err(invalid(origin, "[barrel] needs exactly one of breech_gap_mm and dead_volume_mm3"))
+                return Err(invalid(
+                    origin,
+                    "[barrel] needs exactly one of breech_gap_mm and dead_volume_mm3",
+                ))
             }
         };
         let twist_rate = match b.twist_m_per_turn {
@@ -358,7 +406,12 @@ impl GunFile {
                 })
             }
         };
-        let barrel = Barrel { bore: b.bore_mm * MM, length: b.length_m, twist_rate, dead_space };
+        let barrel = Barrel {
+            bore: b.bore_mm * MM,
+            length: b.length_m,
+            twist_rate,
+            dead_space,
+        };
         let air = Air {
             gas_constant: self.air.gas_constant_j_kgk,
             gamma: self.air.gamma,
@@ -366,14 +419,26 @@ impl GunFile {
             temperature: self.air.temperature_k,
         };
         let options = self.model.to_options(origin)?;
-        Ok((Gun { spring, piston, chamber, barrel }, air, options))
+        Ok((
+            Gun {
+                spring,
+                piston,
+                chamber,
+                barrel,
+            },
+            air,
+            options,
+        ))
     }
 }
 
 impl ModelIn {
     fn to_options(&self, origin: &str) -> Result<Options> {
         let choice = |key: &str, v: &str, allowed: &str| {
-            invalid(origin, format!("model.{key} = \"{v}\" is not one of {allowed}"))
+            invalid(
+                origin,
+                format!("model.{key} = \"{v}\" is not one of {allowed}"),
+            )
         };
         let spring_model = match self.spring_model.as_str() {
             "fe" | "finite-element" => {
@@ -389,7 +454,13 @@ impl ModelIn {
             }
             "mass-corrected" => SpringModel::MassCorrected,
             "massless" => SpringModel::Massless,
-            v => return Err(choice("spring_model", v, "\"fe\", \"mass-corrected\", \"massless\"")),
+            v => {
+                return Err(choice(
+                    "spring_model",
+                    v,
+                    "\"fe\", \"mass-corrected\", \"massless\"",
+                ))
+            }
         };
         let channel = match self.channel.as_str() {
             "lumped" => ChannelApprox::Lumped,

@@ -12,10 +12,22 @@ pub const GUN_PRESETS: &[(&str, &str)] = &[("rs2", include_str!("../presets/guns
 
 /// Built-in pellet presets: (name, TOML text).
 pub const PELLET_PRESETS: &[(&str, &str)] = &[
-    ("jsb-0.510", include_str!("../presets/pellets/jsb-0.510.toml")),
-    ("jsb-0.547", include_str!("../presets/pellets/jsb-0.547.toml")),
-    ("jsb-0.670", include_str!("../presets/pellets/jsb-0.670.toml")),
-    ("jsb-0.870", include_str!("../presets/pellets/jsb-0.870.toml")),
+    (
+        "jsb-0.510",
+        include_str!("../presets/pellets/jsb-0.510.toml"),
+    ),
+    (
+        "jsb-0.547",
+        include_str!("../presets/pellets/jsb-0.547.toml"),
+    ),
+    (
+        "jsb-0.670",
+        include_str!("../presets/pellets/jsb-0.670.toml"),
+    ),
+    (
+        "jsb-0.870",
+        include_str!("../presets/pellets/jsb-0.870.toml"),
+    ),
 ];
 
 /// Where a table came from, for error messages.
@@ -42,7 +54,10 @@ fn parse(origin: &str, text: &str) -> Result<Table> {
 fn load(kind: &'static str, presets: &[(&str, &str)], spec: &str) -> Result<Source> {
     if let Some((name, text)) = presets.iter().find(|p| p.0 == spec) {
         let origin = format!("{kind} preset `{name}`");
-        return Ok(Source { table: parse(&origin, text)?, origin });
+        return Ok(Source {
+            table: parse(&origin, text)?,
+            origin,
+        });
     }
     let looks_like_path = spec.contains('/') || spec.contains('\\') || spec.ends_with(".toml");
     if !looks_like_path {
@@ -52,9 +67,14 @@ fn load(kind: &'static str, presets: &[(&str, &str)], spec: &str) -> Result<Sour
             known: presets.iter().map(|p| p.0).collect::<Vec<_>>().join(", "),
         });
     }
-    let text = std::fs::read_to_string(spec)
-        .map_err(|source| Error::Io { path: spec.into(), source })?;
-    Ok(Source { table: parse(spec, &text)?, origin: spec.into() })
+    let text = std::fs::read_to_string(spec).map_err(|source| Error::Io {
+        path: spec.into(),
+        source,
+    })?;
+    Ok(Source {
+        table: parse(spec, &text)?,
+        origin: spec.into(),
+    })
 }
 
 fn decode<T: for<'de> Deserialize<'de>>(src: &Source) -> Result<T> {
@@ -81,7 +101,9 @@ impl Setup {
     /// Apply `key=value`. Keys starting with `pellet.` edit the pellet file;
     /// all others (`spring.`, `piston.`, `chamber.`, `barrel.`, `air.`,
     /// `model.`, optionally prefixed by `gun.`) edit the gun file. The value is
-    /// read as TOML (number, boolean, quoted or bare string).
+    /// read as TOML (number, boolean, quoted or bare string); the value `none`
+    /// removes an optional key (e.g. `barrel.twist_m_per_turn=none` for a
+    /// smooth bore).
     pub fn set(&mut self, assignment: &str) -> Result<()> {
         let origin = format!("--set {assignment}");
         let (key, raw) = assignment.split_once('=').ok_or_else(|| Error::Invalid {
@@ -101,24 +123,38 @@ impl Setup {
         };
         let parts: Vec<&str> = path.split('.').collect();
         if parts.iter().any(|p| p.is_empty()) {
-            return Err(Error::Invalid { origin, message: format!("malformed key `{key}`") });
+            return Err(Error::Invalid {
+                origin,
+                message: format!("malformed key `{key}`"),
+            });
         }
         let mut t = table;
         for p in &parts[..parts.len() - 1] {
-            let entry = t.entry(p.to_string()).or_insert_with(|| Value::Table(Table::new()));
+            let entry = t
+                .entry(p.to_string())
+                .or_insert_with(|| Value::Table(Table::new()));
             t = entry.as_table_mut().ok_or_else(|| Error::Invalid {
                 origin: origin.clone(),
                 message: format!("`{p}` is a value, not a section"),
             })?;
         }
-        t.insert(parts[parts.len() - 1].to_string(), value);
+        let last = parts[parts.len() - 1].to_string();
+        if raw == "none" {
+            t.remove(&last);
+        } else {
+            t.insert(last, value);
+        }
         Ok(())
     }
 
     /// Display names of gun and pellet.
     pub fn names(&self) -> (String, String) {
         let name = |s: &Source| {
-            s.table.get("name").and_then(|v| v.as_str()).unwrap_or(&s.origin).to_string()
+            s.table
+                .get("name")
+                .and_then(|v| v.as_str())
+                .unwrap_or(&s.origin)
+                .to_string()
         };
         (name(&self.gun), name(&self.pellet))
     }

@@ -23,12 +23,28 @@ impl HybridSystem for Hybrid<'_> {
     fn roots(&self, mode: &Mode, _t: f64, y: &[f64], g: &mut [f64]) {
         self.0.roots(mode, y, g)
     }
-    fn on_root(&self, mode: &Mode, which: usize, t: f64, y: &mut [f64]) -> std::result::Result<Jump<Mode>, String> {
-        let tr = self.0.apply_root(mode, which, t, y).map_err(|e| e.to_string())?;
-        Ok(Jump { mode: tr.mode, label: tr.kind.as_str(), terminal: tr.terminal })
+    fn on_root(
+        &self,
+        mode: &Mode,
+        which: usize,
+        t: f64,
+        y: &mut [f64],
+    ) -> std::result::Result<Jump<Mode>, String> {
+        let tr = self
+            .0
+            .apply_root(mode, which, t, y)
+            .map_err(|e| e.to_string())?;
+        Ok(Jump {
+            mode: tr.mode,
+            label: tr.kind.as_str(),
+            terminal: tr.terminal,
+        })
     }
     fn check(&self, mode: &Mode, t: f64, y: &[f64]) -> std::result::Result<(), String> {
-        self.0.check_state(mode, t, y).map_err(|e| e.to_string())
+        self.0.check_state(mode, t, y).map_err(|e| match e {
+            airgun_model::ModelError::InvalidState { what, .. } => what,
+            other => other.to_string(),
+        })
     }
 }
 
@@ -48,7 +64,9 @@ pub const DEFAULT_EULER_DT: f64 = 2e-8;
 
 impl Default for Integrator {
     fn default() -> Self {
-        Integrator::Euler { dt: DEFAULT_EULER_DT }
+        Integrator::Euler {
+            dt: DEFAULT_EULER_DT,
+        }
     }
 }
 
@@ -139,14 +157,27 @@ impl Budget {
             .rows()
             .iter()
             .zip(b.rows())
-            .map(|(s, e)| EnergyRow { group: s.0.into(), row: s.1.into(), start: s.2, end: e.2 })
+            .map(|(s, e)| EnergyRow {
+                group: s.0.into(),
+                row: s.1.into(),
+                start: s.2,
+                end: e.2,
+            })
             .collect();
-        Self { rows, start_total: a.total(), end_total: b.total(), closure: b.total() - a.total() }
+        Self {
+            rows,
+            start_total: a.total(),
+            end_total: b.total(),
+            closure: b.total() - a.total(),
+        }
     }
 
     /// Value of one row at the end, J.
     pub fn end(&self, group: &str, row: &str) -> f64 {
-        self.rows.iter().find(|r| r.group == group && r.row == row).map_or(f64::NAN, |r| r.end)
+        self.rows
+            .iter()
+            .find(|r| r.group == group && r.row == row)
+            .map_or(f64::NAN, |r| r.end)
     }
 }
 
@@ -222,7 +253,10 @@ pub struct ShotSettings {
 
 impl Default for ShotSettings {
     fn default() -> Self {
-        Self { integrator: Integrator::default(), t_end: 0.05 }
+        Self {
+            integrator: Integrator::default(),
+            t_end: 0.05,
+        }
     }
 }
 
@@ -243,7 +277,11 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
     let sys = Hybrid(model);
     let sol = match settings.integrator {
         Integrator::Euler { dt } => {
-            let s = EulerSettings { dt, t_end: settings.t_end, ..EulerSettings::default() };
+            let s = EulerSettings {
+                dt,
+                t_end: settings.t_end,
+                ..EulerSettings::default()
+            };
             euler(&sys, 0.0, &y0, mode0, &s, observe)?
         }
     };
@@ -251,7 +289,9 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
     let outcome = match sol.stop {
         StopReason::Terminal("muzzle_exit") => Outcome::MuzzleExit,
         StopReason::Terminal(_) => Outcome::PelletStopped,
-        StopReason::TimeLimit if sol.mode.pellet == PelletMode::Seated => Outcome::PelletNeverStarted,
+        StopReason::TimeLimit if sol.mode.pellet == PelletMode::Seated => {
+            Outcome::PelletNeverStarted
+        }
         StopReason::TimeLimit => Outcome::TimeLimit,
     };
     let end_ledger = model.energies(&sol.mode, &sol.y);
@@ -263,7 +303,14 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
         exit_time: sol.t,
         pellet_travel: sol.y[l.x_b()],
         piston_travel: model.piston_travel(sol.y[l.x(l.n)]),
-        events: sol.events.iter().map(|e| EventRecord { kind: e.label.into(), time: e.t }).collect(),
+        events: sol
+            .events
+            .iter()
+            .map(|e| EventRecord {
+                kind: e.label.into(),
+                time: e.t,
+            })
+            .collect(),
         peaks,
         energy: Budget::new(&start_ledger, &end_ledger),
         stats: ShotStats::from(&sol.stats),

@@ -1,0 +1,124 @@
+//! The `airgun` binary: benchmark output, JSON shape and exit codes.
+
+use std::process::Command;
+
+fn airgun(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_airgun"))
+        .args(args)
+        .output()
+        .expect("run airgun")
+}
+
+#[test]
+fn json_shot_has_the_documented_fields() {
+    let out = airgun(&["shot", "--json", "--dt", "8e-8", "--elements", "10"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let mv = v["muzzle_velocity"].as_f64().unwrap();
+    assert!(mv > 150.0 && mv < 300.0, "muzzle velocity {mv}");
+    assert!(v["exit_time"].as_f64().unwrap() > 0.0);
+    let events = v["events"].as_array().unwrap();
+    assert_eq!(events.first().unwrap()["kind"], "pellet_start");
+    assert_eq!(events.last().unwrap()["kind"], "muzzle_exit");
+    assert!(events.iter().all(|e| e["time"].as_f64().is_some()));
+    assert!(v["peaks"]["chamber_pressure"]["value"].as_f64().unwrap() > 1e7);
+    assert!(v["peaks"]["breech_temperature"]["value"].as_f64().unwrap() > 1000.0);
+    let rows = v["energy"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 17);
+    assert!(v["energy"]["closure"].as_f64().unwrap().abs() < 0.05);
+    assert!(v["stats"]["steps"].as_u64().unwrap() > 1000);
+    assert!(v["stats"]["wall_time_s"].as_f64().is_some());
+}
+
+#[test]
+fn text_shot_reports_velocity_timeline_peaks_and_budget() {
+    let out = airgun(&["shot", "--dt", "8e-8", "--barrel-length", "0.2032"]);
+    assert!(out.status.success());
+    let s = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        "muzzle velocity",
+        "ft/s",
+        "ft-lbf",
+        "pellet start",
+        "chamber",
+        "closure",
+        "barrel 0.2032 m",
+    ] {
+        assert!(s.contains(needle), "missing `{needle}` in\n{s}");
+    }
+}
+
+#[test]
+fn bad_input_exits_non_zero_with_a_clear_message() {
+    for (args, needle) in [
+        (
+            vec!["shot", "--set", "chamber.port_diameter_mm=30"],
+            "chamber.port_diameter_mm = 30",
+        ),
+        (vec!["shot", "--set", "nonsense"], "expected KEY=VALUE"),
+        (vec!["shot", "--gun", "nope"], "unknown gun preset"),
+        (vec!["shot", "--dt=-1"], "dt = -1"),
+        (vec!["shot", "--elements", "0"], "model.elements = 0"),
+        (
+            vec!["shot", "--pellet", "/nonexistent/p.toml"],
+            "cannot read",
+        ),
+    ] {
+        let out = airgun(&args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(needle),
+            "{args:?}: stderr lacks `{needle}`: {err}"
+        );
+        assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    }
+}
+
+#[test]
+fn a_pellet_that_never_starts_ends_cleanly() {
+    let out = airgun(&[
+        "shot",
+        "--json",
+        "--dt",
+        "1e-7",
+        "--t-end",
+        "0.02",
+        "--set",
+        "pellet.breaking_force_kgf=1000",
+    ]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"], "pellet_never_started");
+}
+
+#[test]
+fn a_pellet_that_stops_in_the_barrel_ends_cleanly() {
+    let out = airgun(&[
+        "shot",
+        "--json",
+        "--dt",
+        "1e-7",
+        "--barrel-length",
+        "2",
+        "--elements",
+        "5",
+        "--set",
+        "pellet.elastic_friction_kgf=1.5",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"], "pellet_stopped");
+    assert_eq!(
+        v["events"].as_array().unwrap().last().unwrap()["kind"],
+        "pellet_stop"
+    );
+}

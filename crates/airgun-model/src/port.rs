@@ -166,15 +166,23 @@ mod tests {
 
     #[test]
     fn choked_flux_matches_closed_form() {
-        let law = PortLaw::new(G, R, 1.0, 1e-4);
         let (pu, tu) = (4.0e6, 900.0);
         // Closed form: p_u sqrt(gamma / (R T_u)) (2/(gamma+1))^((gamma+1)/(2(gamma-1))).
         let exact =
             pu * (G / (R * tu)).sqrt() * (2.0 / (G + 1.0)).powf((G + 1.0) / (2.0 * (G - 1.0)));
-        for pl in [1.0e5, 1.0e6, 2.0e6] {
-            let f = law.flow(pu, tu, pl, 300.0, 1004.0);
-            assert_relative_eq!(f.mass_flow, exact, max_relative = 1e-8);
-            assert_relative_eq!(f.mach, 1.0, max_relative = 1e-12);
+        // Unregularised: exact. Regularised with width d: low by d^2 / (4 x*^2), x* = 1 - r*.
+        let xs = 1.0 - (2.0 / (G + 1.0)).powf(G / (G - 1.0));
+        for (d, tol) in [(0.0, 1e-13), (1e-4, 1e-8 / (4.0 * xs * xs) + 1e-13)] {
+            let law = PortLaw::new(G, R, 1.0, d);
+            for pl in [1.0e5, 1.0e6, 2.0e6] {
+                let f = law.flow(pu, tu, pl, 300.0, 1004.0);
+                assert!(
+                    ((f.mass_flow - exact) / exact).abs() <= tol,
+                    "d = {d}: {} vs {exact}",
+                    f.mass_flow
+                );
+                assert_relative_eq!(f.mach, 1.0, max_relative = 1e-12);
+            }
         }
     }
 

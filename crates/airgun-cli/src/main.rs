@@ -71,6 +71,13 @@ struct ShotArgs {
     /// `--set pellet.mass_g=0.6` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Write the firing cycle (piston, pellet, pressures, temperatures, Mach)
+    /// as CSV to this file.
+    #[arg(long, value_name = "FILE")]
+    trace: Option<std::path::PathBuf>,
+    /// Sample interval of --trace, s.
+    #[arg(long, default_value_t = 1e-5)]
+    trace_interval: f64,
     /// Print one JSON object instead of the report.
     #[arg(long)]
     json: bool,
@@ -114,9 +121,16 @@ fn shot(a: ShotArgs) -> Result<()> {
     let integrator = match a.integrator {
         IntegratorArg::Euler => Integrator::Euler { dt: a.dt },
     };
+    if a.trace.is_some() && !(a.trace_interval.is_finite() && a.trace_interval > 0.0) {
+        anyhow::bail!(
+            "--trace-interval = {} is out of range: must be > 0 s",
+            a.trace_interval
+        );
+    }
     let settings = ShotSettings {
         integrator,
         t_end: a.t_end,
+        sample_interval: a.trace.as_ref().map(|_| a.trace_interval),
     };
     let shot = fire(&model, &settings).with_context(|| match settings.integrator {
         Integrator::Euler { dt } => format!(
@@ -125,6 +139,14 @@ fn shot(a: ShotArgs) -> Result<()> {
             airgun::DEFAULT_EULER_DT
         ),
     })?;
+    if let Some(path) = &a.trace {
+        let mut csv = airgun::Sample::HEADER.join(",") + "\n";
+        for s in &shot.trace {
+            let row: Vec<String> = s.values().iter().map(|v| format!("{v:.9e}")).collect();
+            csv += &(row.join(",") + "\n");
+        }
+        std::fs::write(path, csv).with_context(|| format!("cannot write {}", path.display()))?;
+    }
     if a.json {
         println!("{}", report::json(&setup, &model, &settings, &shot)?);
     } else {

@@ -16,6 +16,6 @@ pub use airgun_solve as solve;
 pub use error::{Error, Result};
 pub use setup::{Setup, GUN_PRESETS, PELLET_PRESETS};
 pub use shot::{
-    fire, Budget, EnergyRow, EventRecord, Hybrid, Integrator, Outcome, Peak, Peaks, Shot,
+    fire, Budget, EnergyRow, EventRecord, Hybrid, Integrator, Outcome, Peak, Peaks, Sample, Shot,
     ShotSettings, ShotStats, DEFAULT_EULER_DT,
 };

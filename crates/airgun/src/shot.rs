@@ -237,9 +237,68 @@ pub struct Shot {
     pub energy: Budget,
     /// Work counters.
     pub stats: ShotStats,
+    /// Samples of the firing cycle (empty unless requested).
+    #[serde(skip)]
+    pub trace: Vec<Sample>,
     /// Final state vector (layout of [`airgun_model::Layout`]).
     #[serde(skip)]
     pub final_state: Vec<f64>,
+}
+
+/// One sample of the firing cycle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Piston travel from the cocked position, m.
+    pub piston_travel: f64,
+    /// Piston velocity, m/s.
+    pub piston_velocity: f64,
+    /// Pellet travel, m.
+    pub pellet_travel: f64,
+    /// Pellet velocity, m/s.
+    pub pellet_velocity: f64,
+    /// Chamber pressure, Pa.
+    pub chamber_pressure: f64,
+    /// Chamber temperature, K.
+    pub chamber_temperature: f64,
+    /// Breech pressure, Pa.
+    pub breech_pressure: f64,
+    /// Breech temperature, K.
+    pub breech_temperature: f64,
+    /// Signed port Mach number (negative: flow back into the chamber).
+    pub port_mach: f64,
+}
+
+impl Sample {
+    /// Column names of [`Sample::values`], with units.
+    pub const HEADER: [&'static str; 10] = [
+        "t_s",
+        "piston_travel_m",
+        "piston_velocity_m_s",
+        "pellet_travel_m",
+        "pellet_velocity_m_s",
+        "chamber_pressure_pa",
+        "chamber_temperature_k",
+        "breech_pressure_pa",
+        "breech_temperature_k",
+        "port_mach",
+    ];
+    /// The values in the order of [`Sample::HEADER`].
+    pub fn values(&self) -> [f64; 10] {
+        [
+            self.t,
+            self.piston_travel,
+            self.piston_velocity,
+            self.pellet_travel,
+            self.pellet_velocity,
+            self.chamber_pressure,
+            self.chamber_temperature,
+            self.breech_pressure,
+            self.breech_temperature,
+            self.port_mach,
+        ]
+    }
 }
 
 /// Shot settings.
@@ -249,6 +308,9 @@ pub struct ShotSettings {
     pub integrator: Integrator,
     /// Time limit, s. Default 0.05 (the firing cycle lasts about 10 ms).
     pub t_end: f64,
+    /// Record a [`Sample`] at most this often, s (and at every mode change);
+    /// `None` records nothing. Default `None`.
+    pub sample_interval: Option<f64>,
 }
 
 impl Default for ShotSettings {
@@ -256,6 +318,7 @@ impl Default for ShotSettings {
         Self {
             integrator: Integrator::default(),
             t_end: 0.05,
+            sample_interval: None,
         }
     }
 }
@@ -266,8 +329,30 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
     let mode0 = model.initial_mode(&y0);
     let start_ledger = model.energies(&mode0, &y0);
     let mut peaks = Peaks::default();
+    let mut trace = Vec::new();
+    let mut next_sample = 0.0;
+    let mut last_mode = mode0;
+    let l = model.layout;
     let observe = |t: f64, y: &[f64], m: &Mode| {
         let b = model.border_at(m, y);
+        if let Some(dt) = settings.sample_interval {
+            if t >= next_sample || *m != last_mode {
+                next_sample = t + dt;
+                last_mode = *m;
+                trace.push(Sample {
+                    t,
+                    piston_travel: model.piston_travel(y[l.x(l.n)]),
+                    piston_velocity: y[l.v(l.n)],
+                    pellet_travel: y[l.x_b()],
+                    pellet_velocity: y[l.v_b()],
+                    chamber_pressure: b.p_c,
+                    chamber_temperature: b.t_c,
+                    breech_pressure: b.p_b,
+                    breech_temperature: b.t_b,
+                    port_mach: b.flow.mach,
+                });
+            }
+        }
         peaks.chamber_pressure.update(b.p_c, t);
         peaks.chamber_temperature.update(b.t_c, t);
         peaks.breech_pressure.update(b.p_b, t);
@@ -285,7 +370,6 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
             euler(&sys, 0.0, &y0, mode0, &s, observe)?
         }
     };
-    let l = model.layout;
     let outcome = match sol.stop {
         StopReason::Terminal("muzzle_exit") => Outcome::MuzzleExit,
         StopReason::Terminal(_) => Outcome::PelletStopped,
@@ -314,6 +398,7 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
         peaks,
         energy: Budget::new(&start_ledger, &end_ledger),
         stats: ShotStats::from(&sol.stats),
+        trace,
         final_state: sol.y,
     })
 }

@@ -34,6 +34,7 @@ fn closure(dt: f64) -> f64 {
         &ShotSettings {
             integrator: Integrator::Euler { dt },
             t_end: 0.05,
+            ..ShotSettings::default()
         },
     )
     .unwrap();

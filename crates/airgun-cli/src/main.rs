@@ -2,6 +2,7 @@
 
 mod report;
 
+use airgun::solve::{LinearSolverKind, Method};
 use airgun::{fire, Integrator, Setup, ShotSettings};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -39,6 +40,24 @@ enum SpringArg {
 enum IntegratorArg {
     /// The paper's explicit Euler with a fixed step (--dt).
     Euler,
+    /// Variable-order BDF (diffsol), implicit.
+    Bdf,
+    /// TR-BDF2 (diffsol), implicit, 2nd order.
+    Trbdf2,
+    /// ESDIRK34 (diffsol), implicit, 3rd order.
+    Esdirk34,
+    /// Tsitouras 5(4) (diffsol), explicit.
+    Tsit45,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LinearArg {
+    /// Dense nalgebra LU.
+    Dense,
+    /// faer sparse LU.
+    Sparse,
+    /// Banded LU of the spring block with a dense Schur complement for the border.
+    Bordered,
 }
 
 #[derive(clap::Args)]
@@ -64,6 +83,16 @@ struct ShotArgs {
     /// Euler step, s.
     #[arg(long, default_value_t = airgun::DEFAULT_EULER_DT)]
     dt: f64,
+    /// Relative tolerance of the adaptive integrators.
+    #[arg(long, default_value_t = 1e-8)]
+    rtol: f64,
+    /// Absolute tolerance of the adaptive integrators, in units of each state
+    /// component's scale (see the model documentation); default: --rtol.
+    #[arg(long)]
+    atol: Option<f64>,
+    /// Linear solver of the implicit integrators.
+    #[arg(long, value_enum, default_value = "bordered")]
+    linear_solver: LinearArg,
     /// Time limit of the shot, s.
     #[arg(long, default_value_t = 0.05)]
     t_end: f64,
@@ -120,6 +149,21 @@ fn shot(a: ShotArgs) -> Result<()> {
     let model = setup.model()?;
     let integrator = match a.integrator {
         IntegratorArg::Euler => Integrator::Euler { dt: a.dt },
+        other => Integrator::Adaptive {
+            method: match other {
+                IntegratorArg::Bdf => Method::Bdf,
+                IntegratorArg::Trbdf2 => Method::TrBdf2,
+                IntegratorArg::Esdirk34 => Method::Esdirk34,
+                _ => Method::Tsit45,
+            },
+            linear_solver: match a.linear_solver {
+                LinearArg::Dense => LinearSolverKind::Dense,
+                LinearArg::Sparse => LinearSolverKind::Sparse,
+                LinearArg::Bordered => LinearSolverKind::Bordered,
+            },
+            rtol: a.rtol,
+            atol: a.atol.unwrap_or(a.rtol),
+        },
     };
     if a.trace.is_some() && !(a.trace_interval.is_finite() && a.trace_interval > 0.0) {
         anyhow::bail!(
@@ -137,6 +181,10 @@ fn shot(a: ShotArgs) -> Result<()> {
             "the shot failed (explicit Euler is only stable for small steps; \
              dt = {dt:e} s may be too large, the default is {:e} s)",
             airgun::DEFAULT_EULER_DT
+        ),
+        ref other => format!(
+            "the shot failed with {} (try a tighter --rtol or another --integrator)",
+            other.describe()
         ),
     })?;
     if let Some(path) = &a.trace {

@@ -2,7 +2,7 @@
 
 use airgun::model::{Model, SpringModel};
 use airgun::units::{to_fps, to_ft_lbf, KPA};
-use airgun::{Integrator, Outcome, Setup, Shot, ShotSettings, GUN_PRESETS, PELLET_PRESETS};
+use airgun::{Outcome, Setup, Shot, ShotSettings, GUN_PRESETS, PELLET_PRESETS};
 use std::fmt::Write;
 
 fn spring_name(m: &Model) -> String {
@@ -14,9 +14,7 @@ fn spring_name(m: &Model) -> String {
 }
 
 fn integrator_name(s: &ShotSettings) -> String {
-    match s.integrator {
-        Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
-    }
+    s.integrator.describe()
 }
 
 /// The text report.

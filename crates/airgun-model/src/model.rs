@@ -171,6 +171,34 @@ impl Model {
         x_n - self.c.x_s0
     }
 
+    /// Typical magnitude of every state component, in the component's unit:
+    /// spring positions the stroke (m), spring velocities the speed of the
+    /// piston node carrying all the spring energy (m/s), gas masses and
+    /// energies their initial chamber values (kg, J), pellet travel the barrel
+    /// length (m), pellet velocity the speed carrying a quarter of the spring
+    /// energy (m/s), ledger quadratures the spring energy (J). Integrators scale
+    /// absolute tolerances by these.
+    pub fn scales(&self) -> Vec<f64> {
+        let l = self.layout;
+        let c = &self.c;
+        let y0 = self.initial_state();
+        let e0 = self.gun.spring.cocked_energy(c.stroke);
+        let v_spring = (2.0 * e0 / c.m_last).sqrt();
+        let v_pellet = (0.5 * e0 / c.m_b).sqrt();
+        let mut s = vec![e0; l.dim()];
+        for i in 1..=l.n {
+            s[l.x(i)] = c.stroke;
+            s[l.v(i)] = v_spring;
+        }
+        s[l.m_c()] = y0[l.m_c()];
+        s[l.u_c()] = y0[l.u_c()];
+        s[l.m_b()] = y0[l.m_c()];
+        s[l.e_b()] = y0[l.u_c()];
+        s[l.x_b()] = c.l_m;
+        s[l.v_b()] = v_pellet;
+        s
+    }
+
     /// The cocked, resting state at t = 0: uniformly compressed spring, all
     /// velocities zero, chamber and breech gas at atmospheric conditions.
     pub fn initial_state(&self) -> Vec<f64> {

@@ -33,6 +33,16 @@ pub enum SolveError {
         /// The system's description.
         what: String,
     },
+    /// The integrator itself failed (step size underflow, Newton failures, ...).
+    #[error("the integrator failed at t = {t:.6e} s after {steps} steps: {what}")]
+    Integrator {
+        /// Time, s.
+        t: f64,
+        /// Steps taken so far.
+        steps: u64,
+        /// The integrator's message.
+        what: String,
+    },
     /// The step budget was exhausted.
     #[error("step limit of {max_steps} steps reached at t = {t:.6e} s")]
     StepLimit {

@@ -40,6 +40,15 @@ pub trait HybridSystem {
     ) -> Result<Jump<Self::Mode>, String>;
     /// Reject states the system cannot represent (checked after every step).
     fn check(&self, mode: &Self::Mode, t: f64, y: &[f64]) -> Result<(), String>;
+    /// Sparsity pattern of `df/dy` as `(row, col)` pairs, valid in every mode.
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)>;
+    /// Values of `df/dy` in the order of [`HybridSystem::jacobian_pattern`].
+    fn jacobian(&self, mode: &Self::Mode, t: f64, y: &[f64], vals: &mut [f64]);
+    /// Typical magnitude of each state component; absolute tolerances are
+    /// given in these units. Default: all ones.
+    fn scales(&self) -> Vec<f64> {
+        vec![1.0; self.dim()]
+    }
 }
 
 /// One event on the timeline.

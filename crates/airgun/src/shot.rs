@@ -3,7 +3,10 @@
 
 use crate::error::Result;
 use airgun_model::{root, Ledger, Mode, Model, PelletMode};
-use airgun_solve::{euler, EulerSettings, HybridSystem, Jump, Stats, StopReason};
+use airgun_solve::{
+    adaptive, euler, AdaptiveSettings, EulerSettings, HybridSystem, Jump, LinearSolverKind, Method,
+    Stats, StopReason,
+};
 use serde::Serialize;
 
 /// The model seen by the generic integrators.
@@ -40,6 +43,15 @@ impl HybridSystem for Hybrid<'_> {
             terminal: tr.terminal,
         })
     }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        self.0.jacobian_pattern()
+    }
+    fn jacobian(&self, mode: &Mode, t: f64, y: &[f64], vals: &mut [f64]) {
+        self.0.jacobian(mode, t, y, vals)
+    }
+    fn scales(&self) -> Vec<f64> {
+        self.0.scales()
+    }
     fn check(&self, mode: &Mode, t: f64, y: &[f64]) -> std::result::Result<(), String> {
         self.0.check_state(mode, t, y).map_err(|e| match e {
             airgun_model::ModelError::InvalidState { what, .. } => what,
@@ -56,6 +68,49 @@ pub enum Integrator {
         /// Step, s.
         dt: f64,
     },
+    /// An adaptive diffsol method with its tolerances and linear solver.
+    Adaptive {
+        /// Method.
+        method: Method,
+        /// Linear solver of the implicit methods.
+        linear_solver: LinearSolverKind,
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
+    },
+}
+
+impl Integrator {
+    /// BDF with the bordered linear solver at `rtol = atol = tol`.
+    pub fn bdf(tol: f64) -> Self {
+        Integrator::Adaptive {
+            method: Method::Bdf,
+            linear_solver: LinearSolverKind::Bordered,
+            rtol: tol,
+            atol: tol,
+        }
+    }
+
+    /// A short human-readable description.
+    pub fn describe(&self) -> String {
+        match self {
+            Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
+            Integrator::Adaptive {
+                method,
+                linear_solver,
+                rtol,
+                atol,
+            } => {
+                let ls = if method.is_implicit() {
+                    format!(", {linear_solver:?} linear solver").to_lowercase()
+                } else {
+                    String::new()
+                };
+                format!("{method:?}, rtol = {rtol:e}, atol = {atol:e}{ls}")
+            }
+        }
+    }
 }
 
 /// Default Euler step, s: the benchmark muzzle velocity is converged to
@@ -368,6 +423,22 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
                 ..EulerSettings::default()
             };
             euler(&sys, 0.0, &y0, mode0, &s, observe)?
+        }
+        Integrator::Adaptive {
+            method,
+            linear_solver,
+            rtol,
+            atol,
+        } => {
+            let s = AdaptiveSettings {
+                method,
+                linear_solver,
+                rtol,
+                atol,
+                t_end: settings.t_end,
+                ..AdaptiveSettings::default()
+            };
+            adaptive(&sys, 0.0, &y0, mode0, &s, observe)?
         }
     };
     let outcome = match sol.stop {

@@ -1,0 +1,313 @@
+//! Banded LU factorisation with partial pivoting (the algorithm of LAPACK's
+//! `gbtrf`/`gbtrs`), in column-band storage.
+
+#![allow(clippy::needless_range_loop)] // index arithmetic mirrors the band layout
+
+/// LU factors of a `k x k` band matrix with `kl` sub- and `ku` super-diagonals.
+#[derive(Clone, Debug, Default)]
+pub struct BandLu {
+    k: usize,
+    kl: usize,
+    /// Upper bandwidth of U after pivoting: ku + kl.
+    ku2: usize,
+    /// Leading dimension: kl + ku2 + 1 values per column.
+    ld: usize,
+    ab: Vec<f64>,
+    piv: Vec<usize>,
+}
+
+impl BandLu {
+    /// A zero band matrix of size `k` with the given bandwidths.
+    pub fn new(k: usize, kl: usize, ku: usize) -> Self {
+        let ku2 = ku + kl;
+        let ld = kl + ku2 + 1;
+        Self {
+            k,
+            kl,
+            ku2,
+            ld,
+            ab: vec![0.0; ld * k],
+            piv: vec![0; k],
+        }
+    }
+
+    #[inline(always)]
+    fn idx(&self, i: usize, j: usize) -> usize {
+        (i + self.ku2 - j) + j * self.ld
+    }
+
+    /// Zero all entries.
+    pub fn clear(&mut self) {
+        self.ab.fill(0.0);
+    }
+
+    /// Add `v` at `(i, j)`; the entry must lie within the band.
+    #[inline(always)]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        debug_assert!(j <= i + self.ku2 - self.kl && i <= j + self.kl);
+        let p = self.idx(i, j);
+        self.ab[p] += v;
+    }
+
+    /// Factorise in place. Returns the column of a zero pivot on failure.
+    pub fn factor(&mut self) -> Result<(), usize> {
+        let (k, kl, ku2) = (self.k, self.kl, self.ku2);
+        for j in 0..k {
+            let last = (j + kl).min(k - 1);
+            let mut p = j;
+            let mut best = self.ab[self.idx(j, j)].abs();
+            for i in j + 1..=last {
+                let v = self.ab[self.idx(i, j)].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if best == 0.0 || !best.is_finite() {
+                return Err(j);
+            }
+            self.piv[j] = p;
+            let cend = (j + ku2).min(k - 1);
+            if p != j {
+                for c in j..=cend {
+                    let (a, b) = (self.idx(j, c), self.idx(p, c));
+                    self.ab.swap(a, b);
+                }
+            }
+            let d = self.ab[self.idx(j, j)];
+            for i in j + 1..=last {
+                let li = self.idx(i, j);
+                let l = self.ab[li] / d;
+                self.ab[li] = l;
+                if l != 0.0 {
+                    for c in j + 1..=cend {
+                        let (ic, jc) = (self.idx(i, c), self.idx(j, c));
+                        self.ab[ic] -= l * self.ab[jc];
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve `A x = b` in place with the factors.
+    pub fn solve(&self, b: &mut [f64]) {
+        let (k, kl, ku2) = (self.k, self.kl, self.ku2);
+        for j in 0..k {
+            let p = self.piv[j];
+            if p != j {
+                b.swap(j, p);
+            }
+            let bj = b[j];
+            if bj != 0.0 {
+                for i in j + 1..=(j + kl).min(k - 1) {
+                    b[i] -= self.ab[self.idx(i, j)] * bj;
+                }
+            }
+        }
+        for j in (0..k).rev() {
+            b[j] /= self.ab[self.idx(j, j)];
+            let bj = b[j];
+            if bj != 0.0 {
+                for i in j.saturating_sub(ku2)..j {
+                    b[i] -= self.ab[self.idx(i, j)] * bj;
+                }
+            }
+        }
+    }
+
+    /// Solve `A^T x = b` in place with the factors.
+    pub fn solve_transpose(&self, b: &mut [f64]) {
+        let (k, kl, ku2) = (self.k, self.kl, self.ku2);
+        // U^T z = b
+        for j in 0..k {
+            let mut s = b[j];
+            for i in j.saturating_sub(ku2)..j {
+                s -= self.ab[self.idx(i, j)] * b[i];
+            }
+            b[j] = s / self.ab[self.idx(j, j)];
+        }
+        // L^T w = z, then undo the row interchanges.
+        for j in (0..k).rev() {
+            let mut s = b[j];
+            for i in j + 1..=(j + kl).min(k - 1) {
+                s -= self.ab[self.idx(i, j)] * b[i];
+            }
+            b[j] = s;
+            let p = self.piv[j];
+            if p != j {
+                b.swap(j, p);
+            }
+        }
+    }
+}
+
+/// Dense LU with partial pivoting for the small Schur complement (row-major).
+#[derive(Clone, Debug, Default)]
+pub struct DenseLu {
+    n: usize,
+    a: Vec<f64>,
+    piv: Vec<usize>,
+}
+
+impl DenseLu {
+    /// Factorise the row-major `n x n` matrix `a`. Returns the column of a zero pivot.
+    pub fn factor(n: usize, mut a: Vec<f64>) -> Result<Self, usize> {
+        let mut piv = vec![0; n];
+        for j in 0..n {
+            let mut p = j;
+            for i in j + 1..n {
+                if a[i * n + j].abs() > a[p * n + j].abs() {
+                    p = i;
+                }
+            }
+            let d = a[p * n + j];
+            if d == 0.0 || !d.is_finite() {
+                return Err(j);
+            }
+            piv[j] = p;
+            if p != j {
+                for c in 0..n {
+                    a.swap(j * n + c, p * n + c);
+                }
+            }
+            for i in j + 1..n {
+                let l = a[i * n + j] / d;
+                a[i * n + j] = l;
+                for c in j + 1..n {
+                    a[i * n + c] -= l * a[j * n + c];
+                }
+            }
+        }
+        Ok(Self { n, a, piv })
+    }
+
+    /// Solve `A x = b` in place.
+    pub fn solve(&self, b: &mut [f64]) {
+        let n = self.n;
+        for j in 0..n {
+            b.swap(j, self.piv[j]);
+        }
+        for i in 0..n {
+            let mut s = b[i];
+            for c in 0..i {
+                s -= self.a[i * n + c] * b[c];
+            }
+            b[i] = s;
+        }
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            for c in i + 1..n {
+                s -= self.a[i * n + c] * b[c];
+            }
+            b[i] = s / self.a[i * n + i];
+        }
+    }
+
+    /// Solve `A^T x = b` in place.
+    pub fn solve_transpose(&self, b: &mut [f64]) {
+        let n = self.n;
+        for i in 0..n {
+            let mut s = b[i];
+            for c in 0..i {
+                s -= self.a[c * n + i] * b[c];
+            }
+            b[i] = s / self.a[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            for c in i + 1..n {
+                s -= self.a[c * n + i] * b[c];
+            }
+            b[i] = s;
+        }
+        for j in (0..n).rev() {
+            b.swap(j, self.piv[j]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seeded pseudo-random number in [-1, 1) (xorshift).
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    fn dense_band(k: usize, kl: usize, ku: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        let mut a = vec![0.0; k * k];
+        for i in 0..k {
+            for j in i.saturating_sub(kl)..=(i + ku).min(k - 1) {
+                // Small diagonal so that pivoting is exercised.
+                a[i * k + j] = rng(&mut s) + if i == j { 0.01 } else { 0.0 };
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn band_lu_solves_and_transposes_against_dense_products() {
+        for &(k, kl, ku) in &[(1, 0, 0), (7, 3, 1), (40, 2, 5), (33, 9, 9)] {
+            let a = dense_band(k, kl, ku, 0x9e37_79b9 + k as u64);
+            let mut lu = BandLu::new(k, kl, ku);
+            for i in 0..k {
+                for j in 0..k {
+                    if a[i * k + j] != 0.0 {
+                        lu.add(i, j, a[i * k + j]);
+                    }
+                }
+            }
+            lu.factor().unwrap();
+            let x: Vec<f64> = (0..k).map(|i| (i as f64 * 0.37).sin() + 0.5).collect();
+            let mut b: Vec<f64> = (0..k)
+                .map(|i| (0..k).map(|j| a[i * k + j] * x[j]).sum())
+                .collect();
+            lu.solve(&mut b);
+            let mut bt: Vec<f64> = (0..k)
+                .map(|i| (0..k).map(|j| a[j * k + i] * x[j]).sum())
+                .collect();
+            lu.solve_transpose(&mut bt);
+            for i in 0..k {
+                assert!(
+                    (b[i] - x[i]).abs() < 1e-9,
+                    "k={k} solve {i}: {} vs {}",
+                    b[i],
+                    x[i]
+                );
+                assert!(
+                    (bt[i] - x[i]).abs() < 1e-9,
+                    "k={k} transpose {i}: {} vs {}",
+                    bt[i],
+                    x[i]
+                );
+            }
+            let d = DenseLu::factor(k, a.clone()).unwrap();
+            let mut b: Vec<f64> = (0..k)
+                .map(|i| (0..k).map(|j| a[i * k + j] * x[j]).sum())
+                .collect();
+            d.solve(&mut b);
+            let mut bt: Vec<f64> = (0..k)
+                .map(|i| (0..k).map(|j| a[j * k + i] * x[j]).sum())
+                .collect();
+            d.solve_transpose(&mut bt);
+            for i in 0..k {
+                assert!((b[i] - x[i]).abs() < 1e-9 && (bt[i] - x[i]).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn singular_matrices_are_reported() {
+        let mut lu = BandLu::new(3, 1, 1);
+        lu.add(0, 0, 1.0);
+        lu.add(1, 1, 1.0);
+        assert_eq!(lu.factor(), Err(2));
+        assert!(DenseLu::factor(2, vec![1.0, 2.0, 2.0, 4.0]).is_err());
+    }
+}

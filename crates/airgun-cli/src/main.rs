@@ -78,18 +78,18 @@ struct ShotArgs {
     #[arg(long, value_enum)]
     spring: Option<SpringArg>,
     /// Integrator.
-    #[arg(long, value_enum, default_value = "euler")]
+    #[arg(long, value_enum, default_value = "bdf")]
     integrator: IntegratorArg,
     /// Euler step, s.
     #[arg(long, default_value_t = airgun::DEFAULT_EULER_DT)]
     dt: f64,
     /// Relative tolerance of the adaptive integrators.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = airgun::DEFAULT_RTOL)]
     rtol: f64,
     /// Absolute tolerance of the adaptive integrators, in units of each state
-    /// component's scale (see the model documentation); default: --rtol.
-    #[arg(long)]
-    atol: Option<f64>,
+    /// component's scale (see the model documentation).
+    #[arg(long, default_value_t = airgun::DEFAULT_ATOL)]
+    atol: f64,
     /// Linear solver of the implicit integrators.
     #[arg(long, value_enum, default_value = "bordered")]
     linear_solver: LinearArg,
@@ -162,7 +162,7 @@ fn shot(a: ShotArgs) -> Result<()> {
                 LinearArg::Bordered => LinearSolverKind::Bordered,
             },
             rtol: a.rtol,
-            atol: a.atol.unwrap_or(a.rtol),
+            atol: a.atol,
         },
     };
     if a.trace.is_some() && !(a.trace_interval.is_finite() && a.trace_interval > 0.0) {

@@ -174,7 +174,8 @@ impl Model {
     /// Typical magnitude of every state component, in the component's unit:
     /// spring positions the stroke (m), spring velocities the speed of the
     /// piston node carrying all the spring energy (m/s), gas masses and
-    /// energies their initial chamber values (kg, J), pellet travel the barrel
+    /// energies their initial values (kg, J; the breech starts tiny and its
+    /// tolerance must protect that), pellet travel the barrel
     /// length (m), pellet velocity the speed carrying a quarter of the spring
     /// energy (m/s), ledger quadratures the spring energy (J). Integrators scale
     /// absolute tolerances by these.
@@ -192,8 +193,8 @@ impl Model {
         }
         s[l.m_c()] = y0[l.m_c()];
         s[l.u_c()] = y0[l.u_c()];
-        s[l.m_b()] = y0[l.m_c()];
-        s[l.e_b()] = y0[l.u_c()];
+        s[l.m_b()] = y0[l.m_b()];
+        s[l.e_b()] = y0[l.e_b()];
         s[l.x_b()] = c.l_m;
         s[l.v_b()] = v_pellet;
         s

@@ -296,7 +296,9 @@ pub struct Options {
     /// Which pressure loads the skirt (EQ 47). Default absolute.
     pub skirt_pressure: SkirtPressure,
     /// Relative pressure difference below which the square-root port law is
-    /// regularised, dimensionless (MODEL-NOTES 7). Default 1e-4.
+    /// regularised, dimensionless (MODEL-NOTES 7). Default 1e-6: the benchmark
+    /// muzzle velocity changes by about 1e-8 relative between 1e-6 and the
+    /// unregularised law (see the integrator tests).
     pub flow_regularisation: f64,
     /// Velocity scale of the smoothed Coulomb friction of spring elements and
     /// guide, m/s. Default 1e-3. (Piston seal friction is exact Coulomb.)
@@ -314,7 +316,7 @@ impl Default for Options {
             restitution: 0.0,
             breech_kinetic_energy: false,
             skirt_pressure: SkirtPressure::default(),
-            flow_regularisation: 1e-4,
+            flow_regularisation: 1e-6,
             spring_friction_velocity: 1e-3,
             vented_chamber: false,
         }

@@ -221,7 +221,7 @@ where
     let mut g_prev = vec![0.0; nr];
     let mut y = solver.state().y.clone_as_vec();
     let mut dy = vec![0.0; y.len()];
-    sys.roots(&mode, solver.state().t, &y, &mut g_prev);
+    let mut y_prev = y.clone();
     observe(solver.state().t, &y, &mode);
     let steps = |s: &Solver| s.get_statistics().number_of_steps as u64;
     solver
@@ -241,19 +241,20 @@ where
                         steps: steps(&solver),
                         what,
                     })?;
-                sys.roots(&mode, t, &y, &mut g_prev);
                 observe(t, &y, &mode);
+                y_prev.copy_from_slice(&y);
                 if reason == OdeSolverStopReason::TstopReached {
                     break StopReason::TimeLimit;
                 }
             }
             OdeSolverStopReason::RootFound(t_root, which) => {
+                sys.roots(&mode, t_root, &y_prev, &mut g_prev);
                 if g_prev[which] <= 0.0 {
                     // A crossing from below: not an event of this mode. Accept the step.
                     let t = solver.state().t;
                     y = solver.state().y.clone_as_vec();
-                    sys.roots(&mode, t, &y, &mut g_prev);
                     observe(t, &y, &mode);
+                    y_prev.copy_from_slice(&y);
                     continue;
                 }
                 solver
@@ -281,8 +282,8 @@ where
                     st.y.copy_from(&M::V::from_slice(&y, ctx.clone()));
                     st.dy.copy_from(&M::V::from_slice(&dy, ctx));
                 }
-                sys.roots(&mode, t_root, &y, &mut g_prev);
                 observe(t_root, &y, &mode);
+                y_prev.copy_from_slice(&y);
             }
         }
     };
@@ -293,6 +294,7 @@ where
         rhs_evals: 0,
         jacobian_evals: 0,
         factorisations: st.number_of_linear_solver_setups as u64,
+        newton_iterations: st.number_of_nonlinear_solver_iterations as u64,
         newton_failures: st.number_of_nonlinear_solver_fails as u64,
         root_evals: 0,
         wall_time_s: 0.0,

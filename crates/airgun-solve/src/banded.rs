@@ -14,6 +14,8 @@ pub struct BandLu {
     ld: usize,
     ab: Vec<f64>,
     piv: Vec<usize>,
+    /// Reciprocals of the pivots.
+    inv: Vec<f64>,
 }
 
 impl BandLu {
@@ -28,6 +30,7 @@ impl BandLu {
             ld,
             ab: vec![0.0; ld * k],
             piv: vec![0; k],
+            inv: vec![0.0; k],
         }
     }
 
@@ -51,38 +54,44 @@ impl BandLu {
 
     /// Factorise in place. Returns the column of a zero pivot on failure.
     pub fn factor(&mut self) -> Result<(), usize> {
-        let (k, kl, ku2) = (self.k, self.kl, self.ku2);
+        let (k, kl, ku2, ld) = (self.k, self.kl, self.ku2, self.ld);
         for j in 0..k {
-            let last = (j + kl).min(k - 1);
-            let mut p = j;
-            let mut best = self.ab[self.idx(j, j)].abs();
-            for i in j + 1..=last {
-                let v = self.ab[self.idx(i, j)].abs();
-                if v > best {
-                    best = v;
-                    p = i;
+            let nsub = kl.min(k - 1 - j);
+            let col = j * ld + ku2; // offset of the diagonal of column j
+            let mut p = 0;
+            let mut best = self.ab[col].abs();
+            for (q, v) in self.ab[col + 1..=col + nsub].iter().enumerate() {
+                if v.abs() > best {
+                    best = v.abs();
+                    p = q + 1;
                 }
             }
             if best == 0.0 || !best.is_finite() {
                 return Err(j);
             }
-            self.piv[j] = p;
-            let cend = (j + ku2).min(k - 1);
-            if p != j {
-                for c in j..=cend {
-                    let (a, b) = (self.idx(j, c), self.idx(p, c));
-                    self.ab.swap(a, b);
+            self.piv[j] = j + p;
+            let ncols = ku2.min(k - 1 - j);
+            if p != 0 {
+                // Swap rows j and j + p in columns j..=j + ncols.
+                for c in 0..=ncols {
+                    let base = (j + c) * ld + ku2 - c;
+                    self.ab.swap(base, base + p);
                 }
             }
-            let d = self.ab[self.idx(j, j)];
-            for i in j + 1..=last {
-                let li = self.idx(i, j);
-                let l = self.ab[li] / d;
-                self.ab[li] = l;
-                if l != 0.0 {
-                    for c in j + 1..=cend {
-                        let (ic, jc) = (self.idx(i, c), self.idx(j, c));
-                        self.ab[ic] -= l * self.ab[jc];
+            let d = 1.0 / self.ab[col];
+            self.inv[j] = d;
+            for v in self.ab[col + 1..=col + nsub].iter_mut() {
+                *v *= d;
+            }
+            for c in 1..=ncols {
+                // Column j + c: rows j..=j + nsub start at offset ku2 - c.
+                let base = (j + c) * ld + ku2 - c;
+                let u = self.ab[base];
+                if u != 0.0 {
+                    let (left, right) = self.ab.split_at_mut(base + 1);
+                    let l = &left[col + 1..=col + nsub];
+                    for (x, &li) in right[..nsub].iter_mut().zip(l) {
+                        *x -= li * u;
                     }
                 }
             }
@@ -92,25 +101,31 @@ impl BandLu {
 
     /// Solve `A x = b` in place with the factors.
     pub fn solve(&self, b: &mut [f64]) {
-        let (k, kl, ku2) = (self.k, self.kl, self.ku2);
+        let (k, kl, ku2, ld) = (self.k, self.kl, self.ku2, self.ld);
         for j in 0..k {
             let p = self.piv[j];
             if p != j {
                 b.swap(j, p);
             }
             let bj = b[j];
-            if bj != 0.0 {
-                for i in j + 1..=(j + kl).min(k - 1) {
-                    b[i] -= self.ab[self.idx(i, j)] * bj;
+            let nsub = kl.min(k - 1 - j);
+            if bj != 0.0 && nsub > 0 {
+                let col = j * ld + ku2;
+                let l = &self.ab[col + 1..=col + nsub];
+                for (x, &li) in b[j + 1..=j + nsub].iter_mut().zip(l) {
+                    *x -= li * bj;
                 }
             }
         }
         for j in (0..k).rev() {
-            b[j] /= self.ab[self.idx(j, j)];
+            let col = j * ld + ku2;
+            b[j] *= self.inv[j];
             let bj = b[j];
-            if bj != 0.0 {
-                for i in j.saturating_sub(ku2)..j {
-                    b[i] -= self.ab[self.idx(i, j)] * bj;
+            let nsup = ku2.min(j);
+            if bj != 0.0 && nsup > 0 {
+                let u = &self.ab[col - nsup..col];
+                for (x, &ui) in b[j - nsup..j].iter_mut().zip(u) {
+                    *x -= ui * bj;
                 }
             }
         }
@@ -118,22 +133,22 @@ impl BandLu {
 
     /// Solve `A^T x = b` in place with the factors.
     pub fn solve_transpose(&self, b: &mut [f64]) {
-        let (k, kl, ku2) = (self.k, self.kl, self.ku2);
+        let (k, kl, ku2, ld) = (self.k, self.kl, self.ku2, self.ld);
         // U^T z = b
         for j in 0..k {
-            let mut s = b[j];
-            for i in j.saturating_sub(ku2)..j {
-                s -= self.ab[self.idx(i, j)] * b[i];
-            }
-            b[j] = s / self.ab[self.idx(j, j)];
+            let col = j * ld + ku2;
+            let nsup = ku2.min(j);
+            let u = &self.ab[col - nsup..col];
+            let s: f64 = u.iter().zip(&b[j - nsup..j]).map(|(a, x)| a * x).sum();
+            b[j] = (b[j] - s) * self.inv[j];
         }
         // L^T w = z, then undo the row interchanges.
         for j in (0..k).rev() {
-            let mut s = b[j];
-            for i in j + 1..=(j + kl).min(k - 1) {
-                s -= self.ab[self.idx(i, j)] * b[i];
-            }
-            b[j] = s;
+            let col = j * ld + ku2;
+            let nsub = kl.min(k - 1 - j);
+            let l = &self.ab[col + 1..=col + nsub];
+            let s: f64 = l.iter().zip(&b[j + 1..=j + nsub]).map(|(a, x)| a * x).sum();
+            b[j] -= s;
             let p = self.piv[j];
             if p != j {
                 b.swap(j, p);
@@ -309,5 +324,27 @@ mod tests {
         lu.add(1, 1, 1.0);
         assert_eq!(lu.factor(), Err(2));
         assert!(DenseLu::factor(2, vec![1.0, 2.0, 2.0, 4.0]).is_err());
+    }
+}
+#[cfg(test)]
+mod timing {
+    #[test]
+    #[ignore]
+    fn time_solve() {
+        let (k, kl, ku) = (85, 7, 5);
+        let mut lu = super::BandLu::new(k, kl, ku);
+        for i in 0..k {
+            for j in i.saturating_sub(kl)..=(i + ku).min(k - 1) {
+                lu.add(i, j, if i == j { 4.0 } else { 0.3 });
+            }
+        }
+        lu.factor().unwrap();
+        let mut b = vec![1.0; k];
+        let t = std::time::Instant::now();
+        for _ in 0..100_000 {
+            lu.solve(&mut b);
+            b[0] += 1.0;
+        }
+        eprintln!("{} ns per solve", t.elapsed().as_nanos() / 100_000);
     }
 }

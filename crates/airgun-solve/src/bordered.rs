@@ -6,9 +6,11 @@
 //! [`MAX_BAND`], `C`, `R` sparse couplings and `D` a dense border. `S` is
 //! factorised by banded LU with partial pivoting, the Schur complement
 //! `D - R S^{-1} C` by dense LU. The split `k` is found from the sparsity
-//! pattern alone: the longest leading block whose entries all lie within
-//! `MAX_BAND` of the diagonal. Cost per factorisation `O(k kl (kl + ku))` plus
-//! one banded solve per nonzero column of `C`; per solve `O(k (kl + ku))`.
+//! pattern alone: for each bandwidth limit `w <= MAX_BAND`, the longest leading
+//! block whose entries all lie within `w` of the diagonal; the limit with the
+//! least work per solve wins. Cost per factorisation `O(k kl (kl + ku))` plus
+//! one banded solve per nonzero column of `C`; per solve `O(k (kl + ku))` plus
+//! the dense border.
 
 use crate::banded::{BandLu, DenseLu};
 use diffsol::{FaerContext, FaerSparseMat, FaerVec, LaError, Matrix, MatrixCommon, Vector};
@@ -52,10 +54,55 @@ impl BorderedLu {
         (self.layout.k, self.layout.kl, self.layout.ku)
     }
 
-    fn plan(n: usize, entries: &[(usize, usize)]) -> Layout {
+    /// Factorise the `n x n` matrix given by `(row, col)` entries and values
+    /// (duplicates add up), outside diffsol.
+    pub fn from_triplets(
+        n: usize,
+        entries: &[(usize, usize)],
+        values: &[f64],
+    ) -> Result<Self, String> {
+        let idx: Vec<(usize, usize)> = {
+            let mut v = entries.to_vec();
+            v.extend((0..n).map(|i| (i, i)));
+            v
+        };
+        let mut vals = values.to_vec();
+        vals.resize(idx.len(), 0.0);
+        let a = Mat::try_from_triplets(n, n, idx, vals, FaerContext::default())
+            .map_err(|e| e.to_string())?;
+        let mut s = Self::default();
+        s.install(a);
+        s.factor()?;
+        Ok(s)
+    }
+
+    /// Solve `A x = b` in place with the factors of [`BorderedLu::from_triplets`].
+    pub fn solve_slice_in_place(&self, b: &mut [f64]) {
+        self.solve_slice(b)
+    }
+
+    fn install(&mut self, a: Mat) {
+        let n = a.nrows();
+        let entries: Vec<(usize, usize)> = {
+            let m = &a.inner()[0];
+            let (cp, ri) = (m.symbolic().col_ptr(), m.symbolic().row_idx());
+            (0..n)
+                .flat_map(|c| (cp[c]..cp[c + 1]).map(move |p| (ri[p], c)))
+                .collect()
+        };
+        self.layout = Self::plan(n, &entries);
+        let l = &self.layout;
+        self.band = BandLu::new(l.k, l.kl, l.ku);
+        self.x = vec![vec![0.0; l.k]; l.c_cols.len()];
+        self.a = Some(a);
+        self.failed = None;
+    }
+
+    /// The split for one bandwidth limit `w`.
+    fn plan_for(n: usize, entries: &[(usize, usize)], w: usize) -> Layout {
         let mut k = n;
         for &(r, c) in entries {
-            if r.abs_diff(c) > MAX_BAND {
+            if r.abs_diff(c) > w {
                 k = k.min(r.max(c));
             }
         }
@@ -81,6 +128,24 @@ impl BorderedLu {
             ku,
             c_cols,
         }
+    }
+
+    /// Work of one solve with a layout (multiply-adds), used to choose it.
+    fn solve_cost(l: &Layout, entries: &[(usize, usize)]) -> usize {
+        let nb = l.n - l.k;
+        let r_nnz = entries
+            .iter()
+            .filter(|&&(r, c)| r >= l.k && c < l.k)
+            .count();
+        l.k * (2 * l.kl + l.ku + 1) + nb * nb + r_nnz + l.c_cols.len() * l.k
+    }
+
+    /// Choose the bandwidth limit (at most [`MAX_BAND`]) that minimises the solve work.
+    fn plan(n: usize, entries: &[(usize, usize)]) -> Layout {
+        (1..=MAX_BAND)
+            .map(|w| Self::plan_for(n, entries, w))
+            .min_by_key(|l| Self::solve_cost(l, entries))
+            .expect("at least one candidate")
     }
 
     fn factor(&mut self) -> Result<(), String> {

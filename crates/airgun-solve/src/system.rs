@@ -84,6 +84,8 @@ pub struct Stats {
     pub jacobian_evals: u64,
     /// Matrix factorisations.
     pub factorisations: u64,
+    /// Newton iterations.
+    pub newton_iterations: u64,
     /// Failed Newton iterations.
     pub newton_failures: u64,
     /// Root-function evaluations.

@@ -17,5 +17,5 @@ pub use error::{Error, Result};
 pub use setup::{Setup, GUN_PRESETS, PELLET_PRESETS};
 pub use shot::{
     fire, Budget, EnergyRow, EventRecord, Hybrid, Integrator, Outcome, Peak, Peaks, Sample, Shot,
-    ShotSettings, ShotStats, DEFAULT_EULER_DT,
+    ShotSettings, ShotStats, DEFAULT_ATOL, DEFAULT_EULER_DT, DEFAULT_RTOL,
 };

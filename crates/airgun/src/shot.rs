@@ -117,10 +117,20 @@ impl Integrator {
 /// better than 0.1% with it (see the README for the measurement).
 pub const DEFAULT_EULER_DT: f64 = 2e-8;
 
+/// Default relative tolerance: with [`DEFAULT_ATOL`] the benchmark muzzle
+/// velocity is within 1e-6 of its converged value.
+pub const DEFAULT_RTOL: f64 = 1e-8;
+/// Default absolute tolerance, in units of [`airgun_model::Model::scales`].
+pub const DEFAULT_ATOL: f64 = 1e-6;
+
 impl Default for Integrator {
+    /// BDF with the bordered linear solver at [`DEFAULT_RTOL`] and [`DEFAULT_ATOL`].
     fn default() -> Self {
-        Integrator::Euler {
-            dt: DEFAULT_EULER_DT,
+        Integrator::Adaptive {
+            method: Method::Bdf,
+            linear_solver: LinearSolverKind::Bordered,
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
         }
     }
 }
@@ -249,6 +259,8 @@ pub struct ShotStats {
     pub jacobian_evals: u64,
     /// Factorisations.
     pub factorisations: u64,
+    /// Newton iterations.
+    pub newton_iterations: u64,
     /// Newton failures.
     pub newton_failures: u64,
     /// Wall time of the integration, s.
@@ -263,6 +275,7 @@ impl From<&Stats> for ShotStats {
             rhs_evals: s.rhs_evals,
             jacobian_evals: s.jacobian_evals,
             factorisations: s.factorisations,
+            newton_iterations: s.newton_iterations,
             newton_failures: s.newton_failures,
             wall_time_s: s.wall_time_s,
         }

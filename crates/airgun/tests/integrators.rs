@@ -1,0 +1,146 @@
+//! Accuracy of the integrators on the benchmark shot: agreement at tight
+//! tolerance, Euler's convergence, energy closure, independence of the port
+//! regularisation width, and identical answers from every linear solver.
+
+mod common;
+
+use airgun::model::Model;
+use airgun::solve::{LinearSolverKind, Method};
+use airgun::{fire, Integrator, Outcome, Shot, ShotSettings};
+use common::model_with;
+
+fn shot(m: &Model, integrator: Integrator) -> Shot {
+    let s = ShotSettings {
+        integrator,
+        ..ShotSettings::default()
+    };
+    let shot = fire(m, &s).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(shot.outcome, Outcome::MuzzleExit);
+    shot
+}
+
+fn adaptive(method: Method, tol: f64) -> Integrator {
+    Integrator::Adaptive {
+        method,
+        linear_solver: LinearSolverKind::Bordered,
+        rtol: tol,
+        atol: tol,
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+#[test]
+fn adaptive_integrators_agree_at_tight_tolerance_and_close_the_budget() {
+    let m = model_with(&[]);
+    let runs = [
+        (Method::Bdf, 1e-10),
+        (Method::Esdirk34, 1e-10),
+        (Method::TrBdf2, 1e-11),
+        (Method::Tsit45, 1e-9),
+    ];
+    let shots: Vec<(Method, Shot)> = runs
+        .iter()
+        .map(|&(me, tol)| (me, shot(&m, adaptive(me, tol))))
+        .collect();
+    for (ma, a) in &shots {
+        for (mb, b) in &shots {
+            let r = rel(a.muzzle_velocity, b.muzzle_velocity);
+            assert!(
+                r < 1e-6,
+                "{ma:?} {} vs {mb:?} {}: {r:e}",
+                a.muzzle_velocity,
+                b.muzzle_velocity
+            );
+        }
+        if ma.is_implicit() {
+            assert!(
+                a.energy.closure.abs() < 1e-6,
+                "{ma:?} closure {} J",
+                a.energy.closure
+            );
+        }
+    }
+}
+
+#[test]
+fn euler_converges_to_the_adaptive_value_by_richardson_extrapolation() {
+    let m = model_with(&[]);
+    let reference = shot(&m, adaptive(Method::Bdf, 1e-10)).muzzle_velocity;
+    let v1 = shot(&m, Integrator::Euler { dt: 2e-8 }).muzzle_velocity;
+    let v2 = shot(&m, Integrator::Euler { dt: 1e-8 }).muzzle_velocity;
+    assert!(
+        rel(v2, reference) < rel(v1, reference),
+        "Euler error does not shrink"
+    );
+    // First order: the extrapolated value 2 v(h/2) - v(h) is far closer than either.
+    let richardson = 2.0 * v2 - v1;
+    assert!(
+        rel(richardson, reference) < 2e-6,
+        "Richardson {richardson} vs {reference}"
+    );
+    assert!(rel(richardson, reference) < 0.2 * rel(v2, reference));
+}
+
+#[test]
+fn muzzle_velocity_does_not_depend_on_a_small_regularisation_width() {
+    let widths = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7];
+    let v: Vec<f64> = widths
+        .iter()
+        .map(|d| {
+            let m = model_with(&[&format!("model.flow_regularisation={d}")]);
+            shot(&m, adaptive(Method::Bdf, 1e-10)).muzzle_velocity
+        })
+        .collect();
+    let diffs: Vec<f64> = v.windows(2).map(|w| rel(w[0], w[1])).collect();
+    for d in diffs.windows(2) {
+        assert!(d[1] < 0.5 * d[0], "differences do not shrink: {diffs:?}");
+    }
+    assert!(*diffs.last().unwrap() < 1e-7, "{diffs:?}");
+}
+
+#[test]
+fn the_bordered_solver_gives_the_same_answers_as_dense_and_sparse_lu() {
+    let m = model_with(&[]);
+    // Rounding differences between the factorisations steer the step-size
+    // controller slightly differently, so whole shots agree to the integration
+    // error; at tight tolerance that is 1e-9 (measured: about 5e-11).
+    let run = |linear_solver| {
+        let i = Integrator::Adaptive {
+            method: Method::Bdf,
+            linear_solver,
+            rtol: 1e-10,
+            atol: 1e-10,
+        };
+        shot(&m, i)
+    };
+    let dense = run(LinearSolverKind::Dense);
+    for ls in [LinearSolverKind::Sparse, LinearSolverKind::Bordered] {
+        let s = run(ls);
+        assert!(
+            rel(s.muzzle_velocity, dense.muzzle_velocity) < 1e-9,
+            "{ls:?}"
+        );
+        assert!(
+            (s.energy.closure - dense.energy.closure).abs() < 1e-7,
+            "{ls:?}"
+        );
+        let kinds = |s: &Shot| s.events.iter().map(|e| e.kind.clone()).collect::<Vec<_>>();
+        assert_eq!(kinds(&s), kinds(&dense));
+    }
+}
+
+#[test]
+fn the_default_integrator_is_converged_to_one_part_in_a_million() {
+    let m = model_with(&[]);
+    let reference = shot(&m, adaptive(Method::Bdf, 1e-11)).muzzle_velocity;
+    let default = shot(&m, Integrator::default());
+    assert!(rel(default.muzzle_velocity, reference) < 1e-6);
+    assert!(
+        default.stats.steps > 0
+            && default.stats.jacobian_evals > 0
+            && default.stats.factorisations > 0
+    );
+}

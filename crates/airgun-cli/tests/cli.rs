@@ -11,7 +11,7 @@ fn airgun(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn json_shot_has_the_documented_fields() {
-    let out = airgun(&["shot", "--json", "--dt", "8e-8", "--elements", "10"]);
+    let out = airgun(&["shot", "--json", "--elements", "10"]);
     assert!(
         out.status.success(),
         "{}",
@@ -30,13 +30,14 @@ fn json_shot_has_the_documented_fields() {
     let rows = v["energy"]["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 17);
     assert!(v["energy"]["closure"].as_f64().unwrap().abs() < 0.05);
-    assert!(v["stats"]["steps"].as_u64().unwrap() > 1000);
+    assert!(v["stats"]["steps"].as_u64().unwrap() > 100);
+    assert!(v["stats"]["jacobian_evals"].as_u64().unwrap() > 0);
     assert!(v["stats"]["wall_time_s"].as_f64().is_some());
 }
 
 #[test]
 fn text_shot_reports_velocity_timeline_peaks_and_budget() {
-    let out = airgun(&["shot", "--dt", "8e-8", "--barrel-length", "0.2032"]);
+    let out = airgun(&["shot", "--barrel-length", "0.2032"]);
     assert!(out.status.success());
     let s = String::from_utf8(out.stdout).unwrap();
     for needle in [
@@ -61,7 +62,12 @@ fn bad_input_exits_non_zero_with_a_clear_message() {
         ),
         (vec!["shot", "--set", "nonsense"], "expected KEY=VALUE"),
         (vec!["shot", "--gun", "nope"], "unknown gun preset"),
-        (vec!["shot", "--dt=-1"], "dt = -1"),
+        (vec!["shot", "--integrator", "euler", "--dt=-1"], "dt = -1"),
+        (vec!["shot", "--rtol=-1"], "rtol = -1"),
+        (
+            vec!["shot", "--integrator", "euler", "--dt", "1e-5"],
+            "dt = 1e-5 s may be too large",
+        ),
         (vec!["shot", "--elements", "0"], "model.elements = 0"),
         (
             vec!["shot", "--pellet", "/nonexistent/p.toml"],

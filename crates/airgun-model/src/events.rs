@@ -274,39 +274,49 @@ impl Model {
         })
     }
 
-    /// Check that a state is physically meaningful.
+    /// Check that a state is physically meaningful: finite, positive gas
+    /// masses and energies, a chamber volume left (so pressures and
+    /// temperatures are positive). Cheap: called after every step.
     pub fn check_state(&self, mode: &Mode, t: f64, y: &[f64]) -> Result<()> {
         let l = self.layout;
+        let c = &self.c;
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
             return Err(ModelError::InvalidState {
                 t,
                 what: format!("state component {i} is {}", y[i]),
             });
         }
-        let b = self.border_at(mode, y);
         let bad = |what: &str, v: f64| {
             Err(ModelError::InvalidState {
                 t,
                 what: format!("{what} = {v:e}"),
             })
         };
-        if y[l.m_c()] <= 0.0 {
-            return bad("chamber gas mass (kg)", y[l.m_c()]);
+        let checks = [
+            ("chamber gas mass (kg)", y[l.m_c()]),
+            ("chamber gas energy (J)", y[l.u_c()]),
+            ("breech gas mass (kg)", y[l.m_b()]),
+            ("breech gas energy (J)", y[l.e_b()]),
+        ];
+        for (what, v) in checks {
+            if v <= 0.0 {
+                return bad(what, v);
+            }
         }
-        if y[l.m_b()] <= 0.0 {
-            return bad("breech gas mass (kg)", y[l.m_b()]);
+        let x_p = self.piston_travel(y[l.x(l.n)]);
+        let v_c = c.a_p * (c.stroke + c.delta - x_p) + c.v_ch;
+        if v_c <= 0.0 {
+            return bad("chamber volume (m^3)", v_c);
         }
-        if !(b.p_c > 0.0 && b.t_c > 0.0) {
-            return bad(
-                "chamber pressure (Pa) / temperature (K)",
-                if b.p_c > 0.0 { b.t_c } else { b.p_c },
-            );
-        }
-        if !(b.p_b > 0.0 && b.t_b > 0.0) {
-            return bad(
-                "breech pressure (Pa) / temperature (K)",
-                if b.p_b > 0.0 { b.t_b } else { b.p_b },
-            );
+        if c.breech_ke || c.channel == crate::params::ChannelApprox::Discharge {
+            // These options derive U_b and T_c less directly: check them.
+            let b = self.border_at(mode, y);
+            if !(b.u_b > 0.0 && b.t_c > 0.0) {
+                return bad(
+                    "breech internal energy (J) / chamber temperature (K)",
+                    b.u_b.min(b.t_c),
+                );
+            }
         }
         Ok(())
     }

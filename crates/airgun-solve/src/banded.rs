@@ -326,25 +326,3 @@ mod tests {
         assert!(DenseLu::factor(2, vec![1.0, 2.0, 2.0, 4.0]).is_err());
     }
 }
-#[cfg(test)]
-mod timing {
-    #[test]
-    #[ignore]
-    fn time_solve() {
-        let (k, kl, ku) = (85, 7, 5);
-        let mut lu = super::BandLu::new(k, kl, ku);
-        for i in 0..k {
-            for j in i.saturating_sub(kl)..=(i + ku).min(k - 1) {
-                lu.add(i, j, if i == j { 4.0 } else { 0.3 });
-            }
-        }
-        lu.factor().unwrap();
-        let mut b = vec![1.0; k];
-        let t = std::time::Instant::now();
-        for _ in 0..100_000 {
-            lu.solve(&mut b);
-            b[0] += 1.0;
-        }
-        eprintln!("{} ns per solve", t.elapsed().as_nanos() / 100_000);
-    }
-}

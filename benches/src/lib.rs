@@ -1,0 +1,50 @@
+//! Shared setups of the benchmarks: the benchmark shot with a given element
+//! count and the integrator settings the speed targets refer to.
+
+use airgun::model::Model;
+use airgun::solve::{LinearSolverKind, Method};
+use airgun::{fire, Integrator, Setup, Shot, ShotSettings};
+
+/// The benchmark shot (RS2, 0.670 g pellet, 0.3556 m barrel) with `n` elements.
+pub fn benchmark_model(n: usize) -> Model {
+    let mut s = Setup::benchmark();
+    s.set(&format!("model.elements={n}")).expect("valid key");
+    s.model().expect("valid model")
+}
+
+/// An adaptive integrator.
+pub fn adaptive(
+    method: Method,
+    linear_solver: LinearSolverKind,
+    rtol: f64,
+    atol: f64,
+) -> Integrator {
+    Integrator::Adaptive {
+        method,
+        linear_solver,
+        rtol,
+        atol,
+    }
+}
+
+/// The best integrator at 1e-6 relative accuracy in muzzle velocity (40 elements).
+pub fn best_at_1e6() -> Integrator {
+    adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-8, 1e-6)
+}
+
+/// Euler at the step whose budget closure matches the paper's 0.0033 J.
+pub const EULER_PAPER_DT: f64 = 2.4e-8;
+
+/// The adaptive settings whose closure is at or below the paper's 0.0033 J.
+pub fn adaptive_at_paper_closure() -> Integrator {
+    adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-4)
+}
+
+/// Fire one shot.
+pub fn shoot(m: &Model, integrator: &Integrator) -> Shot {
+    let s = ShotSettings {
+        integrator: integrator.clone(),
+        ..ShotSettings::default()
+    };
+    fire(m, &s).expect("shot")
+}

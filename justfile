@@ -1,12 +1,20 @@
 # Recipes for the airgun workspace (https://github.com/casey/just).
 
-# Fire the benchmark shot.
+# Fire the benchmark shot (extra arguments go to `airgun shot`).
 shot *ARGS:
     cargo run --release -p airgun-cli -- shot {{ARGS}}
 
 # The test command of the README (what CI runs).
 test:
     cargo test --workspace
+
+# Regenerate validation/REPORT.md and validation/figures/ from the data and the model.
+validate:
+    cargo run --release -p airgun-cli -- validate --out validation
+
+# Criterion benchmarks of the integrators and of the validation.
+bench:
+    cargo bench -p airgun-benches
 
 # Everything CI checks.
 ci:

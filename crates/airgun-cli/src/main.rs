@@ -24,6 +24,19 @@ enum Command {
     Shot(ShotArgs),
     /// List the built-in presets.
     Presets,
+    /// Validate against the paper: calibrate, predict Table 2, compare Table 6,
+    /// peaks and spring models; write REPORT.md and figures.
+    Validate(ValidateArgs),
+}
+
+#[derive(clap::Args)]
+struct ValidateArgs {
+    /// Directory for REPORT.md and figures/.
+    #[arg(long, default_value = "validation")]
+    out: std::path::PathBuf,
+    /// Print one JSON object (calibrated coefficients, RMS, wall time) to stdout.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -120,11 +133,63 @@ fn main() {
             report::presets();
             Ok(())
         }
+        Command::Validate(args) => validate(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }
+}
+
+fn validate(a: ValidateArgs) -> Result<()> {
+    let start = std::time::Instant::now();
+    let v = airgun_validation::run()?;
+    let wall = start.elapsed().as_secs_f64();
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create {}", a.out.display()))?;
+    let report = a.out.join("REPORT.md");
+    std::fs::write(&report, airgun_validation::markdown(&v))
+        .with_context(|| format!("cannot write {}", report.display()))?;
+    airgun_validation::write_figures(&v, &a.out.join("figures"))?;
+    let c = &v.calibrations[0];
+    if a.json {
+        let pellets: Vec<serde_json::Value> = c
+            .fits
+            .iter()
+            .map(|f| {
+                serde_json::json!({
+                    "mass_g": f.mass_g,
+                    "coefficient": f.coefficient,
+                    "paper_coefficient": f.paper_coefficient,
+                    "rms": f.rms(),
+                })
+            })
+            .collect();
+        let out = serde_json::json!({
+            "pellets": pellets,
+            "rms": c.rms(),
+            "table4_rms": v.table4_rms,
+            "report": report.display().to_string(),
+            "wall_time_s": wall,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        for f in &c.fits {
+            println!(
+                "JSB {:.3} g: skirt friction {:.4} (Table 4: {:.3}), prediction RMS {:.2} m/s",
+                f.mass_g,
+                f.coefficient,
+                f.paper_coefficient,
+                f.rms()
+            );
+        }
+        println!(
+            "overall prediction RMS {:.2} m/s; report written to {} in {wall:.2} s",
+            c.rms(),
+            report.display()
+        );
+    }
+    Ok(())
 }
 
 fn shot(a: ShotArgs) -> Result<()> {

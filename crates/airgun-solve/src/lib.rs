@@ -4,6 +4,29 @@
 //! a set of ODEs `dy/dt = f(mode, t, y)` whose discrete `mode` changes when a
 //! root function crosses zero. The physics crate implements the trait through
 //! a thin adapter one layer up.
+//!
+//! * [`euler`]: fixed-step explicit Euler with events located by linear
+//!   interpolation inside the step (the paper's integrator).
+//! * [`adaptive`]: diffsol's BDF, TR-BDF2, ESDIRK34 and Tsit45 behind one
+//!   [`Method`] choice. The system supplies its Jacobian in full through a
+//!   fixed sparsity pattern ([`HybridSystem::jacobian_pattern`]), never probed,
+//!   because entries that appear only in some modes would be missed. Storage
+//!   and linear solver are chosen by [`LinearSolverKind`]: nalgebra dense LU,
+//!   faer sparse LU, or [`BorderedLu`] (banded LU of a leading block plus a
+//!   dense Schur complement of the border, found from the sparsity alone).
+//!
+//! Both return the same [`Solution`] with an event list and [`Stats`].
+//!
+//! # Adding an integrator
+//!
+//! Write a function with the signature of [`euler`] (system, initial time,
+//! state and mode, settings, observer) that steps the system, checks the
+//! root functions after each step (events fire when a root goes from positive
+//! to zero or below), calls [`HybridSystem::on_root`] at the located root time,
+//! continues in the returned mode and stops on a terminal jump; then add a
+//! variant to `airgun::Integrator` and to the CLI's `--integrator`. The
+//! integrator tests in `crates/airgun/tests/integrators.rs` show the checks a
+//! new method should pass.
 
 #![warn(missing_docs)]
 

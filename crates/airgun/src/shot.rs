@@ -314,7 +314,7 @@ pub struct Shot {
 }
 
 /// One sample of the firing cycle.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Sample {
     /// Time, s.
     pub t: f64,
@@ -339,6 +339,22 @@ pub struct Sample {
 }
 
 impl Sample {
+    fn of(model: &Model, t: f64, y: &[f64], b: &airgun_model::Border<f64>) -> Self {
+        let l = model.layout;
+        Sample {
+            t,
+            piston_travel: model.piston_travel(y[l.x(l.n)]),
+            piston_velocity: y[l.v(l.n)],
+            pellet_travel: y[l.x_b()],
+            pellet_velocity: y[l.v_b()],
+            chamber_pressure: b.p_c,
+            chamber_temperature: b.t_c,
+            breech_pressure: b.p_b,
+            breech_temperature: b.t_b,
+            port_mach: b.flow.mach,
+        }
+    }
+
     /// Column names of [`Sample::values`], with units.
     pub const HEADER: [&'static str; 10] = [
         "t_s",
@@ -400,25 +416,13 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
     let mut trace = Vec::new();
     let mut next_sample = 0.0;
     let mut last_mode = mode0;
-    let l = model.layout;
     let observe = |t: f64, y: &[f64], m: &Mode| {
         let b = model.border_at(m, y);
         if let Some(dt) = settings.sample_interval {
             if t >= next_sample || *m != last_mode {
                 next_sample = t + dt;
                 last_mode = *m;
-                trace.push(Sample {
-                    t,
-                    piston_travel: model.piston_travel(y[l.x(l.n)]),
-                    piston_velocity: y[l.v(l.n)],
-                    pellet_travel: y[l.x_b()],
-                    pellet_velocity: y[l.v_b()],
-                    chamber_pressure: b.p_c,
-                    chamber_temperature: b.t_c,
-                    breech_pressure: b.p_b,
-                    breech_temperature: b.t_b,
-                    port_mach: b.flow.mach,
-                });
+                trace.push(Sample::of(model, t, y, &b));
             }
         }
         peaks.chamber_pressure.update(b.p_c, t);
@@ -462,6 +466,15 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
         }
         StopReason::TimeLimit => Outcome::TimeLimit,
     };
+    if settings.sample_interval.is_some() && trace.last().is_none_or(|s| s.t < sol.t) {
+        trace.push(Sample::of(
+            model,
+            sol.t,
+            &sol.y,
+            &model.border_at(&sol.mode, &sol.y),
+        ));
+    }
+    let l = model.layout;
     let end_ledger = model.energies(&sol.mode, &sol.y);
     let v = sol.y[l.v_b()];
     Ok(Shot {

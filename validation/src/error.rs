@@ -1,0 +1,30 @@
+//! The error type of the validation crate.
+
+use thiserror::Error;
+
+/// What can go wrong while validating.
+#[derive(Debug, Error)]
+pub enum ValidationError {
+    /// A shot or an input failed.
+    #[error(transparent)]
+    Airgun(#[from] airgun::Error),
+    /// No coefficient in range reproduces the target velocity.
+    #[error("no skirt friction coefficient in [0, {max}] gives {target} m/s (closest: {best:.2} m/s)", max = crate::calibrate::COEFFICIENT_MAX)]
+    Unreachable {
+        /// Target velocity, m/s.
+        target: f64,
+        /// Velocity at the end of the search range, m/s.
+        best: f64,
+    },
+    /// Writing the report or a figure failed.
+    #[error("cannot write {path}: {message}")]
+    Write {
+        /// The path.
+        path: String,
+        /// The cause.
+        message: String,
+    },
+}
+
+/// Result alias of this crate.
+pub type Result<T> = std::result::Result<T, ValidationError>;

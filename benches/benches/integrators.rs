@@ -18,7 +18,7 @@ use std::time::Duration;
 fn shot40(c: &mut Criterion) {
     let m = benchmark_model(40);
     let mut g = c.benchmark_group("shot40");
-    g.measurement_time(Duration::from_secs(5));
+    g.sample_size(20).measurement_time(Duration::from_secs(5));
     let cases = [
         ("bdf_bordered", best_at_1e6()),
         ("bdf_sparse", adaptive(M::Bdf, L::Sparse, 1e-8, 1e-6)),

@@ -1,6 +1,7 @@
 //! `airgun`: internal ballistics of spring-piston airguns from the command line.
 
 mod report;
+mod sweep;
 
 use airgun::solve::{LinearSolverKind, Method};
 use airgun::{fire, Integrator, Setup, ShotSettings};
@@ -24,9 +25,31 @@ enum Command {
     Shot(ShotArgs),
     /// List the built-in presets.
     Presets,
+    /// Sweep input keys over a grid or list of values, in parallel, and write CSV
+    /// (one row per point; a failed point reports its error in its row).
+    Sweep(SweepArgs),
     /// Validate against the paper: calibrate, predict Table 2, compare Table 6,
     /// peaks and spring models; write REPORT.md and figures.
     Validate(ValidateArgs),
+}
+
+#[derive(clap::Args)]
+struct SweepArgs {
+    #[command(flatten)]
+    common: Common,
+    /// A grid axis `KEY=START:STOP:COUNT`, e.g. `chamber.port_diameter_mm=2:4:21`
+    /// (repeatable; several axes make a Cartesian grid).
+    #[arg(long = "range", value_name = "KEY=START:STOP:COUNT")]
+    ranges: Vec<String>,
+    /// A list axis `KEY=V1,V2,...`, e.g. `pellet.mass_g=0.510,0.547,0.670` (repeatable).
+    #[arg(long = "values", value_name = "KEY=V1,V2,...")]
+    lists: Vec<String>,
+    /// Write the CSV to this file instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    out: Option<std::path::PathBuf>,
+    /// Print one JSON object (the points and their results) instead of CSV.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(clap::Args)]
@@ -73,8 +96,9 @@ enum LinearArg {
     Bordered,
 }
 
+/// Options shared by `shot` and `sweep`: what to fire and how to integrate it.
 #[derive(clap::Args)]
-struct ShotArgs {
+struct Common {
     /// Gun: preset name or path to a TOML file.
     #[arg(long, default_value = "rs2")]
     gun: String,
@@ -113,6 +137,12 @@ struct ShotArgs {
     /// `--set pellet.mass_g=0.6` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+}
+
+#[derive(clap::Args)]
+struct ShotArgs {
+    #[command(flatten)]
+    common: Common,
     /// Write the firing cycle (piston, pellet, pressures, temperatures, Mach)
     /// as CSV to this file.
     #[arg(long, value_name = "FILE")]
@@ -134,6 +164,7 @@ fn main() {
             Ok(())
         }
         Command::Validate(args) => validate(args),
+        Command::Sweep(args) => sweep::run(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
@@ -192,7 +223,8 @@ fn validate(a: ValidateArgs) -> Result<()> {
     Ok(())
 }
 
-fn shot(a: ShotArgs) -> Result<()> {
+/// The setup and shot settings the common options describe.
+fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSettings)> {
     let mut setup = Setup::load(&a.gun, &a.pellet)?;
     if let Some(l) = a.barrel_length {
         setup.set(&format!("barrel.length_m={l}"))?;
@@ -211,7 +243,6 @@ fn shot(a: ShotArgs) -> Result<()> {
     for s in &a.set {
         setup.set(s)?;
     }
-    let model = setup.model()?;
     let integrator = match a.integrator {
         IntegratorArg::Euler => Integrator::Euler { dt: a.dt },
         other => Integrator::Adaptive {
@@ -230,17 +261,23 @@ fn shot(a: ShotArgs) -> Result<()> {
             atol: a.atol,
         },
     };
+    let settings = ShotSettings {
+        integrator,
+        t_end: a.t_end,
+        sample_interval,
+    };
+    Ok((setup, settings))
+}
+
+fn shot(a: ShotArgs) -> Result<()> {
     if a.trace.is_some() && !(a.trace_interval.is_finite() && a.trace_interval > 0.0) {
         anyhow::bail!(
             "--trace-interval = {} is out of range: must be > 0 s",
             a.trace_interval
         );
     }
-    let settings = ShotSettings {
-        integrator,
-        t_end: a.t_end,
-        sample_interval: a.trace.as_ref().map(|_| a.trace_interval),
-    };
+    let (setup, settings) = build(&a.common, a.trace.as_ref().map(|_| a.trace_interval))?;
+    let model = setup.model()?;
     let shot = fire(&model, &settings).with_context(|| match settings.integrator {
         Integrator::Euler { dt } => format!(
             "the shot failed (explicit Euler is only stable for small steps; \

@@ -9,6 +9,7 @@ mod error;
 pub mod input;
 mod setup;
 mod shot;
+pub mod sweep;
 pub mod units;
 
 pub use airgun_model as model;

@@ -1,0 +1,252 @@
+//! Parameter sweeps: a grid or list of values over any input key, fired in
+//! parallel on all cores. A failed point is reported in its row; it never
+//! aborts the sweep.
+
+use crate::error::{Error, Result};
+use crate::setup::Setup;
+use crate::shot::{fire, Outcome, ShotSettings};
+use rayon::prelude::*;
+
+/// One swept input key and its values (TOML literals, as for `--set`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// Input key, e.g. `chamber.port_diameter_mm`.
+    pub key: String,
+    /// Values in the order they are swept.
+    pub values: Vec<String>,
+}
+
+impl Axis {
+    /// `KEY=START:STOP:COUNT`, `COUNT >= 2` evenly spaced values including both ends.
+    pub fn range(spec: &str) -> Result<Self> {
+        let bad = |m: &str| Error::Invalid {
+            origin: format!("--range {spec}"),
+            message: m.into(),
+        };
+        let (key, r) = spec
+            .split_once('=')
+            .ok_or_else(|| bad("expected KEY=START:STOP:COUNT"))?;
+        let parts: Vec<&str> = r.split(':').collect();
+        if parts.len() != 3 {
+            return Err(bad(
+                "expected KEY=START:STOP:COUNT, e.g. chamber.port_diameter_mm=2:4:21",
+            ));
+        }
+        let num = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+        let (a, b) = match (num(parts[0]), num(parts[1])) {
+            (Some(a), Some(b)) => (a, b),
+            _ => return Err(bad("START and STOP must be finite numbers")),
+        };
+        let n: usize = parts[2]
+            .trim()
+            .parse()
+            .map_err(|_| bad("COUNT must be an integer"))?;
+        if !(2..=1_000_000).contains(&n) {
+            return Err(bad("COUNT must be between 2 and 1000000"));
+        }
+        let values = (0..n)
+            .map(|i| format!("{}", a + (b - a) * i as f64 / (n - 1) as f64))
+            .collect();
+        Ok(Self {
+            key: key.trim().into(),
+            values,
+        })
+    }
+
+    /// `KEY=V1,V2,...`.
+    pub fn list(spec: &str) -> Result<Self> {
+        let bad = |m: &str| Error::Invalid {
+            origin: format!("--values {spec}"),
+            message: m.into(),
+        };
+        let (key, r) = spec
+            .split_once('=')
+            .ok_or_else(|| bad("expected KEY=V1,V2,..."))?;
+        let values: Vec<String> = r.split(',').map(|v| v.trim().to_string()).collect();
+        if values.iter().any(|v| v.is_empty()) {
+            return Err(bad("empty value in the list"));
+        }
+        Ok(Self {
+            key: key.trim().into(),
+            values,
+        })
+    }
+}
+
+/// What one point of a sweep produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointResult {
+    /// Outcome of the shot.
+    pub outcome: Outcome,
+    /// Pellet velocity at the end, m/s.
+    pub muzzle_velocity: f64,
+    /// Pellet kinetic energy at the end, J.
+    pub muzzle_energy: f64,
+    /// End time, s.
+    pub exit_time: f64,
+    /// Peak chamber pressure, Pa.
+    pub peak_chamber_pressure: f64,
+    /// Peak breech pressure, Pa.
+    pub peak_breech_pressure: f64,
+    /// Peak chamber temperature, K.
+    pub peak_chamber_temperature: f64,
+    /// Energy-budget closure, J.
+    pub closure: f64,
+    /// Integrator steps.
+    pub steps: u64,
+}
+
+/// One point: its values (one per axis) and its result or error message.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    /// The value of each axis at this point.
+    pub values: Vec<String>,
+    /// The shot, or why it failed.
+    pub result: std::result::Result<PointResult, String>,
+}
+
+/// Every combination of the axes' values (the first axis varies slowest).
+pub fn grid(axes: &[Axis]) -> Vec<Vec<String>> {
+    let mut pts: Vec<Vec<String>> = vec![vec![]];
+    for a in axes {
+        pts = pts
+            .into_iter()
+            .flat_map(|p| {
+                a.values.iter().map(move |v| {
+                    let mut q = p.clone();
+                    q.push(v.clone());
+                    q
+                })
+            })
+            .collect();
+    }
+    pts
+}
+
+fn one(
+    base: &Setup,
+    axes: &[Axis],
+    values: &[String],
+    settings: &ShotSettings,
+) -> std::result::Result<PointResult, String> {
+    let mut s = base.clone();
+    for (a, v) in axes.iter().zip(values) {
+        s.set(&format!("{}={v}", a.key))
+            .map_err(|e| e.to_string())?;
+    }
+    let model = s.model().map_err(|e| e.to_string())?;
+    let shot = fire(&model, settings).map_err(|e| e.to_string())?;
+    Ok(PointResult {
+        outcome: shot.outcome,
+        muzzle_velocity: shot.muzzle_velocity,
+        muzzle_energy: shot.muzzle_energy,
+        exit_time: shot.exit_time,
+        peak_chamber_pressure: shot.peaks.chamber_pressure.value,
+        peak_breech_pressure: shot.peaks.breech_pressure.value,
+        peak_chamber_temperature: shot.peaks.chamber_temperature.value,
+        closure: shot.energy.closure,
+        steps: shot.stats.steps,
+    })
+}
+
+/// Fire every point of the grid of `axes` on `base`, in parallel; `progress`
+/// is called once per finished point. Results are in grid order.
+pub fn sweep(
+    base: &Setup,
+    axes: &[Axis],
+    settings: &ShotSettings,
+    progress: impl Fn() + Sync,
+) -> Vec<Point> {
+    grid(axes)
+        .into_par_iter()
+        .map(|values| {
+            let result = one(base, axes, &values, settings);
+            progress();
+            Point { values, result }
+        })
+        .collect()
+}
+
+/// Column names of [`csv`] after the axis keys.
+pub const COLUMNS: [&str; 11] = [
+    "outcome",
+    "muzzle_velocity_m_s",
+    "muzzle_energy_j",
+    "exit_time_s",
+    "peak_chamber_pressure_pa",
+    "peak_breech_pressure_pa",
+    "peak_chamber_temperature_k",
+    "closure_j",
+    "steps",
+    "ok",
+    "error",
+];
+
+fn quote(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// The sweep as CSV: one column per axis, then [`COLUMNS`].
+pub fn csv(axes: &[Axis], points: &[Point]) -> String {
+    let mut out: Vec<String> = axes.iter().map(|a| quote(&a.key)).collect();
+    out.extend(COLUMNS.iter().map(|c| c.to_string()));
+    let mut text = out.join(",") + "\n";
+    for p in points {
+        let mut row: Vec<String> = p.values.iter().map(|v| quote(v)).collect();
+        match &p.result {
+            Ok(r) => {
+                let outcome = serde_json_outcome(&r.outcome);
+                row.extend([
+                    outcome.to_string(),
+                    format!("{:.9e}", r.muzzle_velocity),
+                    format!("{:.9e}", r.muzzle_energy),
+                    format!("{:.9e}", r.exit_time),
+                    format!("{:.9e}", r.peak_chamber_pressure),
+                    format!("{:.9e}", r.peak_breech_pressure),
+                    format!("{:.9e}", r.peak_chamber_temperature),
+                    format!("{:.9e}", r.closure),
+                    r.steps.to_string(),
+                    "true".into(),
+                    String::new(),
+                ]);
+            }
+            Err(e) => {
+                row.extend(std::iter::repeat_n(String::new(), COLUMNS.len() - 2));
+                row.extend(["false".into(), quote(e)]);
+            }
+        }
+        text += &(row.join(",") + "\n");
+    }
+    text
+}
+
+fn serde_json_outcome(o: &Outcome) -> &'static str {
+    match o {
+        Outcome::MuzzleExit => "muzzle_exit",
+        Outcome::PelletStopped => "pellet_stopped",
+        Outcome::PelletNeverStarted => "pellet_never_started",
+        Outcome::TimeLimit => "time_limit",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_parse_and_grid_is_cartesian() {
+        let a = Axis::range("chamber.port_diameter_mm=2:4:3").unwrap();
+        assert_eq!(a.values, ["2", "3", "4"]);
+        let b = Axis::list("pellet.mass_g=0.5, 0.6").unwrap();
+        let g = grid(&[a, b]);
+        assert_eq!(g.len(), 6);
+        assert_eq!(g[1], ["2", "0.6"]);
+        assert!(Axis::range("x=1:2").is_err());
+        assert!(Axis::range("x=1:2:1").is_err());
+        assert!(Axis::list("x=1,,2").is_err());
+    }
+}

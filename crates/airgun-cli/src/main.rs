@@ -25,12 +25,27 @@ enum Command {
     Shot(ShotArgs),
     /// List the built-in presets.
     Presets,
+    /// Write commented templates of a gun file and a pellet file to start from.
+    Init(InitArgs),
     /// Sweep input keys over a grid or list of values, in parallel, and write CSV
     /// (one row per point; a failed point reports its error in its row).
     Sweep(SweepArgs),
     /// Validate against the paper: calibrate, predict Table 2, compare Table 6,
     /// peaks and spring models; write REPORT.md and figures.
     Validate(ValidateArgs),
+}
+
+#[derive(clap::Args)]
+struct InitArgs {
+    /// Path of the gun file to write.
+    #[arg(long, default_value = "gun.toml")]
+    gun: std::path::PathBuf,
+    /// Path of the pellet file to write.
+    #[arg(long, default_value = "pellet.toml")]
+    pellet: std::path::PathBuf,
+    /// Overwrite existing files.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(clap::Args)]
@@ -165,11 +180,31 @@ fn main() {
         }
         Command::Validate(args) => validate(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Init(args) => init(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }
+}
+
+fn init(a: InitArgs) -> Result<()> {
+    for (path, text) in [
+        (&a.gun, airgun::GUN_TEMPLATE),
+        (&a.pellet, airgun::PELLET_TEMPLATE),
+    ] {
+        if path.exists() && !a.force {
+            anyhow::bail!("{} exists; use --force to overwrite it", path.display());
+        }
+        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    println!(
+        "edit them, then: airgun shot --gun {} --pellet {}",
+        a.gun.display(),
+        a.pellet.display()
+    );
+    Ok(())
 }
 
 fn validate(a: ValidateArgs) -> Result<()> {

@@ -106,7 +106,7 @@ pub struct Transition {
 
 /// Root function indices.
 pub mod root {
-    /// Pellet start: `F_break - A_b (p_b - p_a)`.
+    /// Pellet start: `max(F_break, G_n + G_s) - A_b (p_b - p_a)`.
     pub const PELLET_START: usize = 0;
     /// Pellet stop: `v_b`.
     pub const PELLET_STOP: usize = 1;
@@ -171,6 +171,20 @@ impl Model {
         }
     }
 
+    /// Force the pressure must overcome to start the pellet, N: the breaking
+    /// force (Table 3), and at least the sliding friction `G_n + G_s` it meets
+    /// once moving (EQ 47, 50), so that a started pellet accelerates forwards
+    /// and never backwards (MODEL-NOTES 8).
+    pub fn start_resistance(&self, p_b: f64) -> f64 {
+        let c = &self.c;
+        let p_skirt = if c.gauge_skirt {
+            (p_b - c.p_a).max(0.0)
+        } else {
+            p_b
+        };
+        c.f_break.max(c.g_n + c.c_skirt * p_skirt)
+    }
+
     /// Evaluate the root functions (`g.len() == root::COUNT`).
     pub fn roots(&self, mode: &Mode, y: &[f64], g: &mut [f64]) {
         let l = self.layout;
@@ -179,7 +193,7 @@ impl Model {
         match mode.pellet {
             PelletMode::Seated => {
                 let b = self.border_at(mode, y);
-                g[root::PELLET_START] = c.f_break - c.a_b * (b.p_b - c.p_a);
+                g[root::PELLET_START] = self.start_resistance(b.p_b) - c.a_b * (b.p_b - c.p_a);
             }
             PelletMode::Moving => {
                 g[root::PELLET_STOP] = y[l.v_b()];

@@ -8,7 +8,18 @@ use serde::Deserialize;
 use toml::{Table, Value};
 
 /// Built-in gun presets: (name, TOML text).
-pub const GUN_PRESETS: &[(&str, &str)] = &[("rs2", include_str!("../presets/guns/rs2.toml"))];
+pub const GUN_PRESETS: &[(&str, &str)] = &[
+    ("rs2", include_str!("../presets/guns/rs2.toml")),
+    ("pistol", include_str!("../presets/guns/pistol.toml")),
+    (
+        "magnum-5.5",
+        include_str!("../presets/guns/magnum-5.5.toml"),
+    ),
+    (
+        "foam-dart-blaster",
+        include_str!("../presets/guns/foam-dart-blaster.toml"),
+    ),
+];
 
 /// Built-in pellet presets: (name, TOML text).
 pub const PELLET_PRESETS: &[(&str, &str)] = &[
@@ -28,7 +39,17 @@ pub const PELLET_PRESETS: &[(&str, &str)] = &[
         "jsb-0.870",
         include_str!("../presets/pellets/jsb-0.870.toml"),
     ),
+    ("slug-5.5", include_str!("../presets/pellets/slug-5.5.toml")),
+    (
+        "foam-dart",
+        include_str!("../presets/pellets/foam-dart.toml"),
+    ),
 ];
+
+/// Commented template of a gun file (`airgun init`).
+pub const GUN_TEMPLATE: &str = include_str!("../templates/gun.toml");
+/// Commented template of a pellet file (`airgun init`).
+pub const PELLET_TEMPLATE: &str = include_str!("../templates/pellet.toml");
 
 /// Where a table came from, for error messages.
 #[derive(Clone, Debug)]

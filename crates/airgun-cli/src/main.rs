@@ -320,8 +320,11 @@ fn shot(a: ShotArgs) -> Result<()> {
             airgun::DEFAULT_EULER_DT
         ),
         ref other => format!(
-            "the shot failed with {} (try a tighter --rtol or another --integrator)",
-            other.describe()
+            "the shot failed with {} (try tighter tolerances, e.g. the defaults --rtol {:e} \
+             --atol {:e}, or another --integrator)",
+            other.describe(),
+            airgun::DEFAULT_RTOL,
+            airgun::DEFAULT_ATOL
         ),
     })?;
     if let Some(path) = &a.trace {

@@ -65,6 +65,15 @@ fn bad_input_exits_non_zero_with_a_clear_message() {
         (vec!["shot", "--integrator", "euler", "--dt=-1"], "dt = -1"),
         (vec!["shot", "--rtol=-1"], "rtol = -1"),
         (
+            vec!["shot", "--rtol", "1e-4", "--atol", "1e-2"],
+            "phase: before pellet release",
+        ),
+        (vec!["sweep"], "nothing to sweep"),
+        (
+            vec!["sweep", "--range", "chamber.port_diameter_mm=1:2"],
+            "START:STOP:COUNT",
+        ),
+        (
             vec!["shot", "--integrator", "euler", "--dt", "1e-5"],
             "dt = 1e-5 s may be too large",
         ),

@@ -185,6 +185,38 @@ impl Model {
         c.f_break.max(c.g_n + c.c_skirt * p_skirt)
     }
 
+    /// Phase of the shot and its key quantities in SI units, for messages.
+    pub fn describe(&self, mode: &Mode, y: &[f64]) -> String {
+        let l = self.layout;
+        let pellet = match mode.pellet {
+            PelletMode::Seated => "before pellet release",
+            PelletMode::Moving => "pellet moving",
+        };
+        let piston = match mode.piston {
+            PistonMode::Moving(Dir::Forward) => "piston moving forward",
+            PistonMode::Moving(Dir::Backward) => "piston moving back",
+            PistonMode::AtWall => "piston against the chamber end",
+            PistonMode::Stuck => "piston held by seal friction",
+        };
+        let finite = y.iter().all(|v| v.is_finite());
+        let gas = if finite && y[l.m_c()] > 0.0 && y[l.m_b()] > 0.0 {
+            let b = self.border_at(mode, y);
+            format!(
+                "p_c = {:.4e} Pa, T_c = {:.1} K, p_b = {:.4e} Pa, T_b = {:.1} K, ",
+                b.p_c, b.t_c, b.p_b, b.t_b
+            )
+        } else {
+            format!("m_c = {:e} kg, m_b = {:e} kg, ", y[l.m_c()], y[l.m_b()])
+        };
+        format!(
+            "phase: {pellet}, {piston}; piston travel {:.6e} m at {:.4e} m/s, {gas}pellet travel {:.6e} m at {:.4e} m/s",
+            self.piston_travel(y[l.x(l.n)]),
+            y[l.v(l.n)],
+            y[l.x_b()],
+            y[l.v_b()]
+        )
+    }
+
     /// Evaluate the root functions (`g.len() == root::COUNT`).
     pub fn roots(&self, mode: &Mode, y: &[f64], g: &mut [f64]) {
         let l = self.layout;

@@ -120,6 +120,7 @@ fn diffsol_err(t: f64, steps: u64, e: impl std::fmt::Display) -> SolveError {
         t,
         steps,
         what: e.to_string(),
+        context: "at the start".into(),
     }
 }
 
@@ -228,9 +229,15 @@ where
         .set_stop_time(settings.t_end)
         .map_err(|e| diffsol_err(solver.state().t, 0, e))?;
     let stop = loop {
-        let reason = solver
-            .step()
-            .map_err(|e| diffsol_err(solver.state().t, steps(&solver), e))?;
+        let reason = solver.step().map_err(|e| SolveError::Integrator {
+            t: solver.state().t,
+            steps: steps(&solver),
+            what: e.to_string(),
+            context: format!(
+                "last accepted state: {}",
+                sys.describe(&mode, solver.state().t, &y_prev)
+            ),
+        })?;
         match reason {
             OdeSolverStopReason::InternalTimestep | OdeSolverStopReason::TstopReached => {
                 let t = solver.state().t;
@@ -240,6 +247,7 @@ where
                         t,
                         steps: steps(&solver),
                         what,
+                        context: sys.describe(&mode, t, &y),
                     })?;
                 observe(t, &y, &mode);
                 y_prev.copy_from_slice(&y);

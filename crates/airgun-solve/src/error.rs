@@ -16,7 +16,9 @@ pub enum SolveError {
         allowed: &'static str,
     },
     /// The system reported a state it cannot represent.
-    #[error("the system rejected the state at t = {t:.6e} s after {steps} steps: {what}")]
+    #[error(
+        "the system rejected the state at t = {t:.6e} s after {steps} steps: {what}; {context}"
+    )]
     InvalidState {
         /// Time, s.
         t: f64,
@@ -24,6 +26,8 @@ pub enum SolveError {
         steps: u64,
         /// The system's description.
         what: String,
+        /// Phase and state, from [`crate::HybridSystem::describe`].
+        context: String,
     },
     /// The system could not handle an event.
     #[error("event handling failed at t = {t:.6e} s: {what}")]
@@ -34,7 +38,7 @@ pub enum SolveError {
         what: String,
     },
     /// The integrator itself failed (step size underflow, Newton failures, ...).
-    #[error("the integrator failed at t = {t:.6e} s after {steps} steps: {what}")]
+    #[error("the integrator failed at t = {t:.6e} s after {steps} steps: {what}; {context}")]
     Integrator {
         /// Time, s.
         t: f64,
@@ -42,6 +46,8 @@ pub enum SolveError {
         steps: u64,
         /// The integrator's message.
         what: String,
+        /// Phase and last accepted state, from [`crate::HybridSystem::describe`].
+        context: String,
     },
     /// The step budget was exhausted.
     #[error("step limit of {max_steps} steps reached at t = {t:.6e} s")]

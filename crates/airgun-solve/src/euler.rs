@@ -148,6 +148,7 @@ pub fn euler<S: HybridSystem>(
                 t,
                 steps: stats.steps,
                 what,
+                context: sys.describe(&mode, t, &y),
             })?;
         observe(t, &y, &mode);
     };

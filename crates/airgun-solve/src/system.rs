@@ -44,6 +44,11 @@ pub trait HybridSystem {
     fn jacobian_pattern(&self) -> Vec<(usize, usize)>;
     /// Values of `df/dy` in the order of [`HybridSystem::jacobian_pattern`].
     fn jacobian(&self, mode: &Self::Mode, t: f64, y: &[f64], vals: &mut [f64]);
+    /// Describe a mode and state for error messages (phase, key quantities).
+    /// Default: the mode's `Debug` form.
+    fn describe(&self, mode: &Self::Mode, _t: f64, _y: &[f64]) -> String {
+        format!("mode {mode:?}")
+    }
     /// Typical magnitude of each state component; absolute tolerances are
     /// given in these units. Default: all ones.
     fn scales(&self) -> Vec<f64> {

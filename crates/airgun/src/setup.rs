@@ -114,6 +114,25 @@ impl Setup {
         })
     }
 
+    /// A gun and a pellet from TOML text; `*_origin` names them in errors.
+    pub fn from_text(
+        gun_origin: &str,
+        gun: &str,
+        pellet_origin: &str,
+        pellet: &str,
+    ) -> Result<Self> {
+        Ok(Self {
+            gun: Source {
+                table: parse(gun_origin, gun)?,
+                origin: gun_origin.into(),
+            },
+            pellet: Source {
+                table: parse(pellet_origin, pellet)?,
+                origin: pellet_origin.into(),
+            },
+        })
+    }
+
     /// The benchmark: RS2 with the 0.670 g JSB pellet.
     pub fn benchmark() -> Self {
         Self::load("rs2", "jsb-0.670").expect("built-in presets parse")

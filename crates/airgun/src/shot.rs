@@ -43,6 +43,9 @@ impl HybridSystem for Hybrid<'_> {
             terminal: tr.terminal,
         })
     }
+    fn describe(&self, mode: &Mode, _t: f64, y: &[f64]) -> String {
+        self.0.describe(mode, y)
+    }
     fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
         self.0.jacobian_pattern()
     }

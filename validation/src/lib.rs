@@ -270,8 +270,7 @@ pub fn benchmark_shot(mu: f64, spring: &'static str) -> Result<BenchmarkShot> {
                 .iter()
                 .rev()
                 .find(|s| s.t <= e.time)
-                .copied()
-                .unwrap_or_default();
+                .expect("the trace starts at t = 0");
             debug_assert!(s.t == e.time, "the trace has a sample at every event");
             (e.kind.clone(), e.time, s.pellet_travel, s.pellet_velocity)
         })

@@ -158,10 +158,13 @@ struct Common {
 struct ShotArgs {
     #[command(flatten)]
     common: Common,
-    /// Write the firing cycle (piston, pellet, pressures, temperatures, Mach)
-    /// as CSV to this file.
+    /// Write the firing cycle (piston, pellet, pressures, temperatures, Mach,
+    /// energy ledger) to this file: CSV, or JSON if the name ends in `.json`.
     #[arg(long, value_name = "FILE")]
     trace: Option<std::path::PathBuf>,
+    /// Add every state component to the --trace CSV.
+    #[arg(long)]
+    trace_state: bool,
     /// Sample interval of --trace, s.
     #[arg(long, default_value_t = 1e-5)]
     trace_interval: f64,
@@ -328,12 +331,23 @@ fn shot(a: ShotArgs) -> Result<()> {
         ),
     })?;
     if let Some(path) = &a.trace {
-        let mut csv = airgun::Sample::HEADER.join(",") + "\n";
-        for s in &shot.trace {
-            let row: Vec<String> = s.values().iter().map(|v| format!("{v:.9e}")).collect();
-            csv += &(row.join(",") + "\n");
-        }
-        std::fs::write(path, csv).with_context(|| format!("cannot write {}", path.display()))?;
+        let text = if path.extension().is_some_and(|e| e == "json") {
+            let (header, data) = airgun::trace_table(&model, &shot.trace, a.trace_state);
+            let rows: Vec<serde_json::Map<String, serde_json::Value>> = data
+                .iter()
+                .map(|r| {
+                    header
+                        .iter()
+                        .cloned()
+                        .zip(r.iter().map(|&v| serde_json::json!(v)))
+                        .collect()
+                })
+                .collect();
+            serde_json::to_string_pretty(&rows)? + "\n"
+        } else {
+            airgun::trace_csv(&model, &shot.trace, a.trace_state)
+        };
+        std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
     }
     if a.json {
         println!("{}", report::json(&setup, &model, &settings, &shot)?);

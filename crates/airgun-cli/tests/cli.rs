@@ -137,3 +137,43 @@ fn a_pellet_that_stops_in_the_barrel_ends_cleanly() {
         "pellet_stop"
     );
 }
+
+#[test]
+fn traces_are_written_as_csv_and_json_with_stable_columns() {
+    let dir = std::env::temp_dir().join(format!("airgun-trace-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("t.csv");
+    let out = airgun(&[
+        "shot",
+        "--elements",
+        "3",
+        "--trace",
+        csv.to_str().unwrap(),
+        "--trace-state",
+    ]);
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    for col in [
+        "t_s",
+        "chamber_pressure_pa",
+        "port_mach",
+        "energy_pellet_linear_ke_j",
+        "x_3_m",
+        "q_impact_j",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+    }
+    assert!(text
+        .lines()
+        .skip(1)
+        .all(|l| l.split(',').count() == header.len()));
+    let json = dir.join("t.json");
+    let out = airgun(&["shot", "--elements", "3", "--trace", json.to_str().unwrap()]);
+    assert!(out.status.success());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let last = v.as_array().unwrap().last().unwrap();
+    assert!(last["pellet_travel_m"].as_f64().unwrap() > 0.35);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -200,6 +200,37 @@ impl Model {
         s
     }
 
+    /// Stable names of the state components with their units, in layout order:
+    /// `x_1_m, v_1_m_s, ..., m_c_kg, u_c_j, m_b_kg, e_b_j, x_b_m, v_b_m_s` and the
+    /// quadratures `q_guide_j, q_seal_j, q_atmosphere_j, q_chamber_heat_j,
+    /// q_breech_heat_j, q_muzzle_j, q_pellet_friction_j, q_impact_j`.
+    pub fn state_names(&self) -> Vec<String> {
+        let mut v = Vec::with_capacity(self.dim());
+        for i in 1..=self.layout.n {
+            v.push(format!("x_{i}_m"));
+            v.push(format!("v_{i}_m_s"));
+        }
+        for s in [
+            "m_c_kg",
+            "u_c_j",
+            "m_b_kg",
+            "e_b_j",
+            "x_b_m",
+            "v_b_m_s",
+            "q_guide_j",
+            "q_seal_j",
+            "q_atmosphere_j",
+            "q_chamber_heat_j",
+            "q_breech_heat_j",
+            "q_muzzle_j",
+            "q_pellet_friction_j",
+            "q_impact_j",
+        ] {
+            v.push(s.into());
+        }
+        v
+    }
+
     /// The cocked, resting state at t = 0: uniformly compressed spring, all
     /// velocities zero, chamber and breech gas at atmospheric conditions.
     pub fn initial_state(&self) -> Vec<f64> {

@@ -17,6 +17,7 @@ pub use airgun_solve as solve;
 pub use error::{Error, Result};
 pub use setup::{Setup, GUN_PRESETS, GUN_TEMPLATE, PELLET_PRESETS, PELLET_TEMPLATE};
 pub use shot::{
-    fire, Budget, EnergyRow, EventRecord, Hybrid, Integrator, Outcome, Peak, Peaks, Sample, Shot,
-    ShotSettings, ShotStats, DEFAULT_ATOL, DEFAULT_EULER_DT, DEFAULT_RTOL,
+    fire, trace_csv, trace_table, Budget, EnergyRow, EventRecord, Hybrid, Integrator, Outcome,
+    Peak, Peaks, Sample, Shot, ShotSettings, ShotStats, DEFAULT_ATOL, DEFAULT_EULER_DT,
+    DEFAULT_RTOL,
 };

@@ -317,8 +317,14 @@ pub struct Shot {
 }
 
 /// One sample of the firing cycle.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Sample {
+    /// Hybrid mode at the sample.
+    #[serde(skip)]
+    pub mode: Mode,
+    /// Full state vector (layout of [`airgun_model::Layout`]).
+    #[serde(skip)]
+    pub y: Vec<f64>,
     /// Time, s.
     pub t: f64,
     /// Piston travel from the cocked position, m.
@@ -342,9 +348,11 @@ pub struct Sample {
 }
 
 impl Sample {
-    fn of(model: &Model, t: f64, y: &[f64], b: &airgun_model::Border<f64>) -> Self {
+    fn of(model: &Model, t: f64, y: &[f64], mode: &Mode, b: &airgun_model::Border<f64>) -> Self {
         let l = model.layout;
         Sample {
+            mode: *mode,
+            y: y.to_vec(),
             t,
             piston_travel: model.piston_travel(y[l.x(l.n)]),
             piston_velocity: y[l.v(l.n)],
@@ -425,7 +433,7 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
             if t >= next_sample || *m != last_mode {
                 next_sample = t + dt;
                 last_mode = *m;
-                trace.push(Sample::of(model, t, y, &b));
+                trace.push(Sample::of(model, t, y, m, &b));
             }
         }
         peaks.chamber_pressure.update(b.p_c, t);
@@ -470,12 +478,8 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
         StopReason::TimeLimit => Outcome::TimeLimit,
     };
     if settings.sample_interval.is_some() && trace.last().is_none_or(|s| s.t < sol.t) {
-        trace.push(Sample::of(
-            model,
-            sol.t,
-            &sol.y,
-            &model.border_at(&sol.mode, &sol.y),
-        ));
+        let b = model.border_at(&sol.mode, &sol.y);
+        trace.push(Sample::of(model, sol.t, &sol.y, &sol.mode, &b));
     }
     let l = model.layout;
     let end_ledger = model.energies(&sol.mode, &sol.y);
@@ -501,4 +505,44 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
         trace,
         final_state: sol.y,
     })
+}
+
+/// A trace as a table: column names and one row of values per sample. The
+/// columns are those of [`Sample::HEADER`], then one per energy-ledger row
+/// (`energy_<group>_<row>_j`), then, if `with_state`, one per state component
+/// (names from [`airgun_model::Model::state_names`]).
+pub fn trace_table(
+    model: &Model,
+    trace: &[Sample],
+    with_state: bool,
+) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut header: Vec<String> = Sample::HEADER.iter().map(|h| h.to_string()).collect();
+    let rows = airgun_model::Ledger::default().rows();
+    header.extend(rows.iter().map(|(g, r, _)| format!("energy_{g}_{r}_j")));
+    if with_state {
+        header.extend(model.state_names());
+    }
+    let data = trace
+        .iter()
+        .map(|s| {
+            let mut row = s.values().to_vec();
+            row.extend(model.energies(&s.mode, &s.y).rows().iter().map(|r| r.2));
+            if with_state {
+                row.extend_from_slice(&s.y);
+            }
+            row
+        })
+        .collect();
+    (header, data)
+}
+
+/// A trace as CSV with the columns of [`trace_table`].
+pub fn trace_csv(model: &Model, trace: &[Sample], with_state: bool) -> String {
+    let (header, data) = trace_table(model, trace, with_state);
+    let mut out = header.join(",") + "\n";
+    for row in data {
+        let r: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
+        out += &(r.join(",") + "\n");
+    }
+    out
 }

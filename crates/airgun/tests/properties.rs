@@ -178,3 +178,34 @@ fn random_guns_end_cleanly_close_their_budget_and_order_their_events() {
         o.len()
     );
 }
+
+/// Found by the property test above (seed 7): a light pellet whose sliding
+/// friction exceeds its breaking force used to start and then accelerate
+/// backwards into the breech, emptying the breech gas. It must stop cleanly.
+#[test]
+fn regression_pellet_with_sliding_friction_above_its_breaking_force() {
+    let g = Gun {
+        rate: 14830.578528772983,
+        spring_mass_g: 115.15276767369576,
+        free_mm: 150.0,
+        pre_frac: 0.0,
+        stroke_mm: 20.0,
+        piston_g: 20.0,
+        seal_kgf: 0.0,
+        chamber_mm: 15.0,
+        port_frac: 0.05,
+        channel_mm: 0.0,
+        bore_mm: 4.0,
+        barrel_m: 0.1,
+        gap_mm: 0.1,
+        pellet_g: 0.3,
+        break_kgf: 0.1,
+        elastic_kgf: 0.9553849843376977,
+        skirt: 0.0,
+        elements: 1,
+        twist: false,
+    };
+    let shot = fire(&setup(&g).model().unwrap(), &ShotSettings::default()).unwrap();
+    assert!(shot.pellet_travel >= 0.0, "the pellet moved backwards: {}", shot.pellet_travel);
+    assert!(shot.energy.closure.abs() < 1e-4 * shot.energy.start_total);
+}

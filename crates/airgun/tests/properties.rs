@@ -206,6 +206,10 @@ fn regression_pellet_with_sliding_friction_above_its_breaking_force() {
         twist: false,
     };
     let shot = fire(&setup(&g).model().unwrap(), &ShotSettings::default()).unwrap();
-    assert!(shot.pellet_travel >= 0.0, "the pellet moved backwards: {}", shot.pellet_travel);
+    assert!(
+        shot.pellet_travel >= 0.0,
+        "the pellet moved backwards: {}",
+        shot.pellet_travel
+    );
     assert!(shot.energy.closure.abs() < 1e-4 * shot.energy.start_total);
 }

@@ -12,6 +12,10 @@ test:
 validate:
     cargo run --release -p airgun-cli -- validate --out validation
 
+# Regenerate paper/REPRODUCTION.md and paper/figures/ (firing cycle, parametric studies).
+paper:
+    cargo run --release -p airgun-cli -- paper --out paper
+
 # Criterion benchmarks of the integrators and of the validation.
 bench:
     cargo bench -p airgun-benches

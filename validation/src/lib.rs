@@ -9,11 +9,11 @@
 pub mod calibrate;
 pub mod data;
 mod error;
-mod plot;
+pub mod plot;
 mod report;
 
 pub use error::{Result, ValidationError};
-pub use plot::write_figures;
+pub use plot::{line_chart, write_figures, Series};
 pub use report::markdown;
 
 use airgun::{fire, Budget, Integrator, Outcome, Peaks, Setup, ShotSettings};

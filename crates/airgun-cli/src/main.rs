@@ -25,6 +25,9 @@ enum Command {
     Shot(ShotArgs),
     /// List the built-in presets.
     Presets,
+    /// Reproduce the paper's firing cycle and parametric studies; write
+    /// REPRODUCTION.md and figures.
+    Paper(PaperArgs),
     /// Write commented templates of a gun file and a pellet file to start from.
     Init(InitArgs),
     /// Sweep input keys over a grid or list of values, in parallel, and write CSV
@@ -33,6 +36,13 @@ enum Command {
     /// Validate against the paper: calibrate, predict Table 2, compare Table 6,
     /// peaks and spring models; write REPORT.md and figures.
     Validate(ValidateArgs),
+}
+
+#[derive(clap::Args)]
+struct PaperArgs {
+    /// Directory for REPRODUCTION.md and figures/.
+    #[arg(long, default_value = "paper")]
+    out: std::path::PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -184,11 +194,29 @@ fn main() {
         Command::Validate(args) => validate(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Init(args) => init(args),
+        Command::Paper(args) => paper(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }
+}
+
+fn paper(a: PaperArgs) -> Result<()> {
+    let start = std::time::Instant::now();
+    let r = airgun_paper::run()?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create {}", a.out.display()))?;
+    let path = a.out.join("REPRODUCTION.md");
+    std::fs::write(&path, airgun_paper::markdown(&r))
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    airgun_paper::write_figures(&r, &a.out.join("figures"))?;
+    println!(
+        "wrote {} in {:.2} s",
+        path.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
 }
 
 fn init(a: InitArgs) -> Result<()> {

@@ -1,0 +1,383 @@
+//! `paper/REPRODUCTION.md` and its figures: the benchmark firing cycle (the
+//! paper's Figures 10-15) and its parametric studies (Figures 16-17 and the
+//! piston-mass sensitivity), each beside the paper's stated values. Every
+//! shot uses the skirt friction coefficients calibrated by the validation.
+
+#![warn(missing_docs)]
+
+use airgun::sweep::{sweep, Axis, Point};
+use airgun::{fire, Sample, Setup, Shot, ShotSettings};
+use airgun_validation::{calibrate_all, line_chart, Result, Series, VARIANTS};
+use std::fmt::Write;
+use std::path::Path;
+
+/// Everything the reproduction reports.
+pub struct Reproduction {
+    /// Calibrated skirt coefficients: (pellet mass g, coefficient).
+    pub coefficients: Vec<(f64, f64)>,
+    /// The benchmark shot (FE spring) and its trace.
+    pub shot: Shot,
+    /// The benchmark with the mass-corrected spring.
+    pub mass_corrected: Shot,
+    /// Muzzle energy against chamber diameter (mm) for the 0.547 and 0.670 g pellets.
+    pub chamber: Vec<(f64, Vec<(f64, f64)>)>,
+    /// Muzzle energy against port diameter (mm) for channel lengths (mm), 0.670 g pellet.
+    pub port: Vec<(f64, Vec<(f64, f64)>)>,
+    /// Muzzle energy against port diameter (mm) for the 0.547 g pellet, 23 mm channel.
+    pub port_547: Vec<(f64, f64)>,
+    /// Muzzle energy against channel length (mm), 0.670 g pellet.
+    pub channel: Vec<(f64, f64)>,
+    /// d(muzzle energy)/d(piston mass), J per g, 0.547 g pellet.
+    pub piston_sensitivity: f64,
+}
+
+fn setup(pellet: &str, mu: f64) -> Result<Setup> {
+    let mut s = Setup::load("rs2", pellet)?;
+    s.set(&format!("pellet.skirt_friction={mu}"))?;
+    Ok(s)
+}
+
+fn curve(points: &[Point]) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .filter_map(|p| {
+            let x: f64 = p.values[0].parse().ok()?;
+            let r = p.result.as_ref().ok()?;
+            Some((
+                x,
+                if r.outcome == airgun::Outcome::MuzzleExit {
+                    r.muzzle_energy
+                } else {
+                    0.0
+                },
+            ))
+        })
+        .collect()
+}
+
+fn sweep_curve(base: &Setup, axis: &str) -> Result<Vec<(f64, f64)>> {
+    let axes = [Axis::range(axis)?];
+    Ok(curve(&sweep(base, &axes, &ShotSettings::default(), || {})))
+}
+
+/// Location and value of the maximum, refined by a parabola through the best
+/// point and its neighbours.
+pub fn optimum(c: &[(f64, f64)]) -> (f64, f64) {
+    let i = (0..c.len())
+        .max_by(|&a, &b| c[a].1.total_cmp(&c[b].1))
+        .expect("points");
+    if i == 0 || i + 1 == c.len() {
+        return c[i];
+    }
+    let (x0, y0) = c[i - 1];
+    let (x1, y1) = c[i];
+    let (x2, y2) = c[i + 1];
+    let d = (x0 - x1) * (x0 - x2) * (x1 - x2);
+    let a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / d;
+    let b = (x2 * x2 * (y0 - y1) + x1 * x1 * (y2 - y0) + x0 * x0 * (y1 - y2)) / d;
+    if a >= 0.0 {
+        return c[i];
+    }
+    let c0 = y1 - a * x1 * x1 - b * x1;
+    let xv = -b / (2.0 * a);
+    (xv, c0 - b * b / (4.0 * a))
+}
+
+/// Run every study.
+pub fn run() -> Result<Reproduction> {
+    let cal = calibrate_all(&VARIANTS[0])?;
+    let coefficients: Vec<(f64, f64)> =
+        cal.fits.iter().map(|f| (f.mass_g, f.coefficient)).collect();
+    let mu = |m: f64| coefficients.iter().find(|c| c.0 == m).expect("pellet").1;
+    let s670 = setup("jsb-0.670", mu(0.670))?;
+    let s547 = setup("jsb-0.547", mu(0.547))?;
+    let traced = ShotSettings {
+        sample_interval: Some(2e-6),
+        ..ShotSettings::default()
+    };
+    let shot = fire(&s670.model()?, &traced)?;
+    let mut mc = s670.clone();
+    mc.set("model.spring_model=\"mass-corrected\"")?;
+    let mass_corrected = fire(&mc.model()?, &traced)?;
+    let chamber = vec![
+        (0.547, sweep_curve(&s547, "chamber.diameter_mm=20:30:21")?),
+        (0.670, sweep_curve(&s670, "chamber.diameter_mm=20:30:21")?),
+    ];
+    let mut port = Vec::new();
+    for len in [0.0, 11.5, 23.0, 46.0] {
+        let mut s = s670.clone();
+        s.set(&format!("chamber.port_length_mm={len}"))?;
+        port.push((len, sweep_curve(&s, "chamber.port_diameter_mm=1.5:6:31")?));
+    }
+    let port_547 = sweep_curve(&s547, "chamber.port_diameter_mm=1.5:6:31")?;
+    let channel = sweep_curve(&s670, "chamber.port_length_mm=0:46:24")?;
+    let energy_at = |g: f64| -> Result<f64> {
+        let mut s = s547.clone();
+        s.set(&format!("piston.mass_kg={}", 0.298 + g * 1e-3))?;
+        Ok(fire(&s.model()?, &ShotSettings::default())?.muzzle_energy)
+    };
+    let piston_sensitivity = (energy_at(5.0)? - energy_at(-5.0)?) / 10.0;
+    Ok(Reproduction {
+        coefficients,
+        shot,
+        mass_corrected,
+        chamber,
+        port,
+        port_547,
+        channel,
+        piston_sensitivity,
+    })
+}
+
+fn series(trace: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
+    trace.iter().map(|s| (s.t * 1e3, f(s))).collect()
+}
+
+fn markers(shot: &Shot) -> Vec<(f64, String)> {
+    shot.events
+        .iter()
+        .map(|e| (e.time * 1e3, e.kind.replace('_', " ")))
+        .collect()
+}
+
+/// Write every figure into `dir`.
+pub fn write_figures(r: &Reproduction, dir: &Path) -> Result<()> {
+    let tr = &r.shot.trace;
+    let mk = markers(&r.shot);
+    let fig = |name: &str| dir.join(format!("{name}.svg"));
+    line_chart(
+        &fig("pressure"),
+        "Chamber and breech pressure (0.670 g, 0.3556 m)",
+        "time (ms)",
+        "pressure (MPa)",
+        &[
+            (
+                "chamber".into(),
+                0,
+                series(tr, |s| s.chamber_pressure / 1e6),
+            ),
+            ("breech".into(), 1, series(tr, |s| s.breech_pressure / 1e6)),
+        ],
+        &mk,
+    )?;
+    line_chart(
+        &fig("temperature"),
+        "Chamber and breech temperature",
+        "time (ms)",
+        "temperature (K)",
+        &[
+            ("chamber".into(), 0, series(tr, |s| s.chamber_temperature)),
+            ("breech".into(), 1, series(tr, |s| s.breech_temperature)),
+        ],
+        &mk,
+    )?;
+    line_chart(
+        &fig("port-mach"),
+        "Signed transfer-port Mach number (negative: back into the chamber)",
+        "time (ms)",
+        "Mach number",
+        &[("port".into(), 0, series(tr, |s| s.port_mach))],
+        &mk,
+    )?;
+    line_chart(
+        &fig("velocities"),
+        "Piston and pellet velocity",
+        "time (ms)",
+        "velocity (m/s)",
+        &[
+            (
+                "piston x 10".into(),
+                0,
+                series(tr, |s| 10.0 * s.piston_velocity),
+            ),
+            ("pellet".into(), 1, series(tr, |s| s.pellet_velocity)),
+        ],
+        &mk,
+    )?;
+    line_chart(
+        &fig("piston-fe-vs-mass-corrected"),
+        "Piston velocity: finite-element against mass-corrected spring",
+        "time (ms)",
+        "piston velocity (m/s)",
+        &[
+            (
+                "finite elements (40)".into(),
+                0,
+                series(tr, |s| s.piston_velocity),
+            ),
+            (
+                "mass-corrected".into(),
+                1,
+                series(&r.mass_corrected.trace, |s| s.piston_velocity),
+            ),
+        ],
+        &mk,
+    )?;
+    let model = setup("jsb-0.670", r.coefficients[2].1)?.model()?;
+    let store = |f: fn(&airgun::model::Ledger) -> f64| -> Vec<(f64, f64)> {
+        tr.iter()
+            .map(|s| (s.t * 1e3, f(&model.energies(&s.mode, &s.y))))
+            .collect()
+    };
+    line_chart(
+        &fig("energy"),
+        "Energy in each store (J)",
+        "time (ms)",
+        "energy (J)",
+        &[
+            ("spring elastic".into(), 0, store(|e| e.spring_elastic)),
+            (
+                "spring + piston kinetic".into(),
+                1,
+                store(|e| e.spring_kinetic + e.piston_kinetic),
+            ),
+            (
+                "chamber thermal".into(),
+                2,
+                store(|e| e.chamber_thermal + e.chamber_transfer),
+            ),
+            ("breech thermal".into(), 3, store(|e| e.breech_thermal)),
+            (
+                "pellet kinetic".into(),
+                4,
+                store(|e| e.pellet_linear + e.pellet_rotational),
+            ),
+            ("pellet friction".into(), 5, store(|e| e.pellet_friction)),
+        ],
+        &mk,
+    )?;
+    let ch: Vec<Series> = r
+        .chamber
+        .iter()
+        .enumerate()
+        .map(|(i, (m, c))| (format!("{m:.3} g"), i, c.clone()))
+        .collect();
+    line_chart(
+        &fig("chamber-diameter"),
+        "Muzzle energy against chamber diameter",
+        "chamber diameter (mm)",
+        "muzzle energy (J)",
+        &ch,
+        &[],
+    )?;
+    let mut po: Vec<Series> = r
+        .port
+        .iter()
+        .enumerate()
+        .map(|(i, (l, c))| (format!("0.670 g, channel {l} mm"), i, c.clone()))
+        .collect();
+    po.push(("0.547 g, channel 23 mm".into(), 4, r.port_547.clone()));
+    line_chart(
+        &fig("port-diameter"),
+        "Muzzle energy against transfer-port diameter",
+        "port diameter (mm)",
+        "muzzle energy (J)",
+        &po,
+        &[],
+    )?;
+    line_chart(
+        &fig("channel-length"),
+        "Muzzle energy against transfer-channel length (0.670 g)",
+        "channel length (mm)",
+        "muzzle energy (J)",
+        &[("0.670 g, port 3.4 mm".into(), 0, r.channel.clone())],
+        &[],
+    )?;
+    Ok(())
+}
+
+/// Least-squares slope of `y` against `x`.
+fn slope(c: &[(f64, f64)]) -> f64 {
+    let n = c.len() as f64;
+    let (sx, sy) = c.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+    let (mx, my) = (sx / n, sy / n);
+    let num: f64 = c.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let den: f64 = c.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    num / den
+}
+
+/// The report as Markdown.
+pub fn markdown(r: &Reproduction) -> String {
+    let mut o = String::from(
+        "# Reproducing Tavella's results\n\n\
+         Generated by `just paper` (`airgun paper`) from the code in `paper/`; do not edit by \
+         hand. Every shot is the RS2 with the 40-element spring and the default integrator, \
+         with the skirt friction coefficients calibrated by `just validate`:",
+    );
+    for (m, c) in &r.coefficients {
+        let _ = write!(o, " {m:.3} g: {c:.4};");
+    }
+    let s = &r.shot;
+    let p = &s.peaks;
+    let _ = write!(
+        o,
+        "\n\n## Firing cycle of the benchmark shot (Figures 10-15)\n\n\
+         0.670 g pellet, 0.3556 m barrel: muzzle velocity {:.2} m/s, exit at {:.3} ms. \
+         Vertical lines mark the events.\n\n\
+         | quantity | paper | model |\n|---|---|---|\n\
+         | peak chamber pressure (kPa) | 29248 | {:.0} |\n\
+         | peak chamber temperature (K) | 1452 | {:.0} |\n\
+         | peak breech pressure (kPa) | 27298 | {:.0} |\n\
+         | peak breech temperature (K) | 1506 | {:.0} |\n\
+         | largest port Mach number | below 1 | {:.3} |\n\
+         | firing cycle (ms) | 8 to 10 | {:.2} |\n\n\
+         ![pressure](figures/pressure.svg)\n\n![temperature](figures/temperature.svg)\n\n\
+         ![port Mach](figures/port-mach.svg)\n\n![velocities](figures/velocities.svg)\n\n\
+         ![FE against mass-corrected](figures/piston-fe-vs-mass-corrected.svg)\n\n\
+         ![energy](figures/energy.svg)\n",
+        s.muzzle_velocity,
+        s.exit_time * 1e3,
+        p.chamber_pressure.value / 1e3,
+        p.chamber_temperature.value,
+        p.breech_pressure.value / 1e3,
+        p.breech_temperature.value,
+        p.port_mach.value,
+        s.exit_time * 1e3
+    );
+    let _ = writeln!(
+        o,
+        "\nFE against mass-corrected spring: muzzle energy {:.3} J against {:.3} J \
+         (paper: the FE spring gives about 1 J less).",
+        s.muzzle_energy, r.mass_corrected.muzzle_energy
+    );
+    let _ = writeln!(
+        o,
+        "\n## Parametric studies (Figures 16-17)\n\n\
+         ![chamber diameter](figures/chamber-diameter.svg)\n\n\
+         ![port diameter](figures/port-diameter.svg)\n\n\
+         ![channel length](figures/channel-length.svg)\n\n\
+         | study | paper | model |\n|---|---|---|"
+    );
+    for (m, c) in &r.chamber {
+        let (x, y) = optimum(c);
+        let _ = writeln!(
+            o,
+            "| optimal chamber diameter, {m:.3} g | slightly above 24 mm | {x:.2} mm ({y:.2} J) |"
+        );
+    }
+    for (l, c) in &r.port {
+        let (x, y) = optimum(c);
+        let paper = match *l as i64 {
+            0 => "equals the bore (4.5 mm)",
+            23 => "about 3 mm",
+            _ => "",
+        };
+        let _ = writeln!(
+            o,
+            "| optimal port diameter, 0.670 g, channel {l} mm | {paper} | {x:.2} mm ({y:.2} J) |"
+        );
+    }
+    let (x, y) = optimum(&r.port_547);
+    let _ = writeln!(o, "| optimal port diameter, 0.547 g, channel 23 mm | slightly below the 0.670 g optimum | {x:.2} mm ({y:.2} J) |");
+    let _ = writeln!(
+        o,
+        "| muzzle energy against channel length, 0.670 g | almost linear, falling | slope {:.4} J/mm |",
+        slope(&r.channel)
+    );
+    let _ = writeln!(
+        o,
+        "| sensitivity to piston mass, 0.547 g | about +0.047 J per g | {:+.4} J per g |",
+        r.piston_sensitivity
+    );
+    o
+}

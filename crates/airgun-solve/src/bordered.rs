@@ -259,21 +259,8 @@ impl LinearSolver<Mat> for BorderedLu {
         &mut self,
         op: &C,
     ) {
-        let n = op.nrows();
-        let a = Mat::new_from_sparsity(n, op.ncols(), op.sparsity(), *op.context());
-        let entries: Vec<(usize, usize)> = {
-            let m = &a.inner()[0];
-            let (cp, ri) = (m.symbolic().col_ptr(), m.symbolic().row_idx());
-            (0..n)
-                .flat_map(|c| (cp[c]..cp[c + 1]).map(move |p| (ri[p], c)))
-                .collect()
-        };
-        self.layout = Self::plan(n, &entries);
-        let l = &self.layout;
-        self.band = BandLu::new(l.k, l.kl, l.ku);
-        self.x = vec![vec![0.0; l.k]; l.c_cols.len()];
-        self.a = Some(a);
-        self.failed = None;
+        let a = Mat::new_from_sparsity(op.nrows(), op.ncols(), op.sparsity(), *op.context());
+        self.install(a);
     }
 
     fn set_linearisation<C: LinearOp<T = f64, V = FaerVec<f64>, M = Mat, C = FaerContext>>(

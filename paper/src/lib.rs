@@ -29,6 +29,56 @@ pub struct Reproduction {
     pub channel: Vec<(f64, f64)>,
     /// d(muzzle energy)/d(piston mass), J per g, 0.547 g pellet.
     pub piston_sensitivity: f64,
+    /// Regime map: (precompression mm, pellet mass g, regime, muzzle energy J).
+    pub regimes: Vec<(f64, f64, Regime, f64)>,
+    /// Velocity against barrel length per pellet: (mass g, [(length m, velocity m/s)]).
+    pub barrels: Vec<(f64, Vec<(f64, f64)>)>,
+}
+
+/// The three piston regimes of the paper's section 6.2, read off the events.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Regime {
+    /// The piston turns back on the air cushion without touching the chamber end.
+    SmoothBounce,
+    /// The piston strikes the chamber end and leaves it before the pellet exits.
+    BounceAfterCollision,
+    /// The piston strikes the chamber end and stays there until the pellet exits.
+    CollisionWithoutBounce,
+    /// The pellet did not leave the barrel.
+    NoShot,
+}
+
+impl Regime {
+    /// Classify a shot from its event kinds (up to the muzzle exit).
+    pub fn of(events: &[String], exited: bool) -> Self {
+        if !exited {
+            return Regime::NoShot;
+        }
+        let hit = events
+            .iter()
+            .position(|e| e == "piston_impact" || e == "piston_bounce");
+        match hit {
+            None => Regime::SmoothBounce,
+            Some(i) => {
+                let left = events[i] == "piston_bounce"
+                    || events[i + 1..].iter().any(|e| e == "piston_release");
+                if left {
+                    Regime::BounceAfterCollision
+                } else {
+                    Regime::CollisionWithoutBounce
+                }
+            }
+        }
+    }
+    /// Short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Regime::SmoothBounce => "smooth bounce",
+            Regime::BounceAfterCollision => "bounce after collision",
+            Regime::CollisionWithoutBounce => "collision without bounce",
+            Regime::NoShot => "no shot",
+        }
+    }
 }
 
 fn setup(pellet: &str, mu: f64) -> Result<Setup> {
@@ -117,6 +167,42 @@ pub fn run() -> Result<Reproduction> {
         Ok(fire(&s.model()?, &ShotSettings::default())?.muzzle_energy)
     };
     let piston_sensitivity = (energy_at(5.0)? - energy_at(-5.0)?) / 10.0;
+    // Regime map over spring precompression and pellet mass (0.670 g pellet otherwise).
+    let axes = [
+        Axis::range("spring.precompression_mm=0:55:12")?,
+        Axis::range("pellet.mass_g=0.3:1.5:13")?,
+    ];
+    let regimes = sweep(&s670, &axes, &ShotSettings::default(), || {})
+        .into_iter()
+        .filter_map(|p| {
+            let r = p.result.ok()?;
+            let exited = r.outcome == airgun::Outcome::MuzzleExit;
+            Some((
+                p.values[0].parse().ok()?,
+                p.values[1].parse().ok()?,
+                Regime::of(&r.events, exited),
+                if exited { r.muzzle_energy } else { 0.0 },
+            ))
+        })
+        .collect();
+    let mut barrels = Vec::new();
+    for (preset, mass) in airgun_validation::PELLETS {
+        let s = setup(preset, mu(mass))?;
+        let axes = [Axis::range("barrel.length_m=0.1:2.0:39")?];
+        let c = sweep(&s, &axes, &ShotSettings::default(), || {})
+            .iter()
+            .filter_map(|p| {
+                let r = p.result.as_ref().ok()?;
+                let v = if r.outcome == airgun::Outcome::MuzzleExit {
+                    r.muzzle_velocity
+                } else {
+                    0.0
+                };
+                Some((p.values[0].parse().ok()?, v))
+            })
+            .collect();
+        barrels.push((mass, c));
+    }
     Ok(Reproduction {
         coefficients,
         shot,
@@ -126,6 +212,8 @@ pub fn run() -> Result<Reproduction> {
         port_547,
         channel,
         piston_sensitivity,
+        regimes,
+        barrels,
     })
 }
 
@@ -275,6 +363,27 @@ pub fn write_figures(r: &Reproduction, dir: &Path) -> Result<()> {
         &po,
         &[],
     )?;
+    let bl: Vec<Series> = r
+        .barrels
+        .iter()
+        .enumerate()
+        .map(|(i, (m, c))| (format!("{m:.3} g"), i, c.clone()))
+        .collect();
+    line_chart(
+        &fig("barrel-length"),
+        "Muzzle velocity against barrel length",
+        "barrel length (m)",
+        "muzzle velocity (m/s)",
+        &bl,
+        &[],
+    )?;
+    airgun_validation::plot::regime_map(
+        &fig("regimes"),
+        &r.regimes
+            .iter()
+            .map(|(x, y, g, e)| (*x, *y, *g as usize, g.name(), *e))
+            .collect::<Vec<_>>(),
+    )?;
     line_chart(
         &fig("channel-length"),
         "Muzzle energy against transfer-channel length (0.670 g)",
@@ -296,6 +405,42 @@ fn slope(c: &[(f64, f64)]) -> f64 {
     num / den
 }
 
+fn pct(model: f64, paper: f64) -> f64 {
+    100.0 * (model / paper - 1.0)
+}
+
+/// Pellet velocity at the first piston contact or reversal over the muzzle velocity.
+fn bounce_fraction(s: &Shot) -> f64 {
+    let t = s
+        .events
+        .iter()
+        .find(|e| {
+            matches!(
+                e.kind.as_str(),
+                "piston_bounce" | "piston_impact" | "piston_reversal"
+            )
+        })
+        .map_or(s.exit_time, |e| e.time);
+    let v = s
+        .trace
+        .iter()
+        .rev()
+        .find(|x| x.t <= t)
+        .map_or(0.0, |x| x.pellet_velocity);
+    v / s.muzzle_velocity
+}
+
+/// Fraction of its initial elastic energy the spring gives up.
+fn elastic_lost(s: &Shot) -> f64 {
+    let r = s
+        .energy
+        .rows
+        .iter()
+        .find(|r| r.group == "spring" && r.row == "elastic")
+        .expect("row");
+    1.0 - r.end / r.start
+}
+
 /// The report as Markdown.
 pub fn markdown(r: &Reproduction) -> String {
     let mut o = String::from(
@@ -314,13 +459,15 @@ pub fn markdown(r: &Reproduction) -> String {
         "\n\n## Firing cycle of the benchmark shot (Figures 10-15)\n\n\
          0.670 g pellet, 0.3556 m barrel: muzzle velocity {:.2} m/s, exit at {:.3} ms. \
          Vertical lines mark the events.\n\n\
-         | quantity | paper | model |\n|---|---|---|\n\
-         | peak chamber pressure (kPa) | 29248 | {:.0} |\n\
-         | peak chamber temperature (K) | 1452 | {:.0} |\n\
-         | peak breech pressure (kPa) | 27298 | {:.0} |\n\
-         | peak breech temperature (K) | 1506 | {:.0} |\n\
-         | largest port Mach number | below 1 | {:.3} |\n\
-         | firing cycle (ms) | 8 to 10 | {:.2} |\n\n\
+         | quantity | paper | model | difference |\n|---|---|---|---|\n\
+         | peak chamber pressure (kPa) | 29248 | {:.0} | {:+.1}% |\n\
+         | peak chamber temperature (K) | 1452 | {:.0} | {:+.1}% |\n\
+         | peak breech pressure (kPa) | 27298 | {:.0} | {:+.1}% |\n\
+         | peak breech temperature (K) | 1506 | {:.0} | {:+.1}% |\n\
+         | largest port Mach number | below 1 | {:.3} | |\n\
+         | firing cycle (ms) | 8 to 10 | {:.2} | |\n\
+         | pellet velocity at piston bounce / muzzle velocity | about 0.5 | {:.2} | |\n\
+         | spring elastic energy given up, FE / mass-corrected | 78% / 85% | {:.1}% / {:.1}% | |\n\n\
          ![pressure](figures/pressure.svg)\n\n![temperature](figures/temperature.svg)\n\n\
          ![port Mach](figures/port-mach.svg)\n\n![velocities](figures/velocities.svg)\n\n\
          ![FE against mass-corrected](figures/piston-fe-vs-mass-corrected.svg)\n\n\
@@ -328,11 +475,18 @@ pub fn markdown(r: &Reproduction) -> String {
         s.muzzle_velocity,
         s.exit_time * 1e3,
         p.chamber_pressure.value / 1e3,
+        pct(p.chamber_pressure.value / 1e3, 29248.0),
         p.chamber_temperature.value,
+        pct(p.chamber_temperature.value, 1452.0),
         p.breech_pressure.value / 1e3,
+        pct(p.breech_pressure.value / 1e3, 27298.0),
         p.breech_temperature.value,
+        pct(p.breech_temperature.value, 1506.0),
         p.port_mach.value,
-        s.exit_time * 1e3
+        s.exit_time * 1e3,
+        bounce_fraction(s),
+        100.0 * elastic_lost(s),
+        100.0 * elastic_lost(&r.mass_corrected)
     );
     let _ = writeln!(
         o,
@@ -379,5 +533,61 @@ pub fn markdown(r: &Reproduction) -> String {
         "| sensitivity to piston mass, 0.547 g | about +0.047 J per g | {:+.4} J per g |",
         r.piston_sensitivity
     );
+    let _ = writeln!(
+        o,
+        "\n## Beyond the paper\n\n### Piston regimes\n\n\
+         Which of the paper's three regimes occurs (read off the events: a reversal \
+         without contact, a contact the piston leaves before the pellet exits, or a contact \
+         it keeps), over spring precompression (up to the RS2 spring's solid length) and \
+         pellet mass, with the muzzle energy (J) in each cell.\n\n![regimes](figures/regimes.svg)\n\n| regime | cells |\n|---|---|"
+    );
+    for g in [
+        Regime::SmoothBounce,
+        Regime::BounceAfterCollision,
+        Regime::CollisionWithoutBounce,
+        Regime::NoShot,
+    ] {
+        let n = r.regimes.iter().filter(|c| c.2 == g).count();
+        let _ = writeln!(o, "| {} | {n} |", g.name());
+    }
+    let _ = writeln!(
+        o,
+        "\nBest spring precompression for each pellet mass on this grid (the designer's \
+         preload question; the grid ends at the largest precompression the RS2 spring allows) \
+         and the regime there:\n\n\
+         | pellet mass (g) | best precompression (mm) | muzzle energy (J) | regime there |\n|---|---|---|---|"
+    );
+    let mut masses: Vec<f64> = r.regimes.iter().map(|c| c.1).collect();
+    masses.sort_by(f64::total_cmp);
+    masses.dedup();
+    for m in masses {
+        if let Some(best) = r
+            .regimes
+            .iter()
+            .filter(|c| c.1 == m)
+            .max_by(|a, b| a.3.total_cmp(&b.3))
+        {
+            let _ = writeln!(
+                o,
+                "| {m:.2} | {:.1} | {:.2} | {} |",
+                best.0,
+                best.3,
+                best.2.name()
+            );
+        }
+    }
+    let _ = writeln!(
+        o,
+        "\n### Optimal barrel length\n\n![barrel length](figures/barrel-length.svg)\n\n\
+         | pellet (g) | barrel length of peak velocity (m) | peak velocity (m/s) | velocity at 0.3556 m (m/s) |\n|---|---|---|---|"
+    );
+    for (m, c) in &r.barrels {
+        let (x, y) = optimum(c);
+        let at = c
+            .iter()
+            .min_by(|a, b| (a.0 - 0.3556).abs().total_cmp(&(b.0 - 0.3556).abs()))
+            .map_or(0.0, |p| p.1);
+        let _ = writeln!(o, "| {m:.3} | {x:.3} | {y:.2} | {at:.2} |");
+    }
     o
 }

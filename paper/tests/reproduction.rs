@@ -25,3 +25,40 @@ fn the_committed_report_is_what_the_code_generates() {
         "paper/REPRODUCTION.md differs from what the code generates: run `just paper`"
     );
 }
+
+#[test]
+fn regimes_are_read_off_the_events() {
+    use airgun_paper::Regime;
+    let ev = |k: &[&str]| k.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    assert_eq!(
+        Regime::of(
+            &ev(&["pellet_start", "piston_reversal", "muzzle_exit"]),
+            true
+        ),
+        Regime::SmoothBounce
+    );
+    assert_eq!(
+        Regime::of(&ev(&["pellet_start", "piston_bounce", "muzzle_exit"]), true),
+        Regime::BounceAfterCollision
+    );
+    assert_eq!(
+        Regime::of(
+            &ev(&[
+                "pellet_start",
+                "piston_impact",
+                "piston_release",
+                "muzzle_exit"
+            ]),
+            true
+        ),
+        Regime::BounceAfterCollision
+    );
+    assert_eq!(
+        Regime::of(&ev(&["pellet_start", "piston_impact", "muzzle_exit"]), true),
+        Regime::CollisionWithoutBounce
+    );
+    assert_eq!(
+        Regime::of(&ev(&["pellet_start", "pellet_stop"]), false),
+        Regime::NoShot
+    );
+}

@@ -198,3 +198,80 @@ pub fn line_chart(
     root.present().map_err(|e| err(path, e))?;
     Ok(())
 }
+
+/// A map of categories over a grid of (x, y) cells with a number in each:
+/// `(x, y, category index, category name, value)`.
+pub fn regime_map(path: &Path, cells: &[(f64, f64, usize, &str, f64)]) -> Result<()> {
+    fonts();
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| err(dir, e))?;
+    }
+    let mut xs: Vec<f64> = cells.iter().map(|c| c.0).collect();
+    let mut ys: Vec<f64> = cells.iter().map(|c| c.1).collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    ys.sort_by(f64::total_cmp);
+    ys.dedup();
+    let step = |v: &[f64]| if v.len() > 1 { v[1] - v[0] } else { 1.0 };
+    let (dx, dy) = (step(&xs), step(&ys));
+    let root = SVGBackend::new(path, (900, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("Piston regime and muzzle energy (J)", ("sans-serif", 20))
+        .margin(14)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            (xs[0] - dx / 2.0)..(xs[xs.len() - 1] + dx / 2.0),
+            (ys[0] - dy / 2.0)..(ys[ys.len() - 1] + dy / 2.0),
+        )
+        .map_err(|e| err(path, e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("spring precompression (mm)")
+        .y_desc("pellet mass (g)")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| err(path, e))?;
+    let fill = [
+        RGBColor(170, 200, 255),
+        RGBColor(255, 200, 150),
+        RGBColor(190, 240, 190),
+        RGBColor(220, 220, 220),
+    ];
+    let mut seen = [false; 4];
+    for &(x, y, k, name, v) in cells {
+        let c = fill[k % 4];
+        let r = Rectangle::new(
+            [(x - dx / 2.0, y - dy / 2.0), (x + dx / 2.0, y + dy / 2.0)],
+            c.filled(),
+        );
+        let s = chart
+            .draw_series(std::iter::once(r))
+            .map_err(|e| err(path, e))?;
+        if !seen[k % 4] {
+            seen[k % 4] = true;
+            s.label(name.to_string()).legend(move |(lx, ly)| {
+                Rectangle::new([(lx, ly - 5), (lx + 14, ly + 5)], c.filled())
+            });
+        }
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{v:.1}"),
+                (x - dx / 3.0, y),
+                ("sans-serif", 11),
+            )))
+            .map_err(|e| err(path, e))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 13))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(path, e))?;
+    root.present().map_err(|e| err(path, e))?;
+    Ok(())
+}

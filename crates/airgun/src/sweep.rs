@@ -94,6 +94,8 @@ pub struct PointResult {
     pub closure: f64,
     /// Integrator steps.
     pub steps: u64,
+    /// Event kinds in order.
+    pub events: Vec<String>,
 }
 
 /// One point: its values (one per axis) and its result or error message.
@@ -146,6 +148,7 @@ fn one(
         peak_chamber_temperature: shot.peaks.chamber_temperature.value,
         closure: shot.energy.closure,
         steps: shot.stats.steps,
+        events: shot.events.iter().map(|e| e.kind.clone()).collect(),
     })
 }
 

@@ -539,7 +539,8 @@ pub fn markdown(r: &Reproduction) -> String {
          Which of the paper's three regimes occurs (read off the events: a reversal \
          without contact, a contact the piston leaves before the pellet exits, or a contact \
          it keeps), over spring precompression (up to the RS2 spring's solid length) and \
-         pellet mass, with the muzzle energy (J) in each cell.\n\n![regimes](figures/regimes.svg)\n\n| regime | cells |\n|---|---|"
+         pellet mass, with the muzzle energy (J) in each cell and as contour lines (at round \
+         values, here every 5 J).\n\n![regimes](figures/regimes.svg)\n\n| regime | cells |\n|---|---|"
     );
     for g in [
         Regime::SmoothBounce,

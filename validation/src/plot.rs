@@ -217,7 +217,10 @@ pub fn regime_map(path: &Path, cells: &[(f64, f64, usize, &str, f64)]) -> Result
     let root = SVGBackend::new(path, (900, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
     let mut chart = ChartBuilder::on(&root)
-        .caption("Piston regime and muzzle energy (J)", ("sans-serif", 20))
+        .caption(
+            "Piston regime; muzzle energy (J) in each cell and as contours",
+            ("sans-serif", 20),
+        )
         .margin(14)
         .x_label_area_size(45)
         .y_label_area_size(60)
@@ -263,6 +266,69 @@ pub fn regime_map(path: &Path, cells: &[(f64, f64, usize, &str, f64)]) -> Result
                 ("sans-serif", 11),
             )))
             .map_err(|e| err(path, e))?;
+    }
+    // Contours of the value by marching squares on the grid of cell centres.
+    let at = |i: usize, j: usize| -> Option<f64> {
+        cells
+            .iter()
+            .find(|c| c.0 == xs[i] && c.1 == ys[j])
+            .map(|c| c.4)
+    };
+    let (lo, hi) = cells
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, c| {
+            (a.0.min(c.4), a.1.max(c.4))
+        });
+    let levels: Vec<f64> = {
+        let step = ((hi - lo) / 6.0).max(1e-9);
+        let step = [0.5, 1.0, 2.0, 5.0, 10.0]
+            .into_iter()
+            .find(|s| *s >= step)
+            .unwrap_or(step);
+        let mut l = (lo / step).ceil() * step;
+        let mut v = Vec::new();
+        while l < hi {
+            v.push(l);
+            l += step;
+        }
+        v
+    };
+    for level in &levels {
+        let mut segs: Vec<[(f64, f64); 2]> = Vec::new();
+        for i in 0..xs.len().saturating_sub(1) {
+            for j in 0..ys.len().saturating_sub(1) {
+                let (Some(a), Some(b), Some(c), Some(d)) =
+                    (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1))
+                else {
+                    continue;
+                };
+                // Corners counter-clockwise from (i, j); edges between consecutive corners.
+                let corners = [
+                    (xs[i], ys[j], a),
+                    (xs[i + 1], ys[j], b),
+                    (xs[i + 1], ys[j + 1], c),
+                    (xs[i], ys[j + 1], d),
+                ];
+                let mut cross = Vec::new();
+                for k in 0..4 {
+                    let (p, q) = (corners[k], corners[(k + 1) % 4]);
+                    if (p.2 - level) * (q.2 - level) < 0.0 {
+                        let f = (level - p.2) / (q.2 - p.2);
+                        cross.push((p.0 + f * (q.0 - p.0), p.1 + f * (q.1 - p.1)));
+                    }
+                }
+                for pair in cross.chunks(2) {
+                    if let [p, q] = pair {
+                        segs.push([*p, *q]);
+                    }
+                }
+            }
+        }
+        for seg in segs {
+            chart
+                .draw_series(LineSeries::new(seg.to_vec(), BLACK.stroke_width(1)))
+                .map_err(|e| err(path, e))?;
+        }
     }
     chart
         .configure_series_labels()

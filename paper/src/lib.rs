@@ -580,7 +580,7 @@ pub fn markdown(r: &Reproduction) -> String {
     let _ = writeln!(
         o,
         "\n### Optimal barrel length\n\n![barrel length](figures/barrel-length.svg)\n\n\
-         | pellet (g) | barrel length of peak velocity (m) | peak velocity (m/s) | velocity at 0.3556 m (m/s) |\n|---|---|---|---|"
+         | pellet (g) | barrel length of peak velocity (m) | peak velocity (m/s) | velocity on the grid point nearest 0.3556 m (m/s) |\n|---|---|---|---|"
     );
     for (m, c) in &r.barrels {
         let (x, y) = optimum(c);

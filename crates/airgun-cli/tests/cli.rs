@@ -177,3 +177,20 @@ fn traces_are_written_as_csv_and_json_with_stable_columns() {
     assert!(last["pellet_travel_m"].as_f64().unwrap() > 0.35);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn init_writes_templates_that_fire_and_refuses_to_overwrite() {
+    let dir = std::env::temp_dir().join(format!("airgun-init-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (g, p) = (dir.join("gun.toml"), dir.join("pellet.toml"));
+    let (gs, ps) = (g.to_str().unwrap(), p.to_str().unwrap());
+    assert!(airgun(&["init", "--gun", gs, "--pellet", ps])
+        .status
+        .success());
+    let again = airgun(&["init", "--gun", gs, "--pellet", ps]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("use --force"));
+    let shot = airgun(&["shot", "--gun", gs, "--pellet", ps, "--json"]);
+    assert!(shot.status.success());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -432,13 +432,7 @@ fn bounce_fraction(s: &Shot) -> f64 {
 
 /// Fraction of its initial elastic energy the spring gives up.
 fn elastic_lost(s: &Shot) -> f64 {
-    let r = s
-        .energy
-        .rows
-        .iter()
-        .find(|r| r.group == "spring" && r.row == "elastic")
-        .expect("row");
-    1.0 - r.end / r.start
+    s.energy.fraction_lost("spring", "elastic")
 }
 
 /// The report as Markdown.

@@ -222,13 +222,7 @@ pub struct BenchmarkShot {
 impl BenchmarkShot {
     /// Fraction of its initial elastic energy the spring gives up.
     pub fn elastic_lost(&self) -> f64 {
-        let r = self
-            .budget
-            .rows
-            .iter()
-            .find(|r| r.group == "spring" && r.row == "elastic")
-            .unwrap();
-        1.0 - r.end / r.start
+        self.budget.fraction_lost("spring", "elastic")
     }
     /// Fraction of its initial energy (elastic and kinetic) the spring gives up.
     pub fn total_lost(&self) -> f64 {

@@ -108,14 +108,13 @@ pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) 
         "\nenergy budget (J)        start     finish       diff   fraction"
     );
     let mut last = "";
-    let mut group = (0.0, 0.0);
     let groups: Vec<&str> = {
         let mut g: Vec<&str> = b.rows.iter().map(|r| r.group.as_str()).collect();
         g.dedup();
         g
     };
     for gname in groups {
-        group = (0.0, 0.0);
+        let mut group = (0.0, 0.0);
         for r in b.rows.iter().filter(|r| r.group == gname) {
             let label = if r.group != last {
                 r.group.as_str()
@@ -148,7 +147,6 @@ pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) 
             100.0 * d / e0
         );
     }
-    let _ = group;
     let _ = writeln!(
         o,
         "  net energy change (closure) {:+.6} J  ({:+.2e} of the initial spring energy)",

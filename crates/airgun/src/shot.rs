@@ -138,7 +138,7 @@ impl Default for Integrator {
     }
 }
 
-/// How the shot ended.
+/// How the shot ended (serialised in snake_case, as [`Outcome::as_str`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
@@ -150,6 +150,18 @@ pub enum Outcome {
     PelletNeverStarted,
     /// The time limit was reached with the pellet still in the barrel.
     TimeLimit,
+}
+
+impl Outcome {
+    /// The snake_case name used in JSON and CSV output.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Outcome::MuzzleExit => "muzzle_exit",
+            Outcome::PelletStopped => "pellet_stopped",
+            Outcome::PelletNeverStarted => "pellet_never_started",
+            Outcome::TimeLimit => "time_limit",
+        }
+    }
 }
 
 /// A peak value and when it happened.
@@ -246,6 +258,15 @@ impl Budget {
             .iter()
             .find(|r| r.group == group && r.row == row)
             .map_or(f64::NAN, |r| r.end)
+    }
+
+    /// Fraction of its start value one row has given up by the end,
+    /// `1 - end / start` (NaN for an unknown row).
+    pub fn fraction_lost(&self, group: &str, row: &str) -> f64 {
+        self.rows
+            .iter()
+            .find(|r| r.group == group && r.row == row)
+            .map_or(f64::NAN, |r| 1.0 - r.end / r.start)
     }
 }
 

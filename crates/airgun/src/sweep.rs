@@ -202,9 +202,8 @@ pub fn csv(axes: &[Axis], points: &[Point]) -> String {
         let mut row: Vec<String> = p.values.iter().map(|v| quote(v)).collect();
         match &p.result {
             Ok(r) => {
-                let outcome = serde_json_outcome(&r.outcome);
                 row.extend([
-                    outcome.to_string(),
+                    r.outcome.as_str().to_string(),
                     format!("{:.9e}", r.muzzle_velocity),
                     format!("{:.9e}", r.muzzle_energy),
                     format!("{:.9e}", r.exit_time),
@@ -225,15 +224,6 @@ pub fn csv(axes: &[Axis], points: &[Point]) -> String {
         text += &(row.join(",") + "\n");
     }
     text
-}
-
-fn serde_json_outcome(o: &Outcome) -> &'static str {
-    match o {
-        Outcome::MuzzleExit => "muzzle_exit",
-        Outcome::PelletStopped => "pellet_stopped",
-        Outcome::PelletNeverStarted => "pellet_never_started",
-        Outcome::TimeLimit => "time_limit",
-    }
 }
 
 #[cfg(test)]

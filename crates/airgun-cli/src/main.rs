@@ -109,6 +109,9 @@ enum IntegratorArg {
     Esdirk34,
     /// Tsitouras 5(4) (diffsol), explicit.
     Tsit45,
+    /// Partitioned: velocity Verlet for spring, piston and pellet, L-stable
+    /// SDIRK2 for the gas; error control blind to the spring's interior.
+    Partitioned,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -311,6 +314,11 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
     }
     let integrator = match a.integrator {
         IntegratorArg::Euler => Integrator::Euler { dt: a.dt },
+        IntegratorArg::Partitioned => Integrator::Partitioned {
+            rtol: a.rtol,
+            atol: a.atol,
+            monitor_spring: false,
+        },
         other => Integrator::Adaptive {
             method: match other {
                 IntegratorArg::Bdf => Method::Bdf,

@@ -171,6 +171,29 @@ impl Model {
         x_n - self.c.x_s0
     }
 
+    /// Upper bound on the highest natural angular frequency of the spring
+    /// chain with the piston, rad/s, by Gershgorin's theorem on `M^-1 K`
+    /// (EQ 7-10): `omega_max^2 <= max(4 k / m, 2 k / m_n)` with `k` the
+    /// segment stiffness, `m` the interior node mass and `m_n` the piston node
+    /// mass (`k / m_n` for a single node). Gas forces on the piston are not
+    /// included.
+    pub fn spring_omega_max(&self) -> f64 {
+        let c = &self.c;
+        let n = self.layout.n;
+        let interior = if n > 1 { 4.0 * c.k_seg / c.m_int } else { 0.0 };
+        let piston = if n > 1 { 2.0 } else { 1.0 } * c.k_seg / c.m_last;
+        interior.max(piston).sqrt()
+    }
+
+    /// Mechanical `(position, velocity)` index pairs of the state: the spring
+    /// nodes `1..=n` (the last is the piston) and the pellet.
+    pub fn mechanical_pairs(&self) -> Vec<(usize, usize)> {
+        let l = self.layout;
+        let mut p: Vec<(usize, usize)> = (1..=l.n).map(|i| (l.x(i), l.v(i))).collect();
+        p.push((l.x_b(), l.v_b()));
+        p
+    }
+
     /// Typical magnitude of every state component, in the component's unit:
     /// spring positions the stroke (m), spring velocities the speed of the
     /// piston node carrying all the spring energy (m/s), gas masses and

@@ -15,7 +15,11 @@
 //!   faer sparse LU, or [`BorderedLu`] (banded LU of a leading block plus a
 //!   dense Schur complement of the border, found from the sparsity alone).
 //!
-//! Both return the same [`Solution`] with an event list and [`Stats`].
+//! * [`partitioned`]: velocity Verlet for a mechanical chain, an L-stable
+//!   SDIRK2 for the small stiff remainder, error control that can leave the
+//!   chain's interior out (for systems that provide a [`Partition`]).
+//!
+//! All return the same [`Solution`] with an event list and [`Stats`].
 //!
 //! # Adding an integrator
 //!
@@ -37,6 +41,8 @@ mod diffsol_eqn;
 mod error;
 mod euler;
 mod jac_matrix;
+mod partitioned;
+mod partitioned_step;
 mod system;
 
 pub use adaptive::{adaptive, AdaptiveSettings, LinearSolverKind, Method};
@@ -45,4 +51,5 @@ pub use diffsol_eqn::HybridEqn;
 pub use error::{SolveError, SolveResult};
 pub use euler::{euler, EulerSettings};
 pub use jac_matrix::JacMatrix;
+pub use partitioned::{partitioned, Partition, PartitionedSettings};
 pub use system::{Event, HybridSystem, Jump, Solution, Stats, StopReason};

@@ -54,6 +54,11 @@ pub trait HybridSystem {
     fn scales(&self) -> Vec<f64> {
         vec![1.0; self.dim()]
     }
+    /// How the state splits for [`crate::partitioned`]; `None` (the default)
+    /// if the system does not support it.
+    fn partition(&self) -> Option<crate::Partition> {
+        None
+    }
 }
 
 /// One event on the timeline.

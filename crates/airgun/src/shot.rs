@@ -4,8 +4,8 @@
 use crate::error::Result;
 use airgun_model::{root, Ledger, Mode, Model, PelletMode};
 use airgun_solve::{
-    adaptive, euler, AdaptiveSettings, EulerSettings, HybridSystem, Jump, LinearSolverKind, Method,
-    Stats, StopReason,
+    adaptive, euler, partitioned, AdaptiveSettings, EulerSettings, HybridSystem, Jump,
+    LinearSolverKind, Method, Partition, PartitionedSettings, Stats, StopReason,
 };
 use serde::Serialize;
 
@@ -55,6 +55,18 @@ impl HybridSystem for Hybrid<'_> {
     fn scales(&self) -> Vec<f64> {
         self.0.scales()
     }
+    /// Spring nodes and pellet explicit (velocity Verlet), gas and ledger
+    /// implicit; the interior spring nodes are left out of the error norm;
+    /// stability limit `2 / omega_max` of the chain.
+    fn partition(&self) -> Option<Partition> {
+        let l = self.0.layout;
+        let unmonitored = (1..l.n).flat_map(|i| [l.x(i), l.v(i)]).collect();
+        Some(Partition {
+            pairs: self.0.mechanical_pairs(),
+            unmonitored,
+            max_step: 2.0 / self.0.spring_omega_max(),
+        })
+    }
     fn check(&self, mode: &Mode, t: f64, y: &[f64]) -> std::result::Result<(), String> {
         self.0.check_state(mode, t, y).map_err(|e| match e {
             airgun_model::ModelError::InvalidState { what, .. } => what,
@@ -82,6 +94,17 @@ pub enum Integrator {
         /// Absolute tolerance in units of [`airgun_model::Model::scales`].
         atol: f64,
     },
+    /// The partitioned scheme of [`airgun_solve::partitioned`]: velocity
+    /// Verlet for the spring, piston and pellet, L-stable SDIRK2 for the gas
+    /// and the ledger, error control blind to the spring's interior.
+    Partitioned {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
+        /// Keep the spring interior in the error norm (for studies).
+        monitor_spring: bool,
+    },
 }
 
 impl Integrator {
@@ -99,6 +122,18 @@ impl Integrator {
     pub fn describe(&self) -> String {
         match self {
             Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
+            Integrator::Partitioned {
+                rtol,
+                atol,
+                monitor_spring,
+            } => format!(
+                "partitioned Verlet/SDIRK2, rtol = {rtol:e}, atol = {atol:e}{}",
+                if *monitor_spring {
+                    ", spring interior monitored"
+                } else {
+                    ""
+                }
+            ),
             Integrator::Adaptive {
                 method,
                 linear_solver,
@@ -488,6 +523,20 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
                 ..AdaptiveSettings::default()
             };
             adaptive(&sys, 0.0, &y0, mode0, &s, observe)?
+        }
+        Integrator::Partitioned {
+            rtol,
+            atol,
+            monitor_spring,
+        } => {
+            let s = PartitionedSettings {
+                rtol,
+                atol,
+                t_end: settings.t_end,
+                monitor_all: monitor_spring,
+                ..PartitionedSettings::default()
+            };
+            partitioned(&sys, 0.0, &y0, mode0, &s, observe)?
         }
     };
     let outcome = match sol.stop {

@@ -144,3 +144,40 @@ fn the_default_integrator_is_converged_to_one_part_in_a_million() {
             && default.stats.factorisations > 0
     );
 }
+
+#[test]
+fn the_partitioned_integrator_matches_bdf_and_closes_the_budget() {
+    let m = model_with(&[]);
+    let reference = shot(&m, adaptive(Method::Bdf, 1e-10));
+    let p = shot(
+        &m,
+        Integrator::Partitioned {
+            rtol: 1e-8,
+            atol: 1e-8,
+            monitor_spring: false,
+        },
+    );
+    // Measured: 4e-8 relative and 1.1e-7 J.
+    assert!(
+        rel(p.muzzle_velocity, reference.muzzle_velocity) < 1e-6,
+        "{} vs {}",
+        p.muzzle_velocity,
+        reference.muzzle_velocity
+    );
+    assert!(
+        p.energy.closure.abs() < 1e-6,
+        "closure {} J",
+        p.energy.closure
+    );
+    let kinds = |s: &Shot| s.events.iter().map(|e| e.kind.clone()).collect::<Vec<_>>();
+    assert_eq!(kinds(&p), kinds(&reference));
+    for (a, b) in p.events.iter().zip(&reference.events) {
+        assert!(
+            (a.time - b.time).abs() < 1e-9,
+            "{}: {} vs {}",
+            a.kind,
+            a.time,
+            b.time
+        );
+    }
+}

@@ -1,0 +1,266 @@
+//! One step of the partitioned Verlet / SDIRK2 scheme (see
+//! [`crate::partitioned`]) with its modified-Newton solver.
+
+use crate::banded::DenseLu;
+use crate::partitioned::{Partition, PartitionedSettings};
+use crate::system::{HybridSystem, Stats};
+
+/// Diagonal coefficient of the L-stable two-stage SDIRK of order 2.
+const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+/// Newton iterations per stage before giving up.
+const MAX_NEWTON: usize = 10;
+/// Newton stops when the weighted update falls below this fraction of the
+/// error tolerance.
+const NEWTON_TOL: f64 = 0.03;
+
+/// Work arrays and counters of the stepper.
+pub(crate) struct Stepper<'a, S: HybridSystem> {
+    pub sys: &'a S,
+    pub stats: Stats,
+    pos: Vec<usize>,
+    vel: Vec<usize>,
+    imp: Vec<usize>,
+    mon_imp: Vec<usize>,
+    mon_vel: Vec<usize>,
+    atol: Vec<f64>,
+    rtol: f64,
+    /// `(value index, row, column)` of the Jacobian entries inside the implicit block.
+    jsel: Vec<(usize, usize, usize)>,
+    jvals: Vec<f64>,
+    jac: Vec<f64>,
+    jac_ok: bool,
+    jac_current: bool,
+    lu: Option<(f64, DenseLu)>,
+    f0: Vec<f64>,
+    f1: Vec<f64>,
+    ys: Vec<f64>,
+    g0: Vec<f64>,
+    base: Vec<f64>,
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    res: Vec<f64>,
+    vh: Vec<f64>,
+}
+
+impl<'a, S: HybridSystem> Stepper<'a, S> {
+    pub fn new(sys: &'a S, part: &Partition, settings: &PartitionedSettings) -> Self {
+        let dim = sys.dim();
+        let (pos, vel): (Vec<usize>, Vec<usize>) = part.pairs.iter().copied().unzip();
+        let mut local = vec![None; dim];
+        let imp: Vec<usize> = (0..dim)
+            .filter(|i| !pos.contains(i) && !vel.contains(i))
+            .collect();
+        for (k, &i) in imp.iter().enumerate() {
+            local[i] = Some(k);
+        }
+        let watched = |i: &usize| settings.monitor_all || !part.unmonitored.contains(i);
+        let mon_imp = (0..imp.len()).filter(|k| watched(&imp[*k])).collect();
+        let mon_vel = (0..vel.len()).filter(|k| watched(&vel[*k])).collect();
+        let pat = sys.jacobian_pattern();
+        let jsel = pat
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &(r, c))| Some((k, local[r]?, local[c]?)))
+            .collect();
+        let m = imp.len();
+        Self {
+            sys,
+            stats: Stats::default(),
+            atol: sys.scales().iter().map(|s| s * settings.atol).collect(),
+            rtol: settings.rtol,
+            jsel,
+            jvals: vec![0.0; pat.len()],
+            jac: vec![0.0; m * m],
+            jac_ok: false,
+            jac_current: false,
+            lu: None,
+            f0: vec![0.0; dim],
+            f1: vec![0.0; dim],
+            ys: vec![0.0; dim],
+            g0: vec![0.0; m],
+            base: vec![0.0; m],
+            k1: vec![0.0; m],
+            k2: vec![0.0; m],
+            res: vec![0.0; m],
+            vh: vec![0.0; vel.len()],
+            mon_imp,
+            mon_vel,
+            pos,
+            vel,
+            imp,
+        }
+    }
+
+    /// The Jacobian no longer describes the state (after an event).
+    pub fn jacobian_stale(&mut self) {
+        self.jac_ok = false;
+    }
+
+    /// Prepare a step from `(t, y)`: the derivative there.
+    pub fn start_step(&mut self, mode: &S::Mode, t: f64, y: &[f64]) {
+        self.sys.rhs(mode, t, y, &mut self.f0);
+        self.stats.rhs_evals += 1;
+        self.jac_current = false;
+    }
+
+    fn refresh_jacobian(&mut self, mode: &S::Mode, t: f64, y: &[f64]) {
+        self.sys.jacobian(mode, t, y, &mut self.jvals);
+        self.stats.jacobian_evals += 1;
+        self.jac.fill(0.0);
+        let m = self.imp.len();
+        for &(k, r, c) in &self.jsel {
+            self.jac[r * m + c] += self.jvals[k];
+        }
+        self.jac_ok = true;
+        self.jac_current = true;
+        self.lu = None;
+    }
+
+    /// Factorise `I - gamma h J` unless the current factors are for `gh`.
+    fn factor(&mut self, gh: f64) -> bool {
+        if matches!(self.lu, Some((g, _)) if g == gh) {
+            return true;
+        }
+        let m = self.imp.len();
+        let mut a: Vec<f64> = self.jac.iter().map(|v| -gh * v).collect();
+        for i in 0..m {
+            a[i * m + i] += 1.0;
+        }
+        self.stats.factorisations += 1;
+        match DenseLu::factor(m, a) {
+            Ok(lu) => {
+                self.lu = Some((gh, lu));
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// Take one step of size `h` from `(t, y)` (after [`Stepper::start_step`]
+    /// at that point) into `out`. Returns the weighted error estimate, or
+    /// `None` if Newton failed.
+    pub fn step(
+        &mut self,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) -> Option<f64> {
+        for (j, &v) in self.vel.iter().enumerate() {
+            self.vh[j] = y[v] + 0.5 * h * self.f0[v];
+        }
+        for (k, &i) in self.imp.iter().enumerate() {
+            self.g0[k] = y[i];
+            self.k1[k] = self.f0[i];
+        }
+        if !self.jac_ok {
+            self.refresh_jacobian(mode, t, y);
+        }
+        // Stage 1 at t + gamma h.
+        self.base.copy_from_slice(&self.g0);
+        let mut k1 = std::mem::take(&mut self.k1);
+        let mut ok = self.stage(mode, t, y, GAMMA, h, &mut k1);
+        if !ok && !self.jac_current {
+            self.refresh_jacobian(mode, t, y);
+            k1.iter_mut()
+                .zip(&self.imp)
+                .for_each(|(k, &i)| *k = self.f0[i]);
+            ok = self.stage(mode, t, y, GAMMA, h, &mut k1);
+        }
+        self.k1 = k1;
+        if !ok {
+            return None;
+        }
+        // Stage 2 at t + h.
+        for k in 0..self.imp.len() {
+            self.base[k] = self.g0[k] + (1.0 - GAMMA) * h * self.k1[k];
+        }
+        let mut k2 = std::mem::take(&mut self.k2);
+        k2.copy_from_slice(&self.k1);
+        let mut ok = self.stage(mode, t, y, 1.0, h, &mut k2);
+        if !ok && !self.jac_current {
+            self.refresh_jacobian(mode, t, y);
+            k2.copy_from_slice(&self.k1);
+            ok = self.stage(mode, t, y, 1.0, h, &mut k2);
+        }
+        self.k2 = k2;
+        if !ok {
+            return None;
+        }
+        // Final kick with the velocity extrapolated to the end of the step.
+        out.copy_from_slice(&self.ys);
+        for (j, &v) in self.vel.iter().enumerate() {
+            out[v] = 2.0 * self.vh[j] - y[v];
+        }
+        self.sys.rhs(mode, t + h, out, &mut self.f1);
+        self.stats.rhs_evals += 1;
+        for (j, &v) in self.vel.iter().enumerate() {
+            out[v] = self.vh[j] + 0.5 * h * self.f1[v];
+        }
+        let w = |i: usize, out: &[f64]| self.atol[i] + self.rtol * y[i].abs().max(out[i].abs());
+        let mut err: f64 = 0.0;
+        for &k in &self.mon_imp {
+            let i = self.imp[k];
+            let e = (1.0 - GAMMA) * h * (self.k1[k] - self.k2[k]);
+            err = err.max(e.abs() / w(i, out));
+        }
+        for &j in &self.mon_vel {
+            let v = self.vel[j];
+            let e = 0.5 * h * (self.f1[v] - self.f0[v]);
+            err = err.max(e.abs() / w(v, out));
+        }
+        err.is_finite().then_some(err)
+    }
+
+    /// Solve stage `k = f(t + c h, mech(c h), base + gamma h k)` by modified
+    /// Newton, leaving the stage state in `self.ys`.
+    fn stage(&mut self, mode: &S::Mode, t: f64, y: &[f64], c: f64, h: f64, k: &mut [f64]) -> bool {
+        let gh = GAMMA * h;
+        if !self.factor(gh) {
+            return false;
+        }
+        self.ys.copy_from_slice(y);
+        for (j, (&p, &v)) in self.pos.iter().zip(&self.vel).enumerate() {
+            self.ys[p] = y[p] + c * h * self.vh[j];
+            self.ys[v] = self.vh[j];
+        }
+        let ts = t + c * h;
+        let mut prev = f64::INFINITY;
+        for _ in 0..MAX_NEWTON {
+            for (q, &i) in self.imp.iter().enumerate() {
+                self.ys[i] = self.base[q] + gh * k[q];
+            }
+            self.sys.rhs(mode, ts, &self.ys, &mut self.f1);
+            self.stats.rhs_evals += 1;
+            self.stats.newton_iterations += 1;
+            for (q, &i) in self.imp.iter().enumerate() {
+                self.res[q] = self.f1[i] - k[q];
+            }
+            if let Some((_, lu)) = &self.lu {
+                lu.solve(&mut self.res);
+            }
+            let mut d: f64 = 0.0;
+            for (q, &i) in self.imp.iter().enumerate() {
+                k[q] += self.res[q];
+                let w = self.atol[i] + self.rtol * self.base[q].abs();
+                d = d.max((gh * self.res[q]).abs() / w);
+            }
+            if !d.is_finite() {
+                break;
+            }
+            if d > NEWTON_TOL && d > prev {
+                break;
+            }
+            if d <= NEWTON_TOL {
+                for (q, &i) in self.imp.iter().enumerate() {
+                    self.ys[i] = self.base[q] + gh * k[q];
+                }
+                return true;
+            }
+            prev = d;
+        }
+        self.stats.newton_failures += 1;
+        false
+    }
+}

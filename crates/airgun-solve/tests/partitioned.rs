@@ -1,0 +1,124 @@
+//! The partitioned integrator on a system with a closed-form solution: a
+//! harmonic oscillator `x'' = -w^2 x` (explicit pair) next to a stiff linear
+//! relaxation `g' = -lambda (g - x)` (implicit set), with a terminal event at
+//! the first zero of `x`.
+
+use airgun_solve::{partitioned, HybridSystem, Jump, Partition, PartitionedSettings, StopReason};
+
+const W: f64 = 3.0;
+const LAMBDA: f64 = 1e7;
+
+struct Osc;
+
+impl HybridSystem for Osc {
+    type Mode = ();
+    fn dim(&self) -> usize {
+        3
+    }
+    fn num_roots(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _: &(), _t: f64, y: &[f64], dy: &mut [f64]) {
+        dy[0] = y[1];
+        dy[1] = -W * W * y[0];
+        dy[2] = -LAMBDA * (y[2] - y[0]);
+    }
+    fn roots(&self, _: &(), _t: f64, y: &[f64], g: &mut [f64]) {
+        g[0] = y[0];
+    }
+    fn on_root(&self, _: &(), _: usize, _t: f64, _y: &mut [f64]) -> Result<Jump<()>, String> {
+        Ok(Jump {
+            mode: (),
+            label: "zero",
+            terminal: true,
+        })
+    }
+    fn check(&self, _: &(), _t: f64, _y: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        vec![(0, 1), (1, 0), (2, 0), (2, 2)]
+    }
+    fn jacobian(&self, _: &(), _t: f64, _y: &[f64], vals: &mut [f64]) {
+        vals.copy_from_slice(&[1.0, -W * W, LAMBDA, -LAMBDA]);
+    }
+    fn partition(&self) -> Option<Partition> {
+        Some(Partition {
+            pairs: vec![(0, 1)],
+            unmonitored: vec![],
+            max_step: 2.0 / W,
+        })
+    }
+}
+
+fn run(tol: f64) -> airgun_solve::Solution<()> {
+    let s = PartitionedSettings {
+        rtol: tol,
+        atol: tol,
+        t_end: 10.0,
+        h0: 1e-4,
+        ..PartitionedSettings::default()
+    };
+    partitioned(&Osc, 0.0, &[1.0, 0.0, 1.0], (), &s, |_, _, _| {}).unwrap()
+}
+
+#[test]
+fn the_event_time_and_state_match_the_closed_form() {
+    let exact_t = std::f64::consts::FRAC_PI_2 / W;
+    let mut errors = Vec::new();
+    for tol in [1e-4, 1e-6, 1e-8] {
+        let sol = run(tol);
+        assert_eq!(sol.stop, StopReason::Terminal("zero"));
+        let err_t = (sol.t - exact_t).abs();
+        // At the zero the velocity is -W and the relaxed g follows x within
+        // x'/lambda.
+        let err_v = (sol.y[1] + W).abs();
+        assert!(err_t < 30.0 * tol, "tol {tol}: event time error {err_t:e}");
+        assert!(err_v < 100.0 * tol, "tol {tol}: velocity error {err_v:e}");
+        assert!((sol.y[2] - sol.y[0]).abs() < 2.0 * W / LAMBDA + 10.0 * tol);
+        errors.push(err_t);
+    }
+    // Tightening the tolerance by 100 must buy at least a factor 10.
+    assert!(
+        errors[1] < 0.1 * errors[0] && errors[2] < 0.1 * errors[1],
+        "{errors:?}"
+    );
+}
+
+#[test]
+fn a_system_without_a_partition_is_refused_with_a_message() {
+    struct NoPart;
+    impl HybridSystem for NoPart {
+        type Mode = ();
+        fn dim(&self) -> usize {
+            1
+        }
+        fn num_roots(&self) -> usize {
+            0
+        }
+        fn rhs(&self, _: &(), _: f64, _: &[f64], dy: &mut [f64]) {
+            dy[0] = 0.0;
+        }
+        fn roots(&self, _: &(), _: f64, _: &[f64], _: &mut [f64]) {}
+        fn on_root(&self, _: &(), _: usize, _: f64, _: &mut [f64]) -> Result<Jump<()>, String> {
+            Err("no roots".into())
+        }
+        fn check(&self, _: &(), _: f64, _: &[f64]) -> Result<(), String> {
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+            vec![]
+        }
+        fn jacobian(&self, _: &(), _: f64, _: &[f64], _: &mut [f64]) {}
+    }
+    let e = partitioned(
+        &NoPart,
+        0.0,
+        &[0.0],
+        (),
+        &PartitionedSettings::default(),
+        |_, _, _| {},
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("partition"), "{e}");
+}

@@ -23,3 +23,12 @@ bench:
 # Everything CI checks.
 ci:
     bash .ci/run
+
+# Regenerate paper/NUMERICS.md, paper/data/ and paper/figures/numerics-* (the
+# full integrator study, about 15 minutes in release mode on 2 cores).
+study:
+    cargo run --release -p airgun-cli -- study --out paper --preset full
+
+# The reduced study (about 2 minutes), written to target/study-quick.
+study-quick:
+    cargo run --release -p airgun-cli -- study --out target/study-quick --preset quick

@@ -5,6 +5,8 @@
 
 #![warn(missing_docs)]
 
+pub mod study;
+
 use airgun::sweep::{sweep, Axis, Point};
 use airgun::{fire, Sample, Setup, Shot, ShotSettings};
 use airgun_validation::{calibrate_all, line_chart, Result, Series, VARIANTS};

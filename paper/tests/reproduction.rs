@@ -62,3 +62,70 @@ fn regimes_are_read_off_the_events() {
         Regime::NoShot
     );
 }
+
+/// The smallest study runs every section and writes the report, the data and
+/// the figures; its numbers are consistent with what it says.
+#[test]
+fn the_smoke_study_writes_every_output_and_its_fits_are_sane() {
+    use airgun_paper::study::{self, StudyConfig};
+    let s = study::run(&StudyConfig::smoke(), |_| {}).expect("study");
+    let dir = std::env::temp_dir().join(format!("airgun-study-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let md = study::markdown(&s);
+    study::write_data(&s, &dir.join("data")).unwrap();
+    study::write_figures(&s, &dir.join("figures")).unwrap();
+    for section in [
+        "## 1.",
+        "## 2.",
+        "## 3.",
+        "## 4.",
+        "## 5.",
+        "## 6.",
+        "## 7.",
+        "partitioned integrator",
+    ] {
+        assert!(md.contains(section), "missing {section}");
+    }
+    for f in [
+        "euler",
+        "runs",
+        "elements",
+        "cost",
+        "drift",
+        "restarts",
+        "surge",
+        "euler_growth",
+    ] {
+        let text = std::fs::read_to_string(dir.join("data").join(format!("{f}.csv"))).unwrap();
+        assert!(text.lines().count() > 1, "{f}.csv is empty");
+    }
+    for f in [
+        "numerics-euler-step",
+        "numerics-tolerance",
+        "numerics-elements",
+        "numerics-energy-drift",
+    ] {
+        for ext in ["svg", "png"] {
+            let p = dir.join("figures").join(format!("{f}.{ext}"));
+            assert!(
+                std::fs::metadata(&p)
+                    .map(|m| m.len() > 1000)
+                    .unwrap_or(false),
+                "{}",
+                p.display()
+            );
+        }
+    }
+    // Euler is first order in its budget closure (exactly, see the model tests).
+    let (_, _, closure_order) = s.euler_orders();
+    assert!(
+        (closure_order - 1.0).abs() < 0.05,
+        "closure order {closure_order}"
+    );
+    // Every timed run is a median of at least one successful run.
+    assert!(s
+        .runs
+        .iter()
+        .all(|r| r.shot.is_err() || (r.repeats >= 1 && r.time > 0.0)));
+    std::fs::remove_dir_all(&dir).ok();
+}

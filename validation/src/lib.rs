@@ -7,11 +7,13 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
+mod chart;
 pub mod data;
 mod error;
 pub mod plot;
 mod report;
 
+pub use chart::{chart, Axis, Chart};
 pub use error::{Result, ValidationError};
 pub use plot::{line_chart, write_figures, Series};
 pub use report::markdown;

@@ -12,14 +12,14 @@ use std::sync::Once;
 /// DejaVu Sans, shipped with its licence, so no system font library is needed.
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
-fn fonts() {
+pub(crate) fn fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         let _ = register_font("sans-serif", FontStyle::Normal, FONT);
     });
 }
 
-fn err(path: &Path, e: impl std::fmt::Display) -> ValidationError {
+pub(crate) fn err(path: &Path, e: impl std::fmt::Display) -> ValidationError {
     ValidationError::Write {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -108,7 +108,7 @@ pub fn write_figures(v: &Validation, dir: &Path) -> Result<()> {
 /// One curve of a [`line_chart`]: label, colour index, points.
 pub type Series = (String, usize, Vec<(f64, f64)>);
 
-const COLOURS: [RGBColor; 6] = [
+pub(crate) const COLOURS: [RGBColor; 6] = [
     BLUE,
     RED,
     RGBColor(0, 140, 0),

@@ -28,6 +28,9 @@ enum Command {
     /// Reproduce the paper's firing cycle and parametric studies; write
     /// REPRODUCTION.md and figures.
     Paper(PaperArgs),
+    /// Run the integrator study (convergence, work-precision, cost growth,
+    /// energy drift, events); write NUMERICS.md, data/ and figures/.
+    Study(StudyArgs),
     /// Write commented templates of a gun file and a pellet file to start from.
     Init(InitArgs),
     /// Sweep input keys over a grid or list of values, in parallel, and write CSV
@@ -43,6 +46,26 @@ struct PaperArgs {
     /// Directory for REPRODUCTION.md and figures/.
     #[arg(long, default_value = "paper")]
     out: std::path::PathBuf,
+}
+
+#[derive(clap::Args)]
+struct StudyArgs {
+    /// Directory for NUMERICS.md, data/ and figures/.
+    #[arg(long, default_value = "paper")]
+    out: std::path::PathBuf,
+    /// Which study: full (about 15 min), quick (about 2 min) or smoke (seconds).
+    #[arg(long, value_enum, default_value = "full")]
+    preset: StudyPreset,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum StudyPreset {
+    /// Every section at full size.
+    Full,
+    /// Fewer tolerances and element counts, one repeat.
+    Quick,
+    /// The smallest configuration (what the tests run).
+    Smoke,
 }
 
 #[derive(clap::Args)]
@@ -198,6 +221,7 @@ fn main() {
         Command::Sweep(args) => sweep::run(args),
         Command::Init(args) => init(args),
         Command::Paper(args) => paper(args),
+        Command::Study(args) => study(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
@@ -216,6 +240,32 @@ fn paper(a: PaperArgs) -> Result<()> {
     airgun_paper::write_figures(&r, &a.out.join("figures"))?;
     println!(
         "wrote {} in {:.2} s",
+        path.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn study(a: StudyArgs) -> Result<()> {
+    use airgun_paper::study;
+    let config = match a.preset {
+        StudyPreset::Full => study::StudyConfig::full(),
+        StudyPreset::Quick => study::StudyConfig::quick(),
+        StudyPreset::Smoke => study::StudyConfig::smoke(),
+    };
+    let start = std::time::Instant::now();
+    let s = study::run(&config, |line| {
+        eprintln!("[{:7.1} s] {line}", start.elapsed().as_secs_f64())
+    })?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create {}", a.out.display()))?;
+    let path = a.out.join("NUMERICS.md");
+    std::fs::write(&path, study::markdown(&s))
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    study::write_data(&s, &a.out.join("data"))?;
+    study::write_figures(&s, &a.out.join("figures"))?;
+    println!(
+        "wrote {} in {:.1} s",
         path.display(),
         start.elapsed().as_secs_f64()
     );

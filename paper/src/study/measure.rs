@@ -1,0 +1,236 @@
+//! Measurement helpers of the numerics study: the integrator catalogue, timed
+//! runs with medians, least-squares order fits, Richardson extrapolation and
+//! the grid convergence index.
+
+use airgun::solve::{LinearSolverKind, Method};
+use airgun::{fire, Integrator, Setup, Shot, ShotSettings};
+use airgun_validation::Result;
+
+/// An integrator of the study: a name and how to build it from a tolerance
+/// (`rtol = atol = tol`; for Euler the tolerance is the step in seconds).
+#[derive(Clone, Copy, Debug)]
+pub struct Scheme {
+    /// Short name (`bdf/bordered`, `tsit45`, `partitioned`, `euler`, ...).
+    pub name: &'static str,
+    /// The integrator at tolerance (or step) `tol`.
+    pub make: fn(f64) -> Integrator,
+}
+
+fn diffsol(method: Method, linear_solver: LinearSolverKind, tol: f64) -> Integrator {
+    Integrator::Adaptive {
+        method,
+        linear_solver,
+        rtol: tol,
+        atol: tol,
+    }
+}
+
+/// Every integrator and linear solver of the workspace.
+pub const SCHEMES: [Scheme; 8] = [
+    Scheme {
+        name: "bdf/bordered",
+        make: |t| diffsol(Method::Bdf, LinearSolverKind::Bordered, t),
+    },
+    Scheme {
+        name: "bdf/sparse",
+        make: |t| diffsol(Method::Bdf, LinearSolverKind::Sparse, t),
+    },
+    Scheme {
+        name: "bdf/dense",
+        make: |t| diffsol(Method::Bdf, LinearSolverKind::Dense, t),
+    },
+    Scheme {
+        name: "trbdf2/bordered",
+        make: |t| diffsol(Method::TrBdf2, LinearSolverKind::Bordered, t),
+    },
+    Scheme {
+        name: "esdirk34/bordered",
+        make: |t| diffsol(Method::Esdirk34, LinearSolverKind::Bordered, t),
+    },
+    Scheme {
+        name: "tsit45",
+        make: |t| diffsol(Method::Tsit45, LinearSolverKind::Dense, t),
+    },
+    Scheme {
+        name: "partitioned",
+        make: |t| Integrator::Partitioned {
+            rtol: t,
+            atol: t,
+            monitor_spring: false,
+        },
+    },
+    Scheme {
+        name: "euler",
+        make: |dt| Integrator::Euler { dt },
+    },
+];
+
+/// The scheme called `name`.
+pub fn scheme(name: &str) -> Scheme {
+    *SCHEMES
+        .iter()
+        .find(|s| s.name == name)
+        .unwrap_or_else(|| panic!("unknown scheme {name}"))
+}
+
+/// The benchmark (RS2, 0.670 g, Table 4 coefficient) with `n` elements.
+pub fn benchmark(n: usize) -> Result<Setup> {
+    let mut s = Setup::benchmark();
+    s.set(&format!("model.elements={n}"))?;
+    Ok(s)
+}
+
+/// One measured point: the shot of the first run and the median wall time
+/// of all runs.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// Scheme name.
+    pub scheme: &'static str,
+    /// Element count.
+    pub n: usize,
+    /// Tolerance (or Euler step, s).
+    pub tol: f64,
+    /// The shot (first run), or the error message.
+    pub shot: std::result::Result<Shot, String>,
+    /// Median integration wall time, s (NaN on failure).
+    pub time: f64,
+    /// Number of runs behind the median.
+    pub repeats: usize,
+}
+
+/// Fire `scheme` at `tol` on `setup` `repeats` times (once only if the first
+/// run takes longer than `slow` seconds) and keep the median wall time.
+pub fn measure(
+    setup: &Setup,
+    n: usize,
+    scheme: Scheme,
+    tol: f64,
+    repeats: usize,
+    slow: f64,
+    sample_interval: Option<f64>,
+) -> Result<Run> {
+    let model = setup.model()?;
+    let settings = ShotSettings {
+        integrator: (scheme.make)(tol),
+        sample_interval,
+        ..ShotSettings::default()
+    };
+    let first = fire(&model, &settings).map_err(|e| e.to_string());
+    let mut times = Vec::new();
+    if let Ok(s) = &first {
+        times.push(s.stats.wall_time_s);
+        if s.stats.wall_time_s < slow {
+            for _ in 1..repeats {
+                if let Ok(s) = fire(&model, &settings) {
+                    times.push(s.stats.wall_time_s);
+                }
+            }
+        }
+    }
+    Ok(Run {
+        scheme: scheme.name,
+        n,
+        tol,
+        time: median(&mut times),
+        repeats: times.len(),
+        shot: first,
+    })
+}
+
+/// Median (NaN for an empty slice).
+pub fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+/// Least-squares fit `log y = c + p log x` over the points with `y > 0`:
+/// returns `(p, c)` (NaN if fewer than two points).
+pub fn loglog_fit(points: &[(f64, f64)]) -> (f64, f64) {
+    let p: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0 && y.is_finite())
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    if p.len() < 2 {
+        return (f64::NAN, f64::NAN);
+    }
+    let k = p.len() as f64;
+    let (sx, sy) = p.iter().fold((0.0, 0.0), |a, q| (a.0 + q.0, a.1 + q.1));
+    let (mx, my) = (sx / k, sy / k);
+    let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
+    let sxy: f64 = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum();
+    let slope = sxy / sxx;
+    (slope, my - slope * mx)
+}
+
+/// Richardson extrapolation and Roache's grid convergence index from three
+/// solutions on grids refined by the constant ratio `r` (`f1` finest).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Richardson {
+    /// Observed order `ln((f3 - f2) / (f2 - f1)) / ln r`.
+    pub order: f64,
+    /// Extrapolated value `f1 + (f1 - f2) / (r^p - 1)`.
+    pub limit: f64,
+    /// GCI of the finest grid, relative, with safety factor 1.25.
+    pub gci: f64,
+}
+
+impl Richardson {
+    /// From the three finest solutions.
+    pub fn of(f1: f64, f2: f64, f3: f64, r: f64) -> Self {
+        let order = ((f3 - f2) / (f2 - f1)).abs().ln() / r.ln();
+        let d = r.powf(order) - 1.0;
+        Richardson {
+            order,
+            limit: f1 + (f1 - f2) / d,
+            gci: 1.25 * ((f1 - f2) / f1).abs() / d,
+        }
+    }
+}
+
+/// Relative difference `|a - b| / |b|`.
+pub fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn loglog_fit_recovers_a_power_law() {
+        let pts: Vec<(f64, f64)> = (1..8)
+            .map(|k| (k as f64, 3.0 * (k as f64).powf(1.7)))
+            .collect();
+        let (p, c) = loglog_fit(&pts);
+        assert_relative_eq!(p, 1.7, epsilon = 1e-12);
+        assert_relative_eq!(c.exp(), 3.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn richardson_is_exact_for_a_pure_power_error() {
+        // f(h) = 2 + 5 h^1.5 on h = 1, 1/2, 1/4.
+        let f = |h: f64| 2.0 + 5.0 * h.powf(1.5);
+        let r = Richardson::of(f(0.25), f(0.5), f(1.0), 2.0);
+        assert_relative_eq!(r.order, 1.5, epsilon = 1e-12);
+        assert_relative_eq!(r.limit, 2.0, epsilon = 1e-12);
+        let expected_gci = 1.25 * ((f(0.25) - f(0.5)) / f(0.25)).abs() / (2f64.powf(1.5) - 1.0);
+        assert_relative_eq!(r.gci, expected_gci, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert!(median(&mut []).is_nan());
+    }
+}

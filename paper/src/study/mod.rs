@@ -1,0 +1,168 @@
+//! The integrator study of `paper/NUMERICS.md`: convergence in the step, the
+//! tolerance and the element count, work-precision, cost growth, energy drift
+//! and events, for every integrator of the workspace (run by `just study`).
+
+mod figures;
+pub mod measure;
+mod report;
+mod sections;
+
+pub use figures::write_figures;
+pub use report::{markdown, write_data};
+pub use sections::{run, Study};
+
+/// Which integrators at which tolerances: `(scheme name, tolerances)`.
+pub type Plan = Vec<(&'static str, Vec<f64>)>;
+
+/// What the study computes (element counts, tolerances, repeats). The
+/// presets are [`StudyConfig::full`] (`just study`), [`StudyConfig::quick`]
+/// (`just study-quick`) and [`StudyConfig::smoke`] (the test suite).
+#[derive(Clone, Debug)]
+pub struct StudyConfig {
+    /// Name written into the report.
+    pub label: &'static str,
+    /// Element count of the benchmark in sections 1, 2, 6 and 7.
+    pub base_n: usize,
+    /// Euler steps of section 1, s (at least ten).
+    pub euler_dts: Vec<f64>,
+    /// Tolerance sweeps of sections 2 and 4 at `base_n`.
+    pub tolerances: Plan,
+    /// Further work-precision sweeps: `(n, plan)`.
+    pub work_precision: Vec<(usize, Plan)>,
+    /// Element counts of section 3 (a doubling sequence).
+    pub element_counts: Vec<usize>,
+    /// Scheme and tolerance of section 3.
+    pub element_scheme: (&'static str, f64),
+    /// Element counts of section 5.
+    pub cost_counts: Vec<usize>,
+    /// Schemes of section 5 (each at the loosest tolerance of its section-2
+    /// sweep that reaches `cost_accuracy`).
+    pub cost_schemes: Vec<&'static str>,
+    /// Target relative muzzle-velocity error of section 5.
+    pub cost_accuracy: f64,
+    /// Element counts for the Euler stability measurement of section 5.
+    pub euler_counts: Vec<usize>,
+    /// Element counts of the surge measurement (spring interior in or out of
+    /// the error norm of the partitioned scheme).
+    pub surge_counts: Vec<usize>,
+    /// Tolerance of sections 6 and 7.
+    pub drift_tol: f64,
+    /// Runs per timed point.
+    pub repeats: usize,
+    /// A point whose first run takes longer than this (s) is run only once.
+    pub slow: f64,
+}
+
+fn tols(from: i32, to: i32) -> Vec<f64> {
+    (from..=to).map(|k| 10f64.powi(-k)).collect()
+}
+
+impl StudyConfig {
+    /// The full study (about 15 minutes on the 2-core reference machine).
+    pub fn full() -> Self {
+        Self {
+            label: "full",
+            base_n: 40,
+            euler_dts: (0..12)
+                .map(|k| 1.6e-7 * 0.5f64.powf(k as f64 / 2.0))
+                .collect(),
+            tolerances: vec![
+                ("bdf/bordered", tols(3, 10)),
+                ("bdf/sparse", tols(3, 10)),
+                ("bdf/dense", tols(3, 10)),
+                ("trbdf2/bordered", tols(3, 10)),
+                ("esdirk34/bordered", tols(3, 10)),
+                ("tsit45", tols(3, 10)),
+                ("partitioned", tols(3, 9)),
+            ],
+            work_precision: vec![
+                (
+                    640,
+                    vec![
+                        ("bdf/bordered", tols(3, 9)),
+                        ("bdf/sparse", tols(4, 6)),
+                        ("trbdf2/bordered", tols(4, 8)),
+                        ("esdirk34/bordered", tols(4, 8)),
+                        ("tsit45", tols(4, 7)),
+                        ("partitioned", tols(4, 8)),
+                    ],
+                ),
+                (
+                    4096,
+                    vec![
+                        ("bdf/bordered", tols(5, 8)),
+                        ("esdirk34/bordered", tols(5, 6)),
+                        ("tsit45", tols(5, 6)),
+                        ("partitioned", tols(5, 8)),
+                    ],
+                ),
+            ],
+            element_counts: (0..=12).map(|k| 1usize << k).collect(),
+            element_scheme: ("partitioned", 1e-8),
+            cost_counts: vec![16, 32, 64, 128, 256, 512, 1024, 2048, 4096],
+            cost_schemes: vec![
+                "bdf/bordered",
+                "trbdf2/bordered",
+                "esdirk34/bordered",
+                "tsit45",
+                "partitioned",
+            ],
+            cost_accuracy: 1e-6,
+            euler_counts: vec![10, 20, 40, 80, 160],
+            surge_counts: vec![64, 256, 1024],
+            drift_tol: 1e-6,
+            repeats: 3,
+            slow: 4.0,
+        }
+    }
+
+    /// A reduced study (about two minutes): fewer tolerances, element counts
+    /// up to 256, one repeat.
+    pub fn quick() -> Self {
+        let mut c = Self::full();
+        c.label = "quick";
+        c.euler_dts = (0..10)
+            .map(|k| 1.6e-7 * 0.5f64.powf(k as f64 / 2.0))
+            .collect();
+        c.tolerances = c
+            .tolerances
+            .into_iter()
+            .map(|(s, _)| (s, tols(4, 8)))
+            .collect();
+        c.work_precision = vec![(
+            256,
+            vec![("bdf/bordered", tols(5, 7)), ("partitioned", tols(5, 7))],
+        )];
+        c.element_counts = (0..=8).map(|k| 1usize << k).collect();
+        c.cost_counts = vec![16, 32, 64, 128, 256];
+        c.surge_counts = vec![64, 256];
+        c.repeats = 1;
+        c
+    }
+
+    /// The smallest study that exercises every section (for tests, in debug
+    /// builds): a 4-element spring, three tolerances per scheme.
+    pub fn smoke() -> Self {
+        Self {
+            label: "smoke",
+            base_n: 4,
+            euler_dts: (0..10).map(|k| 1.6e-7 * 0.7f64.powi(k)).collect(),
+            tolerances: vec![
+                ("bdf/bordered", tols(5, 7)),
+                ("trbdf2/bordered", tols(5, 7)),
+                ("partitioned", tols(5, 7)),
+            ],
+            work_precision: vec![(8, vec![("bdf/bordered", tols(5, 6))])],
+            element_counts: vec![1, 2, 4, 8],
+            element_scheme: ("bdf/bordered", 1e-8),
+            cost_counts: vec![2, 4, 8],
+            cost_schemes: vec!["bdf/bordered", "partitioned"],
+            cost_accuracy: 1e-5,
+            euler_counts: vec![2, 4],
+            surge_counts: vec![8],
+            drift_tol: 1e-6,
+            repeats: 1,
+            slow: 1.0,
+        }
+    }
+}

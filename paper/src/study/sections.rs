@@ -1,0 +1,432 @@
+//! The computations of the study, section by section.
+
+use super::measure::{benchmark, loglog_fit, measure, rel, scheme, Richardson, Run};
+use super::StudyConfig;
+use airgun::{fire, trace_table, Integrator, Shot, ShotSettings};
+use airgun_validation::Result;
+
+/// Section 1: one Euler step size.
+#[derive(Clone, Debug)]
+pub struct EulerPoint {
+    /// Step, s.
+    pub dt: f64,
+    /// Muzzle velocity, m/s.
+    pub v: f64,
+    /// Exit time, s.
+    pub exit: f64,
+    /// Budget closure, J.
+    pub closure: f64,
+    /// Median wall time, s.
+    pub time: f64,
+}
+
+/// Section 3: one element count.
+#[derive(Clone, Debug)]
+pub struct ElementPoint {
+    /// Element count.
+    pub n: usize,
+    /// Muzzle velocity, m/s.
+    pub v: f64,
+    /// Exit time, s.
+    pub exit: f64,
+    /// Spring elastic energy at exit, J.
+    pub spring_elastic: f64,
+    /// Spring kinetic energy at exit, J.
+    pub spring_kinetic: f64,
+    /// Largest difference of the piston velocity history from the finest
+    /// count's, m/s (on a common 10 us grid).
+    pub piston_history_diff: f64,
+    /// Steps and wall time of the run.
+    pub steps: u64,
+    /// Wall time, s.
+    pub time: f64,
+}
+
+/// Section 6: the budget residual along the shot for one scheme.
+#[derive(Clone, Debug)]
+pub struct Drift {
+    /// Scheme name.
+    pub scheme: &'static str,
+    /// `(t s, residual J)`.
+    pub residual: Vec<(f64, f64)>,
+}
+
+/// Section 7: steps around one event.
+#[derive(Clone, Debug)]
+pub struct Restart {
+    /// Scheme name.
+    pub scheme: &'static str,
+    /// Event label.
+    pub event: String,
+    /// Event time, s.
+    pub t: f64,
+    /// Last step before the event, s.
+    pub h_before: f64,
+    /// First step after it, s.
+    pub h_after: f64,
+    /// Accepted steps in the 20 us before and after the event.
+    pub steps_before: usize,
+    /// See `steps_before`.
+    pub steps_after: usize,
+}
+
+/// Everything the study measured.
+#[derive(Clone, Debug)]
+pub struct Study {
+    /// The configuration it ran with.
+    pub config: StudyConfig,
+    /// Reference shots per element count `(n, scheme, tol, shot)`.
+    pub references: Vec<(usize, &'static str, f64, Shot)>,
+    /// Section 1.
+    pub euler: Vec<EulerPoint>,
+    /// Sections 2 and 4: every timed run.
+    pub runs: Vec<Run>,
+    /// Section 3.
+    pub elements: Vec<ElementPoint>,
+    /// Section 3: mass-corrected and massless spring `(name, v)`.
+    pub lumped: Vec<(&'static str, f64)>,
+    /// Section 5: timed runs per scheme at its fixed tolerance.
+    pub cost: Vec<Run>,
+    /// Section 5: Euler at the paper's closure step for growing n `(n, v, closure)`.
+    pub euler_growth: Vec<(usize, f64, f64)>,
+    /// Section 5: partitioned steps with and without the spring interior in
+    /// the error norm `(n, steps blind, steps monitored, v blind, v monitored)`.
+    pub surge: Vec<(usize, u64, u64, f64, f64)>,
+    /// Section 6.
+    pub drift: Vec<Drift>,
+    /// Section 7.
+    pub restarts: Vec<Restart>,
+    /// Total wall time of the study, s.
+    pub wall: f64,
+}
+
+impl Study {
+    /// The reference shot at `n`.
+    pub fn reference(&self, n: usize) -> &Shot {
+        &self
+            .references
+            .iter()
+            .find(|r| r.0 == n)
+            .expect("reference")
+            .3
+    }
+    /// Timed runs at `n` of `scheme`.
+    pub fn runs_of(&self, n: usize, scheme: &str) -> Vec<&Run> {
+        self.runs
+            .iter()
+            .filter(|r| r.n == n && r.scheme == scheme)
+            .collect()
+    }
+    /// Element counts of the work-precision sweeps.
+    pub fn wp_counts(&self) -> Vec<usize> {
+        let mut v = vec![self.config.base_n];
+        v.extend(self.config.work_precision.iter().map(|w| w.0));
+        v
+    }
+    /// Section 1 fits over all steps: (order of v error, of exit-time
+    /// error, of closure).
+    pub fn euler_orders(&self) -> (f64, f64, f64) {
+        self.euler_orders_from(0)
+    }
+    /// Section 1 fits over the steps from index `first` on (smallest last).
+    pub fn euler_orders_from(&self, first: usize) -> (f64, f64, f64) {
+        let r = self.reference(self.config.base_n);
+        let pts = &self.euler[first.min(self.euler.len())..];
+        let fit = |f: &dyn Fn(&EulerPoint) -> f64| {
+            loglog_fit(&pts.iter().map(|p| (p.dt, f(p))).collect::<Vec<_>>()).0
+        };
+        (
+            fit(&|p| (p.v - r.muzzle_velocity).abs()),
+            fit(&|p| (p.exit - r.exit_time).abs()),
+            fit(&|p| p.closure.abs()),
+        )
+    }
+    /// Section 1: Richardson extrapolation of the two smallest steps with
+    /// the theoretical order 1: `v_f + (v_f - v_c) / (r - 1)`.
+    pub fn euler_richardson_first_order(&self) -> f64 {
+        let k = self.euler.len();
+        let (f, c) = (&self.euler[k - 1], &self.euler[k - 2]);
+        f.v + (f.v - c.v) / (c.dt / f.dt - 1.0)
+    }
+    /// Section 1: Richardson estimate of the Euler limit from the three
+    /// smallest steps with the observed order.
+    pub fn euler_richardson(&self) -> Richardson {
+        let k = self.euler.len();
+        let r = self.euler[k - 2].dt / self.euler[k - 1].dt;
+        Richardson::of(
+            self.euler[k - 1].v,
+            self.euler[k - 2].v,
+            self.euler[k - 3].v,
+            r,
+        )
+    }
+    /// Section 3: Richardson/GCI from the three largest element counts.
+    pub fn element_richardson(&self) -> Richardson {
+        let e = &self.elements;
+        let k = e.len();
+        Richardson::of(e[k - 1].v, e[k - 2].v, e[k - 3].v, 2.0)
+    }
+    /// Relative muzzle-velocity error of a run against the reference at its n
+    /// (NaN without a reference there).
+    pub fn error(&self, r: &Run) -> f64 {
+        let reference = self.references.iter().find(|x| x.0 == r.n);
+        match (&r.shot, reference) {
+            (Ok(s), Some(x)) => rel(s.muzzle_velocity, x.3.muzzle_velocity),
+            _ => f64::NAN,
+        }
+    }
+    /// Section 5: the tolerance of `scheme` used for the cost growth.
+    pub fn cost_tol(&self, scheme: &str) -> Option<f64> {
+        let mut ok: Vec<f64> = self
+            .runs_of(self.config.base_n, scheme)
+            .into_iter()
+            .filter(|r| self.error(r) <= self.config.cost_accuracy)
+            .map(|r| r.tol)
+            .collect();
+        ok.sort_by(f64::total_cmp);
+        ok.last().copied()
+    }
+}
+
+fn shot_at(n: usize, integrator: Integrator, sample: Option<f64>) -> Result<Shot> {
+    let settings = ShotSettings {
+        integrator,
+        sample_interval: sample,
+        ..ShotSettings::default()
+    };
+    Ok(fire(&benchmark(n)?.model()?, &settings)?)
+}
+
+fn reference(n: usize, tightest: f64) -> Result<(usize, &'static str, f64, Shot)> {
+    let tol = (tightest * 0.1).max(1e-11);
+    let s = shot_at(n, (scheme("bdf/bordered").make)(tol), None)?;
+    Ok((n, "bdf/bordered", tol, s))
+}
+
+/// Run the study. `progress` receives a line per stage.
+pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study> {
+    let start = std::time::Instant::now();
+    let c = config;
+    let mut references = Vec::new();
+    let tightest = |plan: &super::Plan| {
+        plan.iter()
+            .flat_map(|p| p.1.iter().copied())
+            .fold(1.0, f64::min)
+    };
+    progress("references");
+    references.push(reference(c.base_n, tightest(&c.tolerances))?);
+    for (n, plan) in &c.work_precision {
+        references.push(reference(*n, tightest(plan))?);
+    }
+    progress("1: Euler step convergence");
+    let base = benchmark(c.base_n)?;
+    let mut euler = Vec::new();
+    for &dt in &c.euler_dts {
+        let r = measure(
+            &base,
+            c.base_n,
+            scheme("euler"),
+            dt,
+            c.repeats,
+            c.slow,
+            None,
+        )?;
+        if let Ok(s) = &r.shot {
+            euler.push(EulerPoint {
+                dt,
+                v: s.muzzle_velocity,
+                exit: s.exit_time,
+                closure: s.energy.closure,
+                time: r.time,
+            });
+        }
+    }
+    progress("2 and 4: tolerance sweeps and work-precision");
+    let mut runs = Vec::new();
+    let mut plans = vec![(c.base_n, c.tolerances.clone())];
+    plans.extend(c.work_precision.iter().cloned());
+    for (n, plan) in &plans {
+        let setup = benchmark(*n)?;
+        for (name, tols) in plan {
+            progress(&format!("   n = {n}, {name}"));
+            for &tol in tols {
+                runs.push(measure(
+                    &setup,
+                    *n,
+                    scheme(name),
+                    tol,
+                    c.repeats,
+                    c.slow,
+                    None,
+                )?);
+            }
+        }
+    }
+    progress("3: element count");
+    let (ename, etol) = c.element_scheme;
+    let mut shots = Vec::new();
+    for &n in &c.element_counts {
+        progress(&format!("   n = {n}"));
+        shots.push((n, shot_at(n, (scheme(ename).make)(etol), Some(1e-6))?));
+    }
+    let finest = &shots.last().expect("element counts").1;
+    let grid: Vec<f64> = (0..)
+        .map(|k| k as f64 * 1e-5)
+        .take_while(|t| *t < finest.exit_time)
+        .collect();
+    let history = |s: &Shot| -> Vec<f64> {
+        grid.iter()
+            .map(|&t| {
+                let i = s.trace.partition_point(|p| p.t < t).min(s.trace.len() - 1);
+                s.trace[i].piston_velocity
+            })
+            .collect()
+    };
+    let h_fine = history(finest);
+    let elements = shots
+        .iter()
+        .map(|(n, s)| {
+            let h = history(s);
+            let d = h
+                .iter()
+                .zip(&h_fine)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            ElementPoint {
+                n: *n,
+                v: s.muzzle_velocity,
+                exit: s.exit_time,
+                spring_elastic: s.energy.end("spring", "elastic"),
+                spring_kinetic: s.energy.end("spring", "kinetic"),
+                piston_history_diff: d,
+                steps: s.stats.steps,
+                time: s.stats.wall_time_s,
+            }
+        })
+        .collect();
+    let mut lumped = Vec::new();
+    for (name, model) in [
+        ("mass-corrected", "mass-corrected"),
+        ("massless", "massless"),
+    ] {
+        let mut s = benchmark(1)?;
+        s.set(&format!("model.spring_model=\"{model}\""))?;
+        let settings = ShotSettings {
+            integrator: (scheme("bdf/bordered").make)(1e-10),
+            ..ShotSettings::default()
+        };
+        lumped.push((name, fire(&s.model()?, &settings)?.muzzle_velocity));
+    }
+    let mut study = Study {
+        config: c.clone(),
+        references,
+        euler,
+        runs,
+        elements,
+        lumped,
+        cost: Vec::new(),
+        euler_growth: Vec::new(),
+        surge: Vec::new(),
+        drift: Vec::new(),
+        restarts: Vec::new(),
+        wall: 0.0,
+    };
+    progress("5: cost growth");
+    for name in &c.cost_schemes {
+        let Some(tol) = study.cost_tol(name) else {
+            continue;
+        };
+        for &n in &c.cost_counts {
+            progress(&format!("   {name}, n = {n}"));
+            let run = measure(
+                &benchmark(n)?,
+                n,
+                scheme(name),
+                tol,
+                c.repeats,
+                c.slow,
+                None,
+            )?;
+            study.cost.push(run);
+        }
+    }
+    for &n in &c.euler_counts {
+        let s = shot_at(n, Integrator::Euler { dt: 2.4e-8 }, None)
+            .map(|s| (s.muzzle_velocity, s.energy.closure))
+            .unwrap_or((f64::NAN, f64::NAN));
+        study.euler_growth.push((n, s.0, s.1));
+    }
+    for &n in &c.surge_counts {
+        let p = |monitor_spring| Integrator::Partitioned {
+            rtol: 1e-6,
+            atol: 1e-6,
+            monitor_spring,
+        };
+        let blind = shot_at(n, p(false), None)?;
+        let watched = shot_at(n, p(true), None)?;
+        study.surge.push((
+            n,
+            blind.stats.steps,
+            watched.stats.steps,
+            blind.muzzle_velocity,
+            watched.muzzle_velocity,
+        ));
+    }
+    progress("6 and 7: energy drift and events");
+    let drift_schemes: Vec<(&'static str, f64)> = c
+        .tolerances
+        .iter()
+        .map(|p| (p.0, c.drift_tol))
+        .filter(|p| !p.0.ends_with("/dense") && !p.0.ends_with("/sparse"))
+        .chain(std::iter::once(("euler", 2e-8)))
+        .collect();
+    let model = benchmark(c.base_n)?.model()?;
+    for (name, tol) in drift_schemes {
+        // A sample at every accepted step: the step sizes around events.
+        let s = shot_at(c.base_n, (scheme(name).make)(tol), Some(1e-15))?;
+        let (header, rows) = trace_table(&model, &s.trace, false);
+        let e0 = header
+            .iter()
+            .position(|h| h.starts_with("energy_"))
+            .expect("energy columns");
+        let total = |r: &Vec<f64>| r[e0..].iter().sum::<f64>();
+        let t0 = total(&rows[0]);
+        let stride = (rows.len() / 2000).max(1);
+        let residual = rows
+            .iter()
+            .step_by(stride)
+            .map(|r| (r[0], total(r) - t0))
+            .collect();
+        study.drift.push(Drift {
+            scheme: name,
+            residual,
+        });
+        let times: Vec<f64> = s.trace.iter().map(|p| p.t).collect();
+        for e in &s.events {
+            let i = times.partition_point(|&t| t < e.time);
+            let before = times[..i].iter().filter(|&&t| t > e.time - 2e-5).count();
+            let after = times[i..]
+                .iter()
+                .filter(|&&t| t <= e.time + 2e-5 && t > e.time)
+                .count();
+            let h_before = if i >= 2 {
+                times[i - 1] - times[i - 2]
+            } else {
+                f64::NAN
+            };
+            let j = times[i..].iter().position(|&t| t > e.time).map(|k| i + k);
+            let h_after = j.map_or(f64::NAN, |j| times[j] - times[j - 1]);
+            study.restarts.push(Restart {
+                scheme: name,
+                event: e.kind.clone(),
+                t: e.time,
+                h_before,
+                h_after,
+                steps_before: before,
+                steps_after: after,
+            });
+        }
+    }
+    study.wall = start.elapsed().as_secs_f64();
+    Ok(study)
+}

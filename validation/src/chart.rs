@@ -2,10 +2,23 @@
 //! PNG from the same drawing code (for the numerics study).
 
 use crate::error::Result;
-use crate::plot::{err, fonts, Series, COLOURS};
+use crate::plot::{err, fonts, Series};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
+
+/// Colours of the series (index modulo 8); indices 8-15 repeat them with
+/// thin lines and open markers.
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 87, 196),
+    RGBColor(214, 39, 40),
+    RGBColor(0, 140, 0),
+    RGBColor(190, 0, 190),
+    RGBColor(230, 140, 0),
+    RGBColor(0, 0, 0),
+    RGBColor(0, 170, 190),
+    RGBColor(140, 86, 75),
+];
 
 /// How an axis maps values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -115,8 +128,8 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart, path: &Path
     }
     mesh.draw().map_err(|e| err(path, e))?;
     for (name, colour, pts) in &series {
-        let col = COLOURS[colour % COLOURS.len()];
-        let dashed = (colour / COLOURS.len()) % 2 == 1;
+        let col = PALETTE[colour % PALETTE.len()];
+        let dashed = (colour / PALETTE.len()) % 2 == 1;
         let style = col.stroke_width(if dashed { 1 } else { 2 });
         ch.draw_series(LineSeries::new(pts.iter().copied(), style))
             .map_err(|e| err(path, e))?

@@ -108,7 +108,7 @@ pub fn write_figures(v: &Validation, dir: &Path) -> Result<()> {
 /// One curve of a [`line_chart`]: label, colour index, points.
 pub type Series = (String, usize, Vec<(f64, f64)>);
 
-pub(crate) const COLOURS: [RGBColor; 6] = [
+const COLOURS: [RGBColor; 6] = [
     BLUE,
     RED,
     RGBColor(0, 140, 0),

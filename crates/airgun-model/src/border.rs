@@ -183,7 +183,13 @@ impl Model {
                 let s = dir.sign();
                 let f_spring = (-(x_n - x_prev) + c.rest) * c.k_seg;
                 let f = f_spring - self.guide_force(v_n) - (p_c - c.p_a) * c.a_p - c.seal * s;
-                (f / c.m_last, v_n * (c.seal * s), v_n * (-c.p_a * c.a_p))
+                // Vented, the atmosphere pushes on both faces: no net work.
+                let q_atm = if c.vented {
+                    zero
+                } else {
+                    v_n * (-c.p_a * c.a_p)
+                };
+                (f / c.m_last, v_n * (c.seal * s), q_atm)
             }
             PistonMode::AtWall | PistonMode::Stuck => (zero, zero, zero),
         };

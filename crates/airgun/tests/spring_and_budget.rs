@@ -58,3 +58,27 @@ fn euler_budget_closure_shrinks_linearly_with_the_step() {
     // And at the default step it is below the paper's 0.0033 J.
     assert!(c3.abs() < 0.0033, "closure {c3} J");
 }
+
+/// A dry fire (chamber vented to the atmosphere) until just before the
+/// impact: the atmosphere pushes on both piston faces, so the ledger has no
+/// atmosphere work and the budget of spring, piston and seal friction closes.
+#[test]
+fn a_dry_fire_closes_the_budget() {
+    let m = common::model_with(&["model.vented_chamber=true", "model.elements=16"]);
+    let s = airgun::ShotSettings {
+        integrator: airgun::Integrator::bdf(1e-10),
+        t_end: 9.0e-3,
+        ..airgun::ShotSettings::default()
+    };
+    let shot = airgun::fire(&m, &s).expect("shot");
+    assert_eq!(shot.outcome, airgun::Outcome::PelletNeverStarted);
+    assert!(shot.events.is_empty(), "{:?}", shot.events);
+    assert!(shot.energy.end("piston", "outflow").abs() < 1e-12);
+    assert!(
+        shot.energy.closure.abs() < 1e-6,
+        "closure {} J",
+        shot.energy.closure
+    );
+    // The spring gave up most of its energy to the piston.
+    assert!(shot.energy.end("piston", "kinetic") > 30.0);
+}

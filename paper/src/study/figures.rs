@@ -8,7 +8,7 @@ fn colour(name: &str) -> usize {
     match name {
         "bdf/bordered" => 0,
         "bdf/sparse" => 6,
-        "bdf/dense" => 12,
+        "bdf/dense" => 7,
         "trbdf2/bordered" => 2,
         "esdirk34/bordered" => 3,
         "tsit45" => 4,

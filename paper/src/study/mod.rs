@@ -45,6 +45,9 @@ pub struct StudyConfig {
     /// Element counts of the surge measurement (spring interior in or out of
     /// the error norm of the partitioned scheme).
     pub surge_counts: Vec<usize>,
+    /// Element count and tolerances of the dry-fire measurement (vented
+    /// chamber, the chain and piston alone until just before the impact).
+    pub dry: (usize, Vec<f64>),
     /// Tolerance of sections 6 and 7.
     pub drift_tol: f64,
     /// Runs per timed point.
@@ -108,8 +111,9 @@ impl StudyConfig {
                 "partitioned",
             ],
             cost_accuracy: 1e-6,
-            euler_counts: vec![10, 20, 40, 80, 160],
+            euler_counts: vec![10, 20, 40, 80, 160, 320, 640],
             surge_counts: vec![64, 256, 1024],
+            dry: (160, tols(3, 7)),
             drift_tol: 1e-6,
             repeats: 3,
             slow: 4.0,
@@ -160,6 +164,7 @@ impl StudyConfig {
             cost_accuracy: 1e-5,
             euler_counts: vec![2, 4],
             surge_counts: vec![8],
+            dry: (8, tols(4, 5)),
             drift_tol: 1e-6,
             repeats: 1,
             slow: 1.0,

@@ -315,28 +315,54 @@ pub fn markdown(s: &Study) -> String {
         w,
         "\nWhat limits each method, with the measurement behind it:\n"
     );
+    let ratio = |name: &str| -> Option<(usize, u64, f64, usize, u64, f64)> {
+        let runs: Vec<&Run> = s.cost.iter().filter(|r| r.scheme == name && r.shot.is_ok()).collect();
+        let f = |r: &Run| {
+            let sh = r.shot.as_ref().ok()?;
+            let om = super::measure::benchmark(r.n).ok()?.model().ok()?.spring_omega_max();
+            Some((r.n, sh.stats.steps, sh.stats.steps as f64 / (sh.exit_time * om)))
+        };
+        let (a, b) = (f(runs.first()?)?, f(runs.last()?)?);
+        Some((a.0, a.1, a.2, b.0, b.1, b.2))
+    };
+    let describe = |name: &str| {
+        ratio(name).map_or(format!("{name}: not measured"), |(n0, s0, r0, n1, s1, r1)| {
+            format!("{name}: {s0} steps at n = {n0} (ratio {r0:.2}), {s1} at n = {n1} (ratio {r1:.2})")
+        })
+    };
     let _ = writeln!(
         w,
-        "* **Explicit methods: the stability limit of the undamped spring modes.** The highest \
-         chain frequency grows like n (`Model::spring_omega_max`), so a stable explicit step \
-         shrinks like 1/n; a column `steps / (T omega_max)` that settles to a constant as n grows \
-         is a step count set by stability, not by accuracy. Explicit Euler is worse: its \
-         amplification factor on an undamped mode is `sqrt(1 + (h omega)^2) > 1` for every h, so \
-         at a fixed step the spring energy grows until the step is cut like 1/n^2. Euler at the \
-         paper's closure step dt = 2.4e-8 s:\n"
+        "* **Explicit methods: the stability limit of the undamped spring modes, once it is \
+         reached.** The highest chain frequency grows like n (`Model::spring_omega_max`), so a \
+         stable explicit step shrinks like 1/n, and a column `steps / (T omega_max)` that \
+         settles to a constant as n grows marks a step count set by the spring. Measured: {}. \
+         A ratio that keeps falling means the step is still set by something else: for the \
+         explicit method that is the stiff gas and port coupling, which costs the same whatever \
+         n is. Explicit Euler amplifies every undamped mode by `sqrt(1 + (h omega)^2) > 1` per \
+         step, a growth rate of about `h omega^2 / 2` per unit time, so at a fixed step it is \
+         unstable once `T h omega_max^2 / 2` exceeds a few, unless those modes carry no energy. \
+         Euler at the paper's closure step dt = 2.4e-8 s:\n",
+        describe("tsit45")
     );
-    let _ = writeln!(w, "| n | muzzle velocity (m/s) | closure (J) |");
-    let _ = writeln!(w, "|---|---|---|");
+    let _ = writeln!(w, "| n | T h omega_max^2 / 2 | muzzle velocity (m/s) | closure (J) |");
+    let _ = writeln!(w, "|---|---|---|---|");
     for (n, v, cl) in &s.euler_growth {
-        let _ = writeln!(w, "| {n} | {v:.4} | {cl:+.3e} |");
+        let om = super::measure::benchmark(*n)
+            .and_then(|x| Ok(x.model()?.spring_omega_max()))
+            .unwrap_or(f64::NAN);
+        let g = r.exit_time * 2.4e-8 * om * om / 2.0;
+        let _ = writeln!(w, "| {n} | {g:.3} | {v:.4} | {cl:+.3e} |");
     }
     let _ = writeln!(
         w,
         "\n* **Implicit methods: error control on spring surge.** An A-stable method is not \
          limited by stability, but its error estimate sees the surge of the interior nodes, \
-         whose frequencies grow with n, so the step still shrinks with n. The partitioned scheme \
-         (below) measures this directly: at rtol = atol = 1e-6 with the interior in its error \
-         norm versus left out:\n"
+         whose frequencies grow with n. Measured: {}; {}; {}. The partitioned scheme measures \
+         the effect directly, at rtol = atol = 1e-6 with the spring interior in its error norm \
+         and left out:\n",
+        describe("bdf/bordered"),
+        describe("esdirk34/bordered"),
+        describe("partitioned")
     );
     let _ = writeln!(w, "| n | steps, interior out of the norm | steps, interior in the norm | v out (m/s) | v in (m/s) |");
     let _ = writeln!(w, "|---|---|---|---|---|");
@@ -345,14 +371,22 @@ pub fn markdown(s: &Study) -> String {
     }
     let _ = writeln!(
         w,
-        "\n* **BDF of high order on undamped modes.** BDF3-5 are not A-stable: their stability \
-         regions miss a wedge around the imaginary axis, which is exactly where undamped spring \
-         modes live, so the order selection must hold the order down or the step short while \
-         surge is resolved; and what BDF does not resolve it damps (BDF1-2 are strongly \
-         dissipative on the imaginary axis). The energy residual of section 6 measures the \
-         dissipation: its sign and size for BDF against the symplectic treatment of the chain in \
-         the partitioned scheme.\n"
+        "\n* **Damping or amplification of undamped modes.** BDF3-5 are not A-stable: their \
+         stability regions miss a wedge around the imaginary axis, where the undamped spring \
+         modes live, and off it every implicit method changes the energy of modes it does not \
+         resolve. A dry fire isolates this: the chamber vented (no gas), the chain and piston \
+         alone from release to {:.1} ms, before the impact, n = {}. The budget closure is then \
+         the integrator's energy error on the chain: positive is energy the method created, \
+         negative energy it dissipated (seal friction is booked in the ledger).\n",
+        super::sections::DRY_END * 1e3,
+        c.dry.0
     );
+    let _ = writeln!(w, "| integrator | rtol = atol | closure (J) | steps |");
+    let _ = writeln!(w, "|---|---|---|---|");
+    for (name, tol, cl, steps) in &s.dry {
+        let _ = writeln!(w, "| {name} | {tol:.0e} | {cl:+.3e} | {steps} |");
+    }
+    let _ = writeln!(w);
     // 6. Energy drift.
     let _ = writeln!(w, "## 6. Energy drift along the shot\n");
     let _ = writeln!(w, "![drift](figures/numerics-energy-drift.svg)\n");
@@ -429,12 +463,18 @@ pub fn markdown(s: &Study) -> String {
             x.steps_after
         );
     }
+    let shrink: Vec<String> = s
+        .restarts
+        .iter()
+        .filter(|x| x.h_after.is_finite() && x.h_before.is_finite())
+        .map(|x| format!("{} at {}: {:.1}", x.scheme, x.event, x.h_before / x.h_after))
+        .collect();
     let _ = writeln!(
         w,
-        "\ndiffsol's methods restart from order one (BDF) or from a fresh step-size guess after \
-         the state is edited; the partitioned scheme keeps its step across the event and relies \
-         on its error test. The ratio `h before / h after` and the step counts above are that \
-         restart cost.\n"
+        "\nRestart cost as the ratio of the last step before an event to the first step after \
+         it (diffsol's BDF restarts at order one after the state is edited; the one-step \
+         methods keep their step-size guess and let the error test cut it): {}.\n",
+        shrink.join("; ")
     );
     partitioned_section(w, s);
     o
@@ -635,6 +675,11 @@ pub fn write_data(s: &Study, dir: &Path) -> Result<()> {
         let _ = writeln!(t, "{n},{a},{b},{va:.9},{vb:.9}");
     }
     write(&dir.join("surge.csv"), &t)?;
+    let mut t = String::from("scheme,tol,closure_j,steps\n");
+    for (name, tol, cl, steps) in &s.dry {
+        let _ = writeln!(t, "{name},{tol:e},{cl:e},{steps}");
+    }
+    write(&dir.join("dry_fire.csv"), &t)?;
     let mut t = String::from("elements,muzzle_velocity_m_s,closure_j\n");
     for (n, v, cl) in &s.euler_growth {
         let _ = writeln!(t, "{n},{v:.9},{cl:e}");

@@ -92,6 +92,8 @@ pub struct Study {
     /// Section 5: partitioned steps with and without the spring interior in
     /// the error norm `(n, steps blind, steps monitored, v blind, v monitored)`.
     pub surge: Vec<(usize, u64, u64, f64, f64)>,
+    /// Section 5: dry fire `(scheme, tol, closure J, steps)`.
+    pub dry: Vec<(&'static str, f64, f64, u64)>,
     /// Section 6.
     pub drift: Vec<Drift>,
     /// Section 7.
@@ -187,6 +189,10 @@ impl Study {
         ok.last().copied()
     }
 }
+
+/// End of the dry fire, s: before the piston reaches the chamber end (about
+/// 9.1 ms), so no event interrupts the chain.
+pub const DRY_END: f64 = 9.0e-3;
 
 fn shot_at(n: usize, integrator: Integrator, sample: Option<f64>) -> Result<Shot> {
     let settings = ShotSettings {
@@ -327,6 +333,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         cost: Vec::new(),
         euler_growth: Vec::new(),
         surge: Vec::new(),
+        dry: Vec::new(),
         drift: Vec::new(),
         restarts: Vec::new(),
         wall: 0.0,
@@ -371,6 +378,22 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
             blind.muzzle_velocity,
             watched.muzzle_velocity,
         ));
+    }
+    let (dry_n, dry_tols) = &c.dry;
+    let mut dry_setup = benchmark(*dry_n)?;
+    dry_setup.set("model.vented_chamber=true")?;
+    let dry_model = dry_setup.model()?;
+    for name in ["bdf/bordered", "trbdf2/bordered", "esdirk34/bordered", "tsit45", "partitioned"] {
+        for &tol in dry_tols {
+            let settings = ShotSettings {
+                integrator: (scheme(name).make)(tol),
+                t_end: DRY_END,
+                ..ShotSettings::default()
+            };
+            if let Ok(sh) = fire(&dry_model, &settings) {
+                study.dry.push((name, tol, sh.energy.closure, sh.stats.steps));
+            }
+        }
     }
     progress("6 and 7: energy drift and events");
     let drift_schemes: Vec<(&'static str, f64)> = c

@@ -5,8 +5,11 @@
 //! the study. Explicit Euler runs at 40 elements only: at a step it can
 //! afford it is unstable on the 4096-element spring (section 5).
 //!
-//! `cargo bench -p airgun-benches --bench study` (the 4096-element group
-//! takes about ten minutes: ten samples of shots of 2-15 s).
+//! The settings are those of section 5 of the study (each reaches 1e-6 in
+//! muzzle velocity at 40 elements), except TR-BDF2 at 1e-6 (it needs 1e-9,
+//! 80 s a shot at 4096 elements). `cargo bench -p airgun-benches --bench
+//! study` (the 4096-element group takes about ten minutes: ten samples of
+//! shots of 1-25 s).
 
 use airgun::solve::{LinearSolverKind as L, Method as M};
 use airgun::Integrator;

@@ -19,7 +19,6 @@ impl Model {
         let c = &self.c;
         let n = l.n;
         let kk = c.k_seg / c.m_int;
-        let mut guide_power = 0.0;
         let mut x_left = 0.0;
         for i in 1..n {
             let (xi, vi) = (y[l.x(i)], y[l.v(i)]);
@@ -27,27 +26,46 @@ impl Model {
             dy[l.x(i)] = vi;
             let mut a = kk * (x_left - 2.0 * xi + x_right);
             if c.guide_node != 0.0 {
-                let f = self.guide_force(vi);
-                a -= f / c.m_int;
-                guide_power += f * vi;
+                a -= self.guide_force(vi) / c.m_int;
             }
             dy[l.v(i)] = a;
             x_left = xi;
         }
         let b = self.border_at(mode, y);
         let moving = matches!(mode.piston, PistonMode::Moving(_));
-        let v_n = y[l.v(n)];
-        dy[l.x(n)] = if moving { v_n } else { 0.0 };
+        dy[l.x(n)] = if moving { y[l.v(n)] } else { 0.0 };
         dy[l.v(n)] = b.a_n;
-        if moving {
-            guide_power += self.guide_force(v_n) * v_n;
+        dy[l.x_b()] = y[l.v_b()];
+        dy[l.v_b()] = b.a_b;
+        self.fill_non_mechanical(mode, y, &b, dy);
+    }
+
+    /// The entries of [`Model::rhs`] outside [`Model::mechanical_pairs`] (gas
+    /// masses and energies, ledger quadratures), leaving the others untouched:
+    /// `O(1)` work without guide friction (one pass over the nodes with it).
+    pub fn rhs_non_mechanical(&self, mode: &Mode, y: &[f64], dy: &mut [f64]) {
+        let b = self.border_at(mode, y);
+        self.fill_non_mechanical(mode, y, &b, dy);
+    }
+
+    fn fill_non_mechanical(&self, mode: &Mode, y: &[f64], b: &crate::Border<f64>, dy: &mut [f64]) {
+        let l = self.layout;
+        let n = l.n;
+        let mut guide_power = 0.0;
+        if self.c.guide_node != 0.0 {
+            for i in 1..n {
+                let vi = y[l.v(i)];
+                guide_power += self.guide_force(vi) * vi;
+            }
+            if matches!(mode.piston, PistonMode::Moving(_)) {
+                let v_n = y[l.v(n)];
+                guide_power += self.guide_force(v_n) * v_n;
+            }
         }
         dy[l.m_c()] = b.dm_c;
         dy[l.u_c()] = b.du_c;
         dy[l.m_b()] = b.dm_b;
         dy[l.e_b()] = b.de_b;
-        dy[l.x_b()] = y[l.v_b()];
-        dy[l.v_b()] = b.a_b;
         dy[l.q(Quad::Guide)] = guide_power;
         dy[l.q(Quad::Seal)] = b.q_seal;
         dy[l.q(Quad::Atmosphere)] = b.q_atm;

@@ -147,8 +147,9 @@ impl<'a, S: HybridSystem> Stepper<'a, S> {
         h: f64,
         out: &mut [f64],
     ) -> Option<f64> {
-        for (j, &v) in self.vel.iter().enumerate() {
-            self.vh[j] = y[v] + 0.5 * h * self.f0[v];
+        let f0 = &self.f0[..];
+        for (vh, &v) in self.vh.iter_mut().zip(&self.vel) {
+            *vh = y[v] + 0.5 * h * f0[v];
         }
         for (k, &i) in self.imp.iter().enumerate() {
             self.g0[k] = y[i];
@@ -190,13 +191,14 @@ impl<'a, S: HybridSystem> Stepper<'a, S> {
         }
         // Final kick with the velocity extrapolated to the end of the step.
         out.copy_from_slice(&self.ys);
-        for (j, &v) in self.vel.iter().enumerate() {
-            out[v] = 2.0 * self.vh[j] - y[v];
+        for (&vh, &v) in self.vh.iter().zip(&self.vel) {
+            out[v] = 2.0 * vh - y[v];
         }
         self.sys.rhs(mode, t + h, out, &mut self.f1);
         self.stats.rhs_evals += 1;
-        for (j, &v) in self.vel.iter().enumerate() {
-            out[v] = self.vh[j] + 0.5 * h * self.f1[v];
+        let f1 = &self.f1[..];
+        for (&vh, &v) in self.vh.iter().zip(&self.vel) {
+            out[v] = vh + 0.5 * h * f1[v];
         }
         let w = |i: usize, out: &[f64]| self.atol[i] + self.rtol * y[i].abs().max(out[i].abs());
         let mut err: f64 = 0.0;
@@ -220,10 +222,11 @@ impl<'a, S: HybridSystem> Stepper<'a, S> {
         if !self.factor(gh) {
             return false;
         }
-        self.ys.copy_from_slice(y);
-        for (j, (&p, &v)) in self.pos.iter().zip(&self.vel).enumerate() {
-            self.ys[p] = y[p] + c * h * self.vh[j];
-            self.ys[v] = self.vh[j];
+        // Every component is a pair member or implicit: no full copy needed.
+        let ys = &mut self.ys[..];
+        for ((&p, &v), &vh) in self.pos.iter().zip(&self.vel).zip(&self.vh) {
+            ys[p] = y[p] + c * h * vh;
+            ys[v] = vh;
         }
         let ts = t + c * h;
         let mut prev = f64::INFINITY;
@@ -231,7 +234,7 @@ impl<'a, S: HybridSystem> Stepper<'a, S> {
             for (q, &i) in self.imp.iter().enumerate() {
                 self.ys[i] = self.base[q] + gh * k[q];
             }
-            self.sys.rhs(mode, ts, &self.ys, &mut self.f1);
+            self.sys.rhs_implicit_part(mode, ts, &self.ys, &mut self.f1);
             self.stats.rhs_evals += 1;
             self.stats.newton_iterations += 1;
             for (q, &i) in self.imp.iter().enumerate() {

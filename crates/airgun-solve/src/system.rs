@@ -54,6 +54,16 @@ pub trait HybridSystem {
     fn scales(&self) -> Vec<f64> {
         vec![1.0; self.dim()]
     }
+    /// The entries of `dy = f(mode, t, y)` outside [`Partition::pairs`] (the
+    /// implicit set of [`crate::partitioned`], evaluated in its Newton
+    /// iterations); the pair entries may be left as they are. Default: the
+    /// whole [`HybridSystem::rhs`]. Systems whose implicit part is small
+    /// should compute only it.
+    ///
+    /// [`Partition::pairs`]: crate::Partition::pairs
+    fn rhs_implicit_part(&self, mode: &Self::Mode, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.rhs(mode, t, y, dy)
+    }
     /// How the state splits for [`crate::partitioned`]; `None` (the default)
     /// if the system does not support it.
     fn partition(&self) -> Option<crate::Partition> {

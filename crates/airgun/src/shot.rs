@@ -23,6 +23,9 @@ impl HybridSystem for Hybrid<'_> {
     fn rhs(&self, mode: &Mode, t: f64, y: &[f64], dy: &mut [f64]) {
         self.0.rhs(mode, t, y, dy)
     }
+    fn rhs_implicit_part(&self, mode: &Mode, _t: f64, y: &[f64], dy: &mut [f64]) {
+        self.0.rhs_non_mechanical(mode, y, dy)
+    }
     fn roots(&self, mode: &Mode, _t: f64, y: &[f64], g: &mut [f64]) {
         self.0.roots(mode, y, g)
     }

@@ -128,3 +128,39 @@ fn jacobian_matches_finite_differences_all_options_on() {
         "all options",
     );
 }
+
+/// The partial right-hand side used in the partitioned integrator's Newton
+/// iterations equals the full one on every non-mechanical component, in
+/// every mode the shot visits, with guide friction on.
+#[test]
+fn the_non_mechanical_rhs_matches_the_full_rhs() {
+    let m = common::model_with(&["spring.guide_friction_kgf=0.5", "model.elements=12"]);
+    let s = airgun::ShotSettings {
+        sample_interval: Some(2e-4),
+        ..airgun::ShotSettings::default()
+    };
+    let shot = airgun::fire(&m, &s).expect("shot");
+    let mechanical: Vec<usize> = m
+        .mechanical_pairs()
+        .iter()
+        .flat_map(|&(x, v)| [x, v])
+        .collect();
+    let d = m.dim();
+    let mut modes = std::collections::HashSet::new();
+    for sample in &shot.trace {
+        let mut full = vec![0.0; d];
+        m.rhs(&sample.mode, sample.t, &sample.y, &mut full);
+        let mut part = vec![f64::NAN; d];
+        m.rhs_non_mechanical(&sample.mode, &sample.y, &mut part);
+        for i in (0..d).filter(|i| !mechanical.contains(i)) {
+            assert_eq!(part[i], full[i], "component {i} at t = {}", sample.t);
+        }
+        for &i in &mechanical {
+            assert!(part[i].is_nan(), "component {i} was written");
+        }
+        modes.insert(format!("{:?}", sample.mode));
+    }
+    assert!(modes.len() >= 3, "visited {modes:?}");
+    // Guide friction was on and did work.
+    assert!(shot.energy.end("spring", "guide") > 0.0);
+}

@@ -316,11 +316,23 @@ pub fn markdown(s: &Study) -> String {
         "\nWhat limits each method, with the measurement behind it:\n"
     );
     let ratio = |name: &str| -> Option<(usize, u64, f64, usize, u64, f64)> {
-        let runs: Vec<&Run> = s.cost.iter().filter(|r| r.scheme == name && r.shot.is_ok()).collect();
+        let runs: Vec<&Run> = s
+            .cost
+            .iter()
+            .filter(|r| r.scheme == name && r.shot.is_ok())
+            .collect();
         let f = |r: &Run| {
             let sh = r.shot.as_ref().ok()?;
-            let om = super::measure::benchmark(r.n).ok()?.model().ok()?.spring_omega_max();
-            Some((r.n, sh.stats.steps, sh.stats.steps as f64 / (sh.exit_time * om)))
+            let om = super::measure::benchmark(r.n)
+                .ok()?
+                .model()
+                .ok()?
+                .spring_omega_max();
+            Some((
+                r.n,
+                sh.stats.steps,
+                sh.stats.steps as f64 / (sh.exit_time * om),
+            ))
         };
         let (a, b) = (f(runs.first()?)?, f(runs.last()?)?);
         Some((a.0, a.1, a.2, b.0, b.1, b.2))
@@ -344,7 +356,10 @@ pub fn markdown(s: &Study) -> String {
          Euler at the paper's closure step dt = 2.4e-8 s:\n",
         describe("tsit45")
     );
-    let _ = writeln!(w, "| n | T h omega_max^2 / 2 | muzzle velocity (m/s) | closure (J) |");
+    let _ = writeln!(
+        w,
+        "| n | T h omega_max^2 / 2 | muzzle velocity (m/s) | closure (J) |"
+    );
     let _ = writeln!(w, "|---|---|---|---|");
     for (n, v, cl) in &s.euler_growth {
         let om = super::measure::benchmark(*n)

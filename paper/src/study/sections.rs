@@ -383,7 +383,13 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
     let mut dry_setup = benchmark(*dry_n)?;
     dry_setup.set("model.vented_chamber=true")?;
     let dry_model = dry_setup.model()?;
-    for name in ["bdf/bordered", "trbdf2/bordered", "esdirk34/bordered", "tsit45", "partitioned"] {
+    for name in [
+        "bdf/bordered",
+        "trbdf2/bordered",
+        "esdirk34/bordered",
+        "tsit45",
+        "partitioned",
+    ] {
         for &tol in dry_tols {
             let settings = ShotSettings {
                 integrator: (scheme(name).make)(tol),
@@ -391,7 +397,9 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
                 ..ShotSettings::default()
             };
             if let Ok(sh) = fire(&dry_model, &settings) {
-                study.dry.push((name, tol, sh.energy.closure, sh.stats.steps));
+                study
+                    .dry
+                    .push((name, tol, sh.energy.closure, sh.stats.steps));
             }
         }
     }

@@ -116,7 +116,7 @@ pub fn write_figures(s: &Study, dir: &Path) -> Result<()> {
                         .collect(),
                 ),
                 series(
-                    "max |piston velocity - finest| / 10 m/s",
+                    "rms (piston velocity - finest) / 10 m/s",
                     1,
                     el.iter()
                         .take(el.len() - 1)

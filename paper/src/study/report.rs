@@ -177,9 +177,9 @@ pub fn markdown(s: &Study) -> String {
     let (en, et) = c.element_scheme;
     let _ = writeln!(
         w,
-        "Each count with `{en}` at rtol = atol = {et:.0e}. `piston history` is the largest \
-         difference of the piston velocity from that of the finest count on a 10 us grid up to \
-         its muzzle exit.\n"
+        "Each count with `{en}` at rtol = atol = {et:.0e}. `piston history` is the \
+         root-mean-square difference of the piston velocity from that of the finest count, \
+         interpolated linearly onto a 10 us grid up to its muzzle exit.\n"
     );
     let _ = writeln!(w, "| n | muzzle velocity (m/s) | v - v(n/2) (m/s) | exit time (ms) | spring elastic at exit (J) | spring kinetic at exit (J) | piston history (m/s) | steps | wall (s) |");
     let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");

@@ -33,8 +33,9 @@ pub struct ElementPoint {
     pub spring_elastic: f64,
     /// Spring kinetic energy at exit, J.
     pub spring_kinetic: f64,
-    /// Largest difference of the piston velocity history from the finest
-    /// count's, m/s (on a common 10 us grid).
+    /// Root-mean-square difference of the piston velocity history from the
+    /// finest count's, m/s (linear interpolation onto a common 10 us grid up
+    /// to the finest count's muzzle exit).
     pub piston_history_diff: f64,
     /// Steps and wall time of the run.
     pub steps: u64,
@@ -280,11 +281,19 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         .map(|k| k as f64 * 1e-5)
         .take_while(|t| *t < finest.exit_time)
         .collect();
+    // Piston velocity interpolated linearly between recorded samples.
     let history = |s: &Shot| -> Vec<f64> {
         grid.iter()
             .map(|&t| {
-                let i = s.trace.partition_point(|p| p.t < t).min(s.trace.len() - 1);
-                s.trace[i].piston_velocity
+                let tr = &s.trace;
+                let i = tr.partition_point(|p| p.t < t).clamp(1, tr.len() - 1);
+                let (a, b) = (&tr[i - 1], &tr[i]);
+                let w = if b.t > a.t {
+                    ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                a.piston_velocity + w * (b.piston_velocity - a.piston_velocity)
             })
             .collect()
     };
@@ -293,11 +302,8 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         .iter()
         .map(|(n, s)| {
             let h = history(s);
-            let d = h
-                .iter()
-                .zip(&h_fine)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let sq: f64 = h.iter().zip(&h_fine).map(|(a, b)| (a - b).powi(2)).sum();
+            let d = (sq / h.len().max(1) as f64).sqrt();
             ElementPoint {
                 n: *n,
                 v: s.muzzle_velocity,

@@ -20,21 +20,21 @@ use std::time::Duration;
 
 fn cases() -> Vec<(&'static str, Integrator)> {
     vec![
-        ("bdf_bordered", best_at_1e6()),
+        ("bdf_bordered", adaptive(M::Bdf, L::Bordered, 1e-7, 1e-7)),
         (
             "trbdf2_bordered",
-            adaptive(M::TrBdf2, L::Bordered, 1e-8, 1e-8),
+            adaptive(M::TrBdf2, L::Bordered, 1e-6, 1e-6),
         ),
         (
             "esdirk34_bordered",
-            adaptive(M::Esdirk34, L::Bordered, 1e-8, 1e-6),
+            adaptive(M::Esdirk34, L::Bordered, 1e-7, 1e-7),
         ),
-        ("tsit45", adaptive(M::Tsit45, L::Dense, 1e-8, 1e-6)),
+        ("tsit45", adaptive(M::Tsit45, L::Dense, 1e-7, 1e-7)),
         (
             "partitioned",
             Integrator::Partitioned {
-                rtol: 1e-7,
-                atol: 1e-7,
+                rtol: 1e-6,
+                atol: 1e-6,
                 monitor_spring: false,
             },
         ),

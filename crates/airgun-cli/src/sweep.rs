@@ -58,7 +58,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
                     Ok(r) => serde_json::json!({
                         "values": values,
                         "ok": true,
-                        "outcome": format!("{:?}", r.outcome),
+                        "outcome": r.outcome.as_str(),
                         "muzzle_velocity": r.muzzle_velocity,
                         "muzzle_energy": r.muzzle_energy,
                         "exit_time": r.exit_time,

@@ -194,3 +194,23 @@ fn init_writes_templates_that_fire_and_refuses_to_overwrite() {
     assert!(shot.status.success());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn sweep_json_names_outcomes_as_shot_json_does() {
+    let out = airgun(&[
+        "sweep",
+        "--json",
+        "--elements",
+        "8",
+        "--range",
+        "barrel.length_m=0.2:0.3:2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("\"muzzle_exit\""), "{text}");
+    assert!(!text.contains("MuzzleExit"), "{text}");
+}

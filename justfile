@@ -25,10 +25,10 @@ ci:
     bash .ci/run
 
 # Regenerate paper/NUMERICS.md, paper/data/ and paper/figures/numerics-* (the
-# full integrator study, about 15 minutes in release mode on 2 cores).
+# full integrator study, about 9 minutes in release mode on 2 cores).
 study:
     cargo run --release -p airgun-cli -- study --out paper --preset full
 
-# The reduced study (about 2 minutes), written to target/study-quick.
+# The reduced study (about 30 seconds), written to target/study-quick.
 study-quick:
     cargo run --release -p airgun-cli -- study --out target/study-quick --preset quick

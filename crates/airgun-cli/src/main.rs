@@ -53,7 +53,7 @@ struct StudyArgs {
     /// Directory for NUMERICS.md, data/ and figures/.
     #[arg(long, default_value = "paper")]
     out: std::path::PathBuf,
-    /// Which study: full (about 15 min), quick (about 2 min) or smoke (seconds).
+    /// Which study: full (about 9 min), quick (about 30 s) or smoke (seconds).
     #[arg(long, value_enum, default_value = "full")]
     preset: StudyPreset,
 }

@@ -61,7 +61,7 @@ fn tols(from: i32, to: i32) -> Vec<f64> {
 }
 
 impl StudyConfig {
-    /// The full study (about 15 minutes on the 2-core reference machine).
+    /// The full study (about 9 minutes in release mode on the 2-core machine).
     pub fn full() -> Self {
         Self {
             label: "full",
@@ -120,7 +120,7 @@ impl StudyConfig {
         }
     }
 
-    /// A reduced study (about two minutes): fewer tolerances, element counts
+    /// A reduced study (about 30 seconds): fewer tolerances, element counts
     /// up to 256, one repeat.
     pub fn quick() -> Self {
         let mut c = Self::full();

@@ -94,12 +94,20 @@ pub fn markdown(s: &Study) -> String {
     let rich1 = s.euler_richardson_first_order();
     let _ = writeln!(w, "\n## 1. Convergence of the paper's Euler in the step\n");
     let _ = writeln!(w, "![Euler](figures/numerics-euler-step.svg)\n");
-    let _ = writeln!(w, "| dt (s) | muzzle velocity (m/s) | rel. error | exit time (ms) | closure (J) | wall (ms) |");
-    let _ = writeln!(w, "|---|---|---|---|---|---|");
-    for p in &s.euler {
+    let _ = writeln!(w, "| dt (s) | muzzle velocity (m/s) | rel. error | local order | exit time (ms) | closure (J) | wall (ms) |");
+    let _ = writeln!(w, "|---|---|---|---|---|---|---|");
+    for (i, p) in s.euler.iter().enumerate() {
+        // Order between this step and the previous (larger) one.
+        let local = if i > 0 {
+            let q = &s.euler[i - 1];
+            let (eq, ep) = (rel(q.v, r.muzzle_velocity), rel(p.v, r.muzzle_velocity));
+            format!("{:.3}", (eq / ep).ln() / (q.dt / p.dt).ln())
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             w,
-            "| {:.3e} | {:.6} | {} | {:.6} | {:+.3e} | {} |",
+            "| {:.3e} | {:.6} | {} | {local} | {:.6} | {:+.3e} | {} |",
             p.dt,
             p.v,
             e(rel(p.v, r.muzzle_velocity)),
@@ -408,24 +416,39 @@ pub fn markdown(s: &Study) -> String {
     let _ = writeln!(
         w,
         "Residual = sum of all ledger rows minus its initial value, at every accepted step, n = {}, \
-         rtol = atol = {:.0e} (Euler: dt = 2e-8 s). `trend` is the least-squares linear trend \
-         over the shot times its duration (secular drift); `oscillation` the largest deviation \
-         from that trend (bounded part).\n",
+         rtol = atol = {:.0e} (Euler: dt = 2e-8 s). `across events` sums the residual's \
+         change over the 20 us either side of each event (restarts, state edits, located \
+         roots), `between events` is the rest (the smooth phases); `trend` is the \
+         least-squares linear trend over the shot times its duration (secular drift) and \
+         `oscillation` the largest deviation from it (the bounded part, jumps at events \
+         included).\n",
         c.base_n, c.drift_tol
     );
     let _ = writeln!(
         w,
-        "| integrator | final residual (J) | max abs residual (J) | trend (J) | oscillation (J) |"
+        "| integrator | final residual (J) | across events (J) | between events (J) | max abs residual (J) | trend (J) | oscillation (J) |"
     );
-    let _ = writeln!(w, "|---|---|---|---|---|");
+    let _ = writeln!(w, "|---|---|---|---|---|---|---|");
     for d in &s.drift {
         let (trend, osc) = trend_and_oscillation(&d.residual);
         let last = d.residual.last().map_or(f64::NAN, |p| p.1);
         let max = d.residual.iter().map(|p| p.1.abs()).fold(0.0, f64::max);
+        let at = |t: f64| interpolate(&d.residual, t);
+        let across: f64 = d
+            .events
+            .iter()
+            .map(|&t| at(t + EVENT_WINDOW) - at(t - EVENT_WINDOW))
+            .sum();
         let _ = writeln!(
             w,
-            "| {} | {:+.3e} | {:.3e} | {:+.3e} | {:.3e} |",
-            d.scheme, last, max, trend, osc
+            "| {} | {:+.3e} | {:+.3e} | {:+.3e} | {:.3e} | {:+.3e} | {:.3e} |",
+            d.scheme,
+            last,
+            across,
+            last - across,
+            max,
+            trend,
+            osc
         );
     }
     // 7. Events.
@@ -564,6 +587,30 @@ fn partitioned_section(w: &mut String, s: &Study) {
         s.config.base_n,
         newton.join("; ")
     );
+}
+
+/// Half-width of the window around an event whose residual change is
+/// booked to the event, s.
+const EVENT_WINDOW: f64 = 2e-5;
+
+/// Linear interpolation in a time series (clamped at its ends).
+fn interpolate(p: &[(f64, f64)], t: f64) -> f64 {
+    if p.is_empty() {
+        return f64::NAN;
+    }
+    let i = p.partition_point(|q| q.0 < t);
+    if i == 0 {
+        return p[0].1;
+    }
+    if i == p.len() {
+        return p[p.len() - 1].1;
+    }
+    let (a, b) = (p[i - 1], p[i]);
+    if b.0 > a.0 {
+        a.1 + (t - a.0) / (b.0 - a.0) * (b.1 - a.1)
+    } else {
+        b.1
+    }
 }
 
 /// Linear trend over the span (slope times duration) and largest deviation from it.

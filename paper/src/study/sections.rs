@@ -50,6 +50,8 @@ pub struct Drift {
     pub scheme: &'static str,
     /// `(t s, residual J)`.
     pub residual: Vec<(f64, f64)>,
+    /// Event times of the shot, s.
+    pub events: Vec<f64>,
 }
 
 /// Section 7: steps around one event.
@@ -437,6 +439,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         study.drift.push(Drift {
             scheme: name,
             residual,
+            events: s.events.iter().map(|e| e.time).collect(),
         });
         let times: Vec<f64> = s.trace.iter().map(|p| p.t).collect();
         for e in &s.events {

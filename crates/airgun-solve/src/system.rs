@@ -98,7 +98,9 @@ pub struct Stats {
     pub steps: u64,
     /// Rejected steps (always 0 for fixed-step methods).
     pub rejected_steps: u64,
-    /// Right-hand-side evaluations.
+    /// Right-hand-side evaluations (for [`crate::partitioned`] including
+    /// the partial ones of its Newton iterations,
+    /// [`HybridSystem::rhs_implicit_part`]).
     pub rhs_evals: u64,
     /// Jacobian evaluations.
     pub jacobian_evals: u64,

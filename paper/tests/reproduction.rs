@@ -95,6 +95,8 @@ fn the_smoke_study_writes_every_output_and_its_fits_are_sane() {
         "restarts",
         "surge",
         "euler_growth",
+        "dry_fire",
+        "stability_safety",
     ] {
         let text = std::fs::read_to_string(dir.join("data").join(format!("{f}.csv"))).unwrap();
         assert!(text.lines().count() > 1, "{f}.csv is empty");

@@ -48,6 +48,9 @@ pub struct StudyConfig {
     /// Element count and tolerances of the dry-fire measurement (vented
     /// chamber, the chain and piston alone until just before the impact).
     pub dry: (usize, Vec<f64>),
+    /// Stability safety factors of the partitioned scheme to compare:
+    /// `(n, tolerance, factors)`.
+    pub safety: (usize, f64, Vec<f64>),
     /// Tolerance of sections 6 and 7.
     pub drift_tol: f64,
     /// Runs per timed point.
@@ -114,6 +117,7 @@ impl StudyConfig {
             euler_counts: vec![10, 20, 40, 80, 160, 320, 640],
             surge_counts: vec![64, 256, 1024],
             dry: (160, tols(3, 7)),
+            safety: (320, 1e-4, vec![0.5, 0.7, 0.9, 1.0]),
             drift_tol: 1e-6,
             repeats: 3,
             slow: 4.0,
@@ -165,6 +169,7 @@ impl StudyConfig {
             euler_counts: vec![2, 4],
             surge_counts: vec![8],
             dry: (8, tols(4, 5)),
+            safety: (8, 1e-4, vec![0.5, 0.9]),
             drift_tol: 1e-6,
             repeats: 1,
             slow: 1.0,

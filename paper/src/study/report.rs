@@ -279,9 +279,9 @@ pub fn markdown(s: &Study) -> String {
     let _ = writeln!(
         w,
         "Each integrator at the loosest tolerance of its section-2 sweep that reached {:.0e} at \
-         n = {}; the error column is the error of that run against the section-3 limit shifted \
-         to n (the run at the same count of section 3), so it shows whether the accuracy held as \
-         n grew.\n",
+         n = {}; the last column compares each run with the \
+         section-3 run at the same n (partitioned at 1e-8), so it shows whether the accuracy \
+         held as n grew.\n",
         c.cost_accuracy, c.base_n
     );
     let _ = writeln!(w, "| integrator | rtol = atol | n | wall (ms) | steps | steps / (T omega_max) | rel. error vs section 3 |");
@@ -378,9 +378,9 @@ pub fn markdown(s: &Study) -> String {
     }
     let _ = writeln!(
         w,
-        "\n* **Implicit methods: error control on spring surge.** An A-stable method is not \
-         limited by stability, but its error estimate sees the surge of the interior nodes, \
-         whose frequencies grow with n. Measured: {}; {}; {}. The partitioned scheme measures \
+        "\n* **Implicit methods: error control on spring surge.** An implicit method is not \
+         held to the explicit stability limit, but its error estimate sees the surge of the \
+         interior nodes, whose frequencies grow with n. Measured: {}; {}; {}. The partitioned scheme measures \
          the effect directly, at rtol = atol = 1e-6 with the spring interior in its error norm \
          and left out:\n",
         describe("bdf/bordered"),
@@ -531,12 +531,28 @@ fn partitioned_section(w: &mut String, s: &Study) {
          of the chain), while the gas masses and energies and the ledger quadratures, the stiff \
          part, are advanced over the drift by the L-stable two-stage SDIRK of order 2 with the \
          mechanical state on the drift line. Newton runs on that 12-component block only, so a \
-         step costs a few right-hand sides and a 12 x 12 LU whatever n is. The error test \
+         step costs two full right-hand sides, a few evaluations of the gas part alone \
+         (independent of n) and a 12 x 12 LU. The error test \
          leaves the spring's interior nodes out (the muzzle velocity feels their surge only \
          through the piston, which stays in), and the step is capped at half the Verlet \
-         stability limit 2/omega_max (variable-step Verlet is not symplectic and pumps energy \
-         into unresolved modes near the limit).\n"
+         stability limit 2/omega_max (variable-step Verlet is not symplectic, and close to the \
+         limit the energy of the modes the error test does not watch can grow; measured below).\n"
     );
+    let (sn, stol, _) = &s.config.safety;
+    let _ = writeln!(
+        w,
+        "The step cap against the energy of the unwatched modes, n = {sn}, rtol = atol = \
+         {stol:.0e} (cap = factor x 2/omega_max; the default factor is 0.5):\n"
+    );
+    let _ = writeln!(
+        w,
+        "| factor | closure (J) | steps | muzzle velocity (m/s) |"
+    );
+    let _ = writeln!(w, "|---|---|---|---|");
+    for (f, cl, steps, v) in &s.safety {
+        let _ = writeln!(w, "| {f} | {cl:+.3e} | {steps} | {v:.6} |");
+    }
+    let _ = writeln!(w);
     let _ = writeln!(w, "Where it wins and loses (fastest runs of section 4 per accuracy, partitioned against the best diffsol run):\n");
     let _ = writeln!(
         w,
@@ -742,6 +758,11 @@ pub fn write_data(s: &Study, dir: &Path) -> Result<()> {
         let _ = writeln!(t, "{name},{tol:e},{cl:e},{steps}");
     }
     write(&dir.join("dry_fire.csv"), &t)?;
+    let mut t = String::from("stability_safety,closure_j,steps,muzzle_velocity_m_s\n");
+    for (f, cl, steps, v) in &s.safety {
+        let _ = writeln!(t, "{f},{cl:e},{steps},{v:.9}");
+    }
+    write(&dir.join("stability_safety.csv"), &t)?;
     let mut t = String::from("elements,muzzle_velocity_m_s,closure_j\n");
     for (n, v, cl) in &s.euler_growth {
         let _ = writeln!(t, "{n},{v:.9},{cl:e}");

@@ -97,6 +97,9 @@ pub struct Study {
     pub surge: Vec<(usize, u64, u64, f64, f64)>,
     /// Section 5: dry fire `(scheme, tol, closure J, steps)`.
     pub dry: Vec<(&'static str, f64, f64, u64)>,
+    /// Partitioned scheme against its stability safety factor
+    /// `(factor, closure J, steps, muzzle velocity m/s)` (NaN on failure).
+    pub safety: Vec<(f64, f64, u64, f64)>,
     /// Section 6.
     pub drift: Vec<Drift>,
     /// Section 7.
@@ -196,6 +199,36 @@ impl Study {
 /// End of the dry fire, s: before the piston reaches the chamber end (about
 /// 9.1 ms), so no event interrupts the chain.
 pub const DRY_END: f64 = 9.0e-3;
+
+/// The partitioned scheme with a given stability safety factor, called
+/// directly (the factor is not a shot setting): closure, steps and velocity.
+fn safety_run(model: &airgun::model::Model, tol: f64, factor: f64) -> (f64, f64, u64, f64) {
+    use airgun::solve::{partitioned, PartitionedSettings};
+    let y0 = model.initial_state();
+    let mode0 = model.initial_mode(&y0);
+    let settings = PartitionedSettings {
+        rtol: tol,
+        atol: tol,
+        stability_safety: factor,
+        ..PartitionedSettings::default()
+    };
+    match partitioned(
+        &airgun::Hybrid(model),
+        0.0,
+        &y0,
+        mode0,
+        &settings,
+        |_, _, _| {},
+    ) {
+        Ok(sol) => {
+            let start = model.energies(&mode0, &y0).total();
+            let end = model.energies(&sol.mode, &sol.y).total();
+            let v = sol.y[model.layout.v_b()];
+            (factor, end - start, sol.stats.steps, v)
+        }
+        Err(_) => (factor, f64::NAN, 0, f64::NAN),
+    }
+}
 
 fn shot_at(n: usize, integrator: Integrator, sample: Option<f64>) -> Result<Shot> {
     let settings = ShotSettings {
@@ -342,6 +375,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         euler_growth: Vec::new(),
         surge: Vec::new(),
         dry: Vec::new(),
+        safety: Vec::new(),
         drift: Vec::new(),
         restarts: Vec::new(),
         wall: 0.0,
@@ -410,6 +444,11 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
                     .push((name, tol, sh.energy.closure, sh.stats.steps));
             }
         }
+    }
+    let (sn, stol, factors) = &c.safety;
+    let smodel = benchmark(*sn)?.model()?;
+    for &f in factors {
+        study.safety.push(safety_run(&smodel, *stol, f));
     }
     progress("6 and 7: energy drift and events");
     let drift_schemes: Vec<(&'static str, f64)> = c

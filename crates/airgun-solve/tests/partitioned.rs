@@ -122,3 +122,43 @@ fn a_system_without_a_partition_is_refused_with_a_message() {
     .unwrap_err();
     assert!(e.to_string().contains("partition"), "{e}");
 }
+
+#[test]
+fn bad_settings_are_refused_with_the_field_and_range() {
+    let cases = [
+        (
+            PartitionedSettings {
+                rtol: 0.0,
+                ..PartitionedSettings::default()
+            },
+            "rtol",
+        ),
+        (
+            PartitionedSettings {
+                atol: f64::NAN,
+                ..PartitionedSettings::default()
+            },
+            "atol",
+        ),
+        (
+            PartitionedSettings {
+                stability_safety: 1.5,
+                ..PartitionedSettings::default()
+            },
+            "stability_safety",
+        ),
+        (
+            PartitionedSettings {
+                h0: 1.0,
+                t_end: 0.5,
+                ..PartitionedSettings::default()
+            },
+            "h0",
+        ),
+    ];
+    for (s, field) in cases {
+        let e = partitioned(&Osc, 0.0, &[1.0, 0.0, 1.0], (), &s, |_, _, _| {}).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.starts_with(field) && msg.contains("must be"), "{msg}");
+    }
+}

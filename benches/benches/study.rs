@@ -30,14 +30,7 @@ fn cases() -> Vec<(&'static str, Integrator)> {
             adaptive(M::Esdirk34, L::Bordered, 1e-7, 1e-7),
         ),
         ("tsit45", adaptive(M::Tsit45, L::Dense, 1e-7, 1e-7)),
-        (
-            "partitioned",
-            Integrator::Partitioned {
-                rtol: 1e-6,
-                atol: 1e-6,
-                monitor_spring: false,
-            },
-        ),
+        ("partitioned", Integrator::partitioned(1e-6)),
     ]
 }
 

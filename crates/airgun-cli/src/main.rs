@@ -368,6 +368,7 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
             rtol: a.rtol,
             atol: a.atol,
             monitor_spring: false,
+            stability_safety: airgun::solve::PartitionedSettings::default().stability_safety,
         },
         other => Integrator::Adaptive {
             method: match other {

@@ -19,6 +19,7 @@ impl Model {
         let c = &self.c;
         let n = l.n;
         let kk = c.k_seg / c.m_int;
+        let mut guide_power = 0.0;
         let mut x_left = 0.0;
         for i in 1..n {
             let (xi, vi) = (y[l.x(i)], y[l.v(i)]);
@@ -26,42 +27,46 @@ impl Model {
             dy[l.x(i)] = vi;
             let mut a = kk * (x_left - 2.0 * xi + x_right);
             if c.guide_node != 0.0 {
-                a -= self.guide_force(vi) / c.m_int;
+                let f = self.guide_force(vi);
+                a -= f / c.m_int;
+                guide_power += f * vi;
             }
             dy[l.v(i)] = a;
             x_left = xi;
         }
         let b = self.border_at(mode, y);
         let moving = matches!(mode.piston, PistonMode::Moving(_));
-        dy[l.x(n)] = if moving { y[l.v(n)] } else { 0.0 };
+        let v_n = y[l.v(n)];
+        dy[l.x(n)] = if moving { v_n } else { 0.0 };
         dy[l.v(n)] = b.a_n;
+        if moving {
+            guide_power += self.guide_force(v_n) * v_n;
+        }
         dy[l.x_b()] = y[l.v_b()];
         dy[l.v_b()] = b.a_b;
-        self.fill_non_mechanical(mode, y, &b, dy);
+        self.fill_non_mechanical(&b, guide_power, dy);
     }
 
     /// The entries of [`Model::rhs`] outside [`Model::mechanical_pairs`] (gas
     /// masses and energies, ledger quadratures), leaving the others untouched:
     /// `O(1)` work without guide friction (one pass over the nodes with it).
     pub fn rhs_non_mechanical(&self, mode: &Mode, y: &[f64], dy: &mut [f64]) {
-        let b = self.border_at(mode, y);
-        self.fill_non_mechanical(mode, y, &b, dy);
-    }
-
-    fn fill_non_mechanical(&self, mode: &Mode, y: &[f64], b: &crate::Border<f64>, dy: &mut [f64]) {
         let l = self.layout;
-        let n = l.n;
         let mut guide_power = 0.0;
         if self.c.guide_node != 0.0 {
-            for i in 1..n {
+            let moving = matches!(mode.piston, PistonMode::Moving(_));
+            for i in (1..=l.n).filter(|&i| i < l.n || moving) {
                 let vi = y[l.v(i)];
                 guide_power += self.guide_force(vi) * vi;
             }
-            if matches!(mode.piston, PistonMode::Moving(_)) {
-                let v_n = y[l.v(n)];
-                guide_power += self.guide_force(v_n) * v_n;
-            }
         }
+        self.fill_non_mechanical(&self.border_at(mode, y), guide_power, dy);
+    }
+
+    /// Write the gas rates and the quadrature integrands (guide-friction
+    /// power already summed by the caller).
+    fn fill_non_mechanical(&self, b: &crate::Border<f64>, guide_power: f64, dy: &mut [f64]) {
+        let l = self.layout;
         dy[l.m_c()] = b.dm_c;
         dy[l.u_c()] = b.du_c;
         dy[l.m_b()] = b.dm_b;

@@ -9,9 +9,10 @@
 
 use crate::bordered::BorderedLu;
 use crate::diffsol_eqn::HybridEqn;
-use crate::error::{SolveError, SolveResult};
+use crate::driver::{apply_event, check_state};
+use crate::error::{require_adaptive, SolveError, SolveResult};
 use crate::jac_matrix::JacMatrix;
-use crate::system::{Event, HybridSystem, Solution, Stats, StopReason};
+use crate::system::{HybridSystem, Solution, Stats, StopReason};
 use diffsol::{
     FaerSparseLU, FaerSparseMat, LinearSolver, NalgebraLU, NalgebraMat, OdeBuilder,
     OdeSolverMethod, OdeSolverStopReason, Vector,
@@ -87,31 +88,7 @@ impl Default for AdaptiveSettings {
 impl AdaptiveSettings {
     /// Check the settings.
     pub fn validate(&self) -> SolveResult<()> {
-        let pos = |field: &'static str, v: f64, allowed: &'static str, ok: bool| {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(SolveError::BadSetting {
-                    field,
-                    value: v,
-                    allowed,
-                })
-            }
-        };
-        pos(
-            "rtol",
-            self.rtol,
-            "> 0 and < 1",
-            self.rtol > 0.0 && self.rtol < 1.0,
-        )?;
-        pos("atol", self.atol, "> 0", self.atol > 0.0)?;
-        pos("t_end", self.t_end, "> 0 s", self.t_end > 0.0)?;
-        pos(
-            "h0",
-            self.h0,
-            "> 0 s and < t_end",
-            self.h0 > 0.0 && self.h0 < self.t_end,
-        )
+        require_adaptive(self.rtol, self.atol, self.t_end, self.h0)
     }
 }
 
@@ -242,13 +219,7 @@ where
             OdeSolverStopReason::InternalTimestep | OdeSolverStopReason::TstopReached => {
                 let t = solver.state().t;
                 y = solver.state().y.clone_as_vec();
-                sys.check(&mode, t, &y)
-                    .map_err(|what| SolveError::InvalidState {
-                        t,
-                        steps: steps(&solver),
-                        what,
-                        context: sys.describe(&mode, t, &y),
-                    })?;
+                check_state(sys, &mode, t, &y, steps(&solver))?;
                 observe(t, &y, &mode);
                 y_prev.copy_from_slice(&y);
                 if reason == OdeSolverStopReason::TstopReached {
@@ -269,19 +240,11 @@ where
                     .state_mut_back(t_root)
                     .map_err(|e| diffsol_err(t_root, steps(&solver), e))?;
                 y = solver.state().y.clone_as_vec();
-                let jump = sys
-                    .on_root(&mode, which, t_root, &mut y)
-                    .map_err(|what| SolveError::Event { t: t_root, what })?;
-                events.push(Event {
-                    label: jump.label,
-                    root: which,
-                    t: t_root,
-                });
-                mode = jump.mode;
+                let terminal = apply_event(sys, &mut mode, which, t_root, &mut y, &mut events)?;
                 eqn.mode.set(mode);
-                if jump.terminal {
+                if let Some(label) = terminal {
                     observe(t_root, &y, &mode);
-                    break StopReason::Terminal(jump.label);
+                    break StopReason::Terminal(label);
                 }
                 sys.rhs(&mode, t_root, &y, &mut dy);
                 {

@@ -59,5 +59,33 @@ pub enum SolveError {
     },
 }
 
+/// `Ok` if `value` is finite and `ok` holds, else a [`SolveError::BadSetting`]
+/// naming the field, its value and what is allowed.
+pub(crate) fn require(
+    field: &'static str,
+    value: f64,
+    allowed: &'static str,
+    ok: bool,
+) -> SolveResult<()> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(SolveError::BadSetting {
+            field,
+            value,
+            allowed,
+        })
+    }
+}
+
+/// The checks every adaptive method shares: `0 < rtol < 1`, `atol > 0`,
+/// `t_end > 0` and `0 < h0 < t_end`.
+pub(crate) fn require_adaptive(rtol: f64, atol: f64, t_end: f64, h0: f64) -> SolveResult<()> {
+    require("rtol", rtol, "> 0 and < 1", rtol > 0.0 && rtol < 1.0)?;
+    require("atol", atol, "> 0", atol > 0.0)?;
+    require("t_end", t_end, "> 0 s", t_end > 0.0)?;
+    require("h0", h0, "> 0 s and < t_end", h0 > 0.0 && h0 < t_end)
+}
+
 /// Result alias of this crate.
 pub type SolveResult<T> = std::result::Result<T, SolveError>;

@@ -7,8 +7,9 @@
 //! applied and stepping resumes with the full step. The scheme is first order
 //! in the step, events included.
 
-use crate::error::{SolveError, SolveResult};
-use crate::system::{Event, HybridSystem, Solution, Stats, StopReason};
+use crate::driver::{apply_event, check_state};
+use crate::error::{require, SolveError, SolveResult};
+use crate::system::{HybridSystem, Solution, Stats, StopReason};
 use std::time::Instant;
 
 /// Settings of the fixed-step Euler integrator.
@@ -35,28 +36,14 @@ impl Default for EulerSettings {
 impl EulerSettings {
     /// Check the settings.
     pub fn validate(&self) -> SolveResult<()> {
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(SolveError::BadSetting {
-                field: "dt",
-                value: self.dt,
-                allowed: "> 0 s",
-            });
-        }
-        if !(self.t_end.is_finite() && self.t_end > 0.0) {
-            return Err(SolveError::BadSetting {
-                field: "t_end",
-                value: self.t_end,
-                allowed: "> 0 s",
-            });
-        }
-        if self.t_end / self.dt > self.max_steps as f64 {
-            return Err(SolveError::BadSetting {
-                field: "dt",
-                value: self.dt,
-                allowed: "large enough that t_end / dt stays within max_steps",
-            });
-        }
-        Ok(())
+        require("dt", self.dt, "> 0 s", self.dt > 0.0)?;
+        require("t_end", self.t_end, "> 0 s", self.t_end > 0.0)?;
+        require(
+            "dt",
+            self.dt,
+            "large enough that t_end / dt stays within max_steps",
+            self.t_end / self.dt <= self.max_steps as f64,
+        )
     }
 }
 
@@ -126,30 +113,15 @@ pub fn euler<S: HybridSystem>(
                     y[i] += theta * h * f[i];
                 }
                 t += theta * h;
-                let jump = sys
-                    .on_root(&mode, which, t, &mut y)
-                    .map_err(|what| SolveError::Event { t, what })?;
-                events.push(Event {
-                    label: jump.label,
-                    root: which,
-                    t,
-                });
-                mode = jump.mode;
-                if jump.terminal {
+                if let Some(label) = apply_event(sys, &mut mode, which, t, &mut y, &mut events)? {
                     observe(t, &y, &mode);
-                    break StopReason::Terminal(jump.label);
+                    break StopReason::Terminal(label);
                 }
                 sys.roots(&mode, t, &y, &mut g);
                 stats.root_evals += 1;
             }
         }
-        sys.check(&mode, t, &y)
-            .map_err(|what| SolveError::InvalidState {
-                t,
-                steps: stats.steps,
-                what,
-                context: sys.describe(&mode, t, &y),
-            })?;
+        check_state(sys, &mode, t, &y, stats.steps)?;
         observe(t, &y, &mode);
     };
     stats.wall_time_s = start.elapsed().as_secs_f64();

@@ -38,6 +38,7 @@ mod adaptive;
 mod banded;
 mod bordered;
 mod diffsol_eqn;
+mod driver;
 mod error;
 mod euler;
 mod jac_matrix;

@@ -23,9 +23,10 @@
 //! step; the state is handed to [`HybridSystem::on_root`] on the far side of
 //! the root.
 
-use crate::error::{SolveError, SolveResult};
+use crate::driver::{apply_event, check_state};
+use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::partitioned_step::Stepper;
-use crate::system::{Event, HybridSystem, Solution, StopReason};
+use crate::system::{HybridSystem, Solution, StopReason};
 use std::time::Instant;
 
 /// How a system splits for [`partitioned`].
@@ -78,32 +79,8 @@ impl Default for PartitionedSettings {
 impl PartitionedSettings {
     /// Check the settings.
     pub fn validate(&self) -> SolveResult<()> {
-        let check = |field: &'static str, value: f64, allowed: &'static str, ok: bool| {
-            if value.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(SolveError::BadSetting {
-                    field,
-                    value,
-                    allowed,
-                })
-            }
-        };
-        check(
-            "rtol",
-            self.rtol,
-            "> 0 and < 1",
-            self.rtol > 0.0 && self.rtol < 1.0,
-        )?;
-        check("atol", self.atol, "> 0", self.atol > 0.0)?;
-        check("t_end", self.t_end, "> 0 s", self.t_end > 0.0)?;
-        check(
-            "h0",
-            self.h0,
-            "> 0 s and < t_end",
-            self.h0 > 0.0 && self.h0 < self.t_end,
-        )?;
-        check(
+        require_adaptive(self.rtol, self.atol, self.t_end, self.h0)?;
+        require(
             "stability_safety",
             self.stability_safety,
             "> 0 and <= 1",
@@ -130,13 +107,12 @@ pub fn partitioned<S: HybridSystem>(
         value: f64::NAN,
         allowed: "a system that provides a partition (HybridSystem::partition)",
     })?;
-    if !(part.max_step.is_finite() && part.max_step > 0.0) {
-        return Err(SolveError::BadSetting {
-            field: "partition.max_step",
-            value: part.max_step,
-            allowed: "> 0 s",
-        });
-    }
+    require(
+        "partition.max_step",
+        part.max_step,
+        "> 0 s",
+        part.max_step > 0.0,
+    )?;
     let start = Instant::now();
     let h_max = part.max_step * settings.stability_safety;
     let mut st = Stepper::new(sys, &part, settings);
@@ -202,30 +178,15 @@ pub fn partitioned<S: HybridSystem>(
             let (which, theta) = locate(&mut st, &mode, t, &y, h_try, &g0, &g1, &mut y1)?;
             t += theta * h_try;
             std::mem::swap(&mut y, &mut y1);
-            let jump = sys
-                .on_root(&mode, which, t, &mut y)
-                .map_err(|what| SolveError::Event { t, what })?;
-            events.push(Event {
-                label: jump.label,
-                root: which,
-                t,
-            });
-            mode = jump.mode;
-            if jump.terminal {
+            if let Some(label) = apply_event(sys, &mut mode, which, t, &mut y, &mut events)? {
                 observe(t, &y, &mode);
-                break StopReason::Terminal(jump.label);
+                break StopReason::Terminal(label);
             }
             st.jacobian_stale();
             sys.roots(&mode, t, &y, &mut g0);
             st.stats.root_evals += 1;
         }
-        sys.check(&mode, t, &y)
-            .map_err(|what| SolveError::InvalidState {
-                t,
-                steps: st.stats.steps,
-                what,
-                context: sys.describe(&mode, t, &y),
-            })?;
+        check_state(sys, &mode, t, &y, st.stats.steps)?;
         st.start_step(&mode, t, &y);
         observe(t, &y, &mode);
     };

@@ -13,6 +13,15 @@ const MAX_NEWTON: usize = 10;
 /// error tolerance.
 const NEWTON_TOL: f64 = 0.03;
 
+/// Where Newton starts for a stage.
+#[derive(Clone, Copy)]
+enum Guess {
+    /// The derivative at the start of the step.
+    StartDerivative,
+    /// The first stage's derivative.
+    FirstStage,
+}
+
 /// Work arrays and counters of the stepper.
 pub(crate) struct Stepper<'a, S: HybridSystem> {
     pub sys: &'a S,
@@ -153,38 +162,24 @@ impl<'a, S: HybridSystem> Stepper<'a, S> {
         }
         for (k, &i) in self.imp.iter().enumerate() {
             self.g0[k] = y[i];
-            self.k1[k] = self.f0[i];
         }
         if !self.jac_ok {
             self.refresh_jacobian(mode, t, y);
         }
-        // Stage 1 at t + gamma h.
+        // Stage 1 at t + gamma h, from the derivative at the start.
         self.base.copy_from_slice(&self.g0);
         let mut k1 = std::mem::take(&mut self.k1);
-        let mut ok = self.stage(mode, t, y, GAMMA, h, &mut k1);
-        if !ok && !self.jac_current {
-            self.refresh_jacobian(mode, t, y);
-            k1.iter_mut()
-                .zip(&self.imp)
-                .for_each(|(k, &i)| *k = self.f0[i]);
-            ok = self.stage(mode, t, y, GAMMA, h, &mut k1);
-        }
+        let ok = self.solve_stage(mode, t, y, GAMMA, h, &mut k1, Guess::StartDerivative);
         self.k1 = k1;
         if !ok {
             return None;
         }
-        // Stage 2 at t + h.
+        // Stage 2 at t + h, from the first stage.
         for k in 0..self.imp.len() {
             self.base[k] = self.g0[k] + (1.0 - GAMMA) * h * self.k1[k];
         }
         let mut k2 = std::mem::take(&mut self.k2);
-        k2.copy_from_slice(&self.k1);
-        let mut ok = self.stage(mode, t, y, 1.0, h, &mut k2);
-        if !ok && !self.jac_current {
-            self.refresh_jacobian(mode, t, y);
-            k2.copy_from_slice(&self.k1);
-            ok = self.stage(mode, t, y, 1.0, h, &mut k2);
-        }
+        let ok = self.solve_stage(mode, t, y, 1.0, h, &mut k2, Guess::FirstStage);
         self.k2 = k2;
         if !ok {
             return None;
@@ -213,6 +208,43 @@ impl<'a, S: HybridSystem> Stepper<'a, S> {
             err = err.max(e.abs() / w(v, out));
         }
         err.is_finite().then_some(err)
+    }
+
+    /// Newton's starting value for a stage.
+    fn guess(&self, k: &mut [f64], from: Guess) {
+        match from {
+            Guess::StartDerivative => {
+                for (k, &i) in k.iter_mut().zip(&self.imp) {
+                    *k = self.f0[i];
+                }
+            }
+            Guess::FirstStage => k.copy_from_slice(&self.k1),
+        }
+    }
+
+    /// [`Stepper::stage`] from `from`; if Newton fails with a Jacobian from an
+    /// earlier step, once more with a fresh one.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_stage(
+        &mut self,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        c: f64,
+        h: f64,
+        k: &mut [f64],
+        from: Guess,
+    ) -> bool {
+        self.guess(k, from);
+        if self.stage(mode, t, y, c, h, k) {
+            return true;
+        }
+        if self.jac_current {
+            return false;
+        }
+        self.refresh_jacobian(mode, t, y);
+        self.guess(k, from);
+        self.stage(mode, t, y, c, h, k)
     }
 
     /// Solve stage `k = f(t + c h, mech(c h), base + gamma h k)` by modified

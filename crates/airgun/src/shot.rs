@@ -107,6 +107,10 @@ pub enum Integrator {
         atol: f64,
         /// Keep the spring interior in the error norm (for studies).
         monitor_spring: bool,
+        /// Step cap as a fraction of the Verlet stability limit
+        /// `2 / omega_max`, in (0, 1] (default
+        /// [`PartitionedSettings::default`]'s 0.5).
+        stability_safety: f64,
     },
 }
 
@@ -121,6 +125,17 @@ impl Integrator {
         }
     }
 
+    /// The partitioned scheme at `rtol = atol = tol` with its default error
+    /// norm and step cap.
+    pub fn partitioned(tol: f64) -> Self {
+        Integrator::Partitioned {
+            rtol: tol,
+            atol: tol,
+            monitor_spring: false,
+            stability_safety: PartitionedSettings::default().stability_safety,
+        }
+    }
+
     /// A short human-readable description.
     pub fn describe(&self) -> String {
         match self {
@@ -129,8 +144,9 @@ impl Integrator {
                 rtol,
                 atol,
                 monitor_spring,
+                stability_safety,
             } => format!(
-                "partitioned Verlet/SDIRK2, rtol = {rtol:e}, atol = {atol:e}{}",
+                "partitioned Verlet/SDIRK2, rtol = {rtol:e}, atol = {atol:e}, step cap {stability_safety} x 2/omega_max{}",
                 if *monitor_spring {
                     ", spring interior monitored"
                 } else {
@@ -531,12 +547,14 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
             rtol,
             atol,
             monitor_spring,
+            stability_safety,
         } => {
             let s = PartitionedSettings {
                 rtol,
                 atol,
                 t_end: settings.t_end,
                 monitor_all: monitor_spring,
+                stability_safety,
                 ..PartitionedSettings::default()
             };
             partitioned(&sys, 0.0, &y0, mode0, &s, observe)?

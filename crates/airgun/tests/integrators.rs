@@ -149,14 +149,7 @@ fn the_default_integrator_is_converged_to_one_part_in_a_million() {
 fn the_partitioned_integrator_matches_bdf_and_closes_the_budget() {
     let m = model_with(&[]);
     let reference = shot(&m, adaptive(Method::Bdf, 1e-10));
-    let p = shot(
-        &m,
-        Integrator::Partitioned {
-            rtol: 1e-8,
-            atol: 1e-8,
-            monitor_spring: false,
-        },
-    );
+    let p = shot(&m, Integrator::partitioned(1e-8));
     // Measured: 4e-8 relative and 1.1e-7 J.
     assert!(
         rel(p.muzzle_velocity, reference.muzzle_velocity) < 1e-6,

@@ -53,11 +53,7 @@ pub const SCHEMES: [Scheme; 8] = [
     },
     Scheme {
         name: "partitioned",
-        make: |t| Integrator::Partitioned {
-            rtol: t,
-            atol: t,
-            monitor_spring: false,
-        },
+        make: Integrator::partitioned,
     },
     Scheme {
         name: "euler",
@@ -79,6 +75,18 @@ pub fn benchmark(n: usize) -> Result<Setup> {
     s.set(&format!("model.elements={n}"))?;
     Ok(s)
 }
+
+/// Upper bound on the highest spring-chain frequency of the benchmark with
+/// `n` elements, rad/s ([`airgun::model::Model::spring_omega_max`]; NaN if
+/// the model cannot be built).
+pub fn omega_max(n: usize) -> f64 {
+    benchmark(n)
+        .and_then(|s| Ok(s.model()?.spring_omega_max()))
+        .unwrap_or(f64::NAN)
+}
+
+/// Euler's step whose budget closure matches the paper's 0.0033 J, s.
+pub const EULER_PAPER_DT: f64 = 2.4e-8;
 
 /// One measured point: the shot of the first run and the median wall time
 /// of all runs.

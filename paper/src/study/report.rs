@@ -1,7 +1,7 @@
 //! `paper/NUMERICS.md` and the raw data under `paper/data/`, written from a
 //! [`Study`]: every number in the report comes from the run that wrote it.
 
-use super::measure::{loglog_fit, rel, Run};
+use super::measure::{loglog_fit, omega_max, rel, Run, EULER_PAPER_DT};
 use super::sections::Study;
 use airgun_validation::{Result, ValidationError};
 use std::fmt::Write;
@@ -29,6 +29,14 @@ pub fn winner(s: &Study, n: usize, acc: f64) -> Option<&Run> {
         .iter()
         .filter(|r| r.n == n && r.shot.is_ok() && s.error(r) <= acc)
         .min_by(|a, b| a.time.total_cmp(&b.time))
+}
+
+/// Accepted steps per `T omega_max` (exit time times the highest chain
+/// frequency) of a run; NaN for a failed run.
+fn surge_ratio(r: &Run) -> f64 {
+    r.shot.as_ref().map_or(f64::NAN, |sh| {
+        sh.stats.steps as f64 / (sh.exit_time * omega_max(r.n))
+    })
 }
 
 /// Least-squares slope of log(time) on log(n) for a scheme's cost runs with
@@ -288,9 +296,6 @@ pub fn markdown(s: &Study) -> String {
     let _ = writeln!(w, "|---|---|---|---|---|---|---|");
     for run in &s.cost {
         if let Ok(sh) = &run.shot {
-            let omega = super::measure::benchmark(run.n)
-                .and_then(|x| Ok(x.model()?.spring_omega_max()))
-                .unwrap_or(f64::NAN);
             let same = s.elements.iter().find(|p| p.n == run.n);
             let _ = writeln!(
                 w,
@@ -300,7 +305,7 @@ pub fn markdown(s: &Study) -> String {
                 run.n,
                 ms(run.time),
                 sh.stats.steps,
-                sh.stats.steps as f64 / (sh.exit_time * omega),
+                surge_ratio(run),
                 same.map_or("n/a".into(), |p| e(rel(sh.muzzle_velocity, p.v)))
             );
         }
@@ -331,16 +336,7 @@ pub fn markdown(s: &Study) -> String {
             .collect();
         let f = |r: &Run| {
             let sh = r.shot.as_ref().ok()?;
-            let om = super::measure::benchmark(r.n)
-                .ok()?
-                .model()
-                .ok()?
-                .spring_omega_max();
-            Some((
-                r.n,
-                sh.stats.steps,
-                sh.stats.steps as f64 / (sh.exit_time * om),
-            ))
+            Some((r.n, sh.stats.steps, surge_ratio(r)))
         };
         let (a, b) = (f(runs.first()?)?, f(runs.last()?)?);
         Some((a.0, a.1, a.2, b.0, b.1, b.2))
@@ -361,7 +357,7 @@ pub fn markdown(s: &Study) -> String {
          n is. Explicit Euler amplifies every undamped mode by `sqrt(1 + (h omega)^2) > 1` per \
          step, a growth rate of about `h omega^2 / 2` per unit time, so at a fixed step it is \
          unstable once `T h omega_max^2 / 2` exceeds a few, unless those modes carry no energy. \
-         Euler at the paper's closure step dt = 2.4e-8 s:\n",
+         Euler at the paper's closure step dt = {EULER_PAPER_DT:e} s:\n",
         describe("tsit45")
     );
     let _ = writeln!(
@@ -370,10 +366,8 @@ pub fn markdown(s: &Study) -> String {
     );
     let _ = writeln!(w, "|---|---|---|---|");
     for (n, v, cl) in &s.euler_growth {
-        let om = super::measure::benchmark(*n)
-            .and_then(|x| Ok(x.model()?.spring_omega_max()))
-            .unwrap_or(f64::NAN);
-        let g = r.exit_time * 2.4e-8 * om * om / 2.0;
+        let om = omega_max(*n);
+        let g = r.exit_time * EULER_PAPER_DT * om * om / 2.0;
         let _ = writeln!(w, "| {n} | {g:.3} | {v:.4} | {cl:+.3e} |");
     }
     let _ = writeln!(

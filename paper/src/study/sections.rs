@@ -1,7 +1,10 @@
 //! The computations of the study, section by section.
 
-use super::measure::{benchmark, loglog_fit, measure, rel, scheme, Richardson, Run};
+use super::measure::{
+    benchmark, loglog_fit, measure, rel, scheme, Richardson, Run, EULER_PAPER_DT,
+};
 use super::StudyConfig;
+use airgun::solve::PartitionedSettings;
 use airgun::{fire, trace_table, Integrator, Shot, ShotSettings};
 use airgun_validation::Result;
 
@@ -200,36 +203,6 @@ impl Study {
 /// 9.1 ms), so no event interrupts the chain.
 pub const DRY_END: f64 = 9.0e-3;
 
-/// The partitioned scheme with a given stability safety factor, called
-/// directly (the factor is not a shot setting): closure, steps and velocity.
-fn safety_run(model: &airgun::model::Model, tol: f64, factor: f64) -> (f64, f64, u64, f64) {
-    use airgun::solve::{partitioned, PartitionedSettings};
-    let y0 = model.initial_state();
-    let mode0 = model.initial_mode(&y0);
-    let settings = PartitionedSettings {
-        rtol: tol,
-        atol: tol,
-        stability_safety: factor,
-        ..PartitionedSettings::default()
-    };
-    match partitioned(
-        &airgun::Hybrid(model),
-        0.0,
-        &y0,
-        mode0,
-        &settings,
-        |_, _, _| {},
-    ) {
-        Ok(sol) => {
-            let start = model.energies(&mode0, &y0).total();
-            let end = model.energies(&sol.mode, &sol.y).total();
-            let v = sol.y[model.layout.v_b()];
-            (factor, end - start, sol.stats.steps, v)
-        }
-        Err(_) => (factor, f64::NAN, 0, f64::NAN),
-    }
-}
-
 fn shot_at(n: usize, integrator: Integrator, sample: Option<f64>) -> Result<Shot> {
     let settings = ShotSettings {
         integrator,
@@ -400,7 +373,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         }
     }
     for &n in &c.euler_counts {
-        let s = shot_at(n, Integrator::Euler { dt: 2.4e-8 }, None)
+        let s = shot_at(n, Integrator::Euler { dt: EULER_PAPER_DT }, None)
             .map(|s| (s.muzzle_velocity, s.energy.closure))
             .unwrap_or((f64::NAN, f64::NAN));
         study.euler_growth.push((n, s.0, s.1));
@@ -410,6 +383,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
             rtol: 1e-6,
             atol: 1e-6,
             monitor_spring,
+            stability_safety: PartitionedSettings::default().stability_safety,
         };
         let blind = shot_at(n, p(false), None)?;
         let watched = shot_at(n, p(true), None)?;
@@ -446,9 +420,17 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         }
     }
     let (sn, stol, factors) = &c.safety;
-    let smodel = benchmark(*sn)?.model()?;
     for &f in factors {
-        study.safety.push(safety_run(&smodel, *stol, f));
+        let integrator = Integrator::Partitioned {
+            rtol: *stol,
+            atol: *stol,
+            monitor_spring: false,
+            stability_safety: f,
+        };
+        study.safety.push(match shot_at(*sn, integrator, None) {
+            Ok(sh) => (f, sh.energy.closure, sh.stats.steps, sh.muzzle_velocity),
+            Err(_) => (f, f64::NAN, 0, f64::NAN),
+        });
     }
     progress("6 and 7: energy drift and events");
     let drift_schemes: Vec<(&'static str, f64)> = c

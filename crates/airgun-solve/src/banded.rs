@@ -3,6 +3,10 @@
 
 #![allow(clippy::needless_range_loop)] // index arithmetic mirrors the band layout
 
+/// Bandwidth bound of the fixed-size solve kernels (and the smallest block
+/// size they take).
+const MAX_FIXED: usize = 16;
+
 /// LU factors of a `k x k` band matrix with `kl` sub- and `ku` super-diagonals.
 #[derive(Clone, Debug, Default)]
 pub struct BandLu {
@@ -100,7 +104,70 @@ impl BandLu {
     }
 
     /// Solve `A x = b` in place with the factors.
+    ///
+    /// The bandwidths of an interleaved spring block (3 below, 1 above, so 4
+    /// above after pivoting) and of a tridiagonal block have kernels with
+    /// the loop lengths fixed at compile time, which keep the elimination
+    /// window in registers; others take the general loop.
     pub fn solve(&self, b: &mut [f64]) {
+        debug_assert_eq!(b.len(), self.k);
+        if self.k > MAX_FIXED {
+            match (self.kl, self.ku2) {
+                (3, 4) => return self.solve_fixed::<3, 4>(b),
+                (1, 2) => return self.solve_fixed::<1, 2>(b),
+                _ => {}
+            }
+        }
+        self.solve_any(b)
+    }
+
+    /// [`BandLu::solve`] with bandwidths `KL` and `KU2` (after pivoting)
+    /// known at compile time; `k > MAX_FIXED`. Forward elimination keeps
+    /// the `KL + 1` active entries in a window, back substitution runs by
+    /// rows (dot products), so no value is stored and reloaded in between.
+    #[inline(never)]
+    fn solve_fixed<const KL: usize, const KU2: usize>(&self, b: &mut [f64]) {
+        let k = self.k;
+        let ld = KL + KU2 + 1;
+        debug_assert!(self.kl == KL && self.ku2 == KU2 && self.ld == ld && k > MAX_FIXED);
+        let ab = &self.ab[..k * ld];
+        let b = &mut b[..k];
+        // L: column-oriented elimination with the row interchanges.
+        let mut w = [0.0f64; MAX_FIXED];
+        w[..=KL].copy_from_slice(&b[..=KL]);
+        for j in 0..k {
+            let p = self.piv[j] - j;
+            if p != 0 {
+                w.swap(0, p);
+            }
+            let bj = w[0];
+            b[j] = bj;
+            let l = &ab[j * ld + KU2 + 1..(j + 1) * ld];
+            for i in 0..KL {
+                w[i] = w[i + 1] - l[i] * bj;
+            }
+            w[KL] = if j + KL + 1 < k { b[j + KL + 1] } else { 0.0 };
+        }
+        // U: by rows, x_j = (y_j - sum_c U(j, j + c) x_(j + c)) / U(j, j).
+        for j in (k - KU2..k).rev() {
+            let mut s = 0.0;
+            for c in 1..k - j {
+                s += ab[(j + c) * ld + KU2 - c] * b[j + c];
+            }
+            b[j] = (b[j] - s) * self.inv[j];
+        }
+        for j in (0..k - KU2).rev() {
+            let mut s = 0.0;
+            for c in (2..=KU2).rev() {
+                s += ab[(j + c) * ld + KU2 - c] * b[j + c];
+            }
+            s += ab[(j + 1) * ld + KU2 - 1] * b[j + 1];
+            b[j] = (b[j] - s) * self.inv[j];
+        }
+    }
+
+    /// [`BandLu::solve`] for any bandwidths.
+    fn solve_any(&self, b: &mut [f64]) {
         let (k, kl, ku2, ld) = (self.k, self.kl, self.ku2, self.ld);
         for j in 0..k {
             let p = self.piv[j];
@@ -268,7 +335,15 @@ mod tests {
 
     #[test]
     fn band_lu_solves_and_transposes_against_dense_products() {
-        for &(k, kl, ku) in &[(1, 0, 0), (7, 3, 1), (40, 2, 5), (33, 9, 9)] {
+        for &(k, kl, ku) in &[
+            (1, 0, 0),
+            (7, 3, 1),
+            (40, 2, 5),
+            (33, 9, 9),
+            (80, 3, 1),
+            (17, 3, 1),
+            (30, 1, 1),
+        ] {
             let a = dense_band(k, kl, ku, 0x9e37_79b9 + k as u64);
             let mut lu = BandLu::new(k, kl, ku);
             for i in 0..k {

@@ -37,6 +37,7 @@
 mod adaptive;
 mod banded;
 mod bordered;
+mod bordered_factor;
 mod diffsol_eqn;
 mod driver;
 mod error;
@@ -48,6 +49,7 @@ mod system;
 
 pub use adaptive::{adaptive, AdaptiveSettings, LinearSolverKind, Method};
 pub use bordered::BorderedLu;
+pub use bordered_factor::BorderedFactor;
 pub use diffsol_eqn::HybridEqn;
 pub use error::{SolveError, SolveResult};
 pub use euler::{euler, EulerSettings};

@@ -67,6 +67,20 @@ fn bordered_lu_matches_dense_elimination_on_newton_matrices() {
                     .map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0)
                     .collect();
                 let lu = BorderedLu::from_triplets(n, &entries, &v).expect("factorises");
+                // The transposed solve against the transposed dense matrix.
+                let mut xt = b.clone();
+                lu.solve_transpose_slice_in_place(&mut xt);
+                let dense_t: Vec<f64> = (0..n * n).map(|p| dense[(p % n) * n + p / n]).collect();
+                let reference_t = dense_solve(n, dense_t, b.clone());
+                let scale_t = reference_t.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let diff_t = xt
+                    .iter()
+                    .zip(&reference_t)
+                    .fold(0.0f64, |m, (a, r)| m.max((a - r).abs()));
+                assert!(
+                    diff_t <= 1e-8 * scale_t.max(1e-300),
+                    "n={elements} c={c}: transposed |x - x_ref| = {diff_t:e}"
+                );
                 let mut x = b.clone();
                 lu.solve_slice_in_place(&mut x);
                 let reference = dense_solve(n, dense.clone(), b.clone());

@@ -135,6 +135,10 @@ enum IntegratorArg {
     /// Partitioned: velocity Verlet for spring, piston and pellet, L-stable
     /// SDIRK2 for the gas; error control blind to the spring's interior.
     Partitioned,
+    /// Native NDF (ode15s formulas, orders 1-5) on the bordered solver, implicit.
+    Ndf,
+    /// Native BDF (orders 1-5) on the bordered solver, implicit.
+    NativeBdf,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -364,6 +368,15 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
     }
     let integrator = match a.integrator {
         IntegratorArg::Euler => Integrator::Euler { dt: a.dt },
+        IntegratorArg::Ndf | IntegratorArg::NativeBdf => Integrator::Ndf {
+            formula: if matches!(a.integrator, IntegratorArg::Ndf) {
+                airgun::solve::Formula::Ndf
+            } else {
+                airgun::solve::Formula::Bdf
+            },
+            rtol: a.rtol,
+            atol: a.atol,
+        },
         IntegratorArg::Partitioned => Integrator::Partitioned {
             rtol: a.rtol,
             atol: a.atol,

@@ -3,10 +3,6 @@
 
 #![allow(clippy::needless_range_loop)] // index arithmetic mirrors the band layout
 
-/// Bandwidth bound of the fixed-size solve kernels (and the smallest block
-/// size they take).
-const MAX_FIXED: usize = 16;
-
 /// LU factors of a `k x k` band matrix with `kl` sub- and `ku` super-diagonals.
 #[derive(Clone, Debug, Default)]
 pub struct BandLu {
@@ -32,7 +28,8 @@ impl BandLu {
             kl,
             ku2,
             ld,
-            ab: vec![0.0; ld * k],
+            // Four zero columns of padding for the fixed-bandwidth kernel.
+            ab: vec![0.0; ld * (k + 4)],
             piv: vec![0; k],
             inv: vec![0.0; k],
         }
@@ -106,63 +103,56 @@ impl BandLu {
     /// Solve `A x = b` in place with the factors.
     ///
     /// The bandwidths of an interleaved spring block (3 below, 1 above, so 4
-    /// above after pivoting) and of a tridiagonal block have kernels with
-    /// the loop lengths fixed at compile time, which keep the elimination
-    /// window in registers; others take the general loop.
+    /// above after pivoting) have their own kernel, which keeps the
+    /// elimination window in registers and does the row interchanges without
+    /// branches; others take the general loop.
     pub fn solve(&self, b: &mut [f64]) {
         debug_assert_eq!(b.len(), self.k);
-        if self.k > MAX_FIXED {
-            match (self.kl, self.ku2) {
-                (3, 4) => return self.solve_fixed::<3, 4>(b),
-                (1, 2) => return self.solve_fixed::<1, 2>(b),
-                _ => {}
-            }
+        if self.kl == 3 && self.ku2 == 4 && self.k > 4 {
+            self.solve_3_4(b)
+        } else {
+            self.solve_any(b)
         }
-        self.solve_any(b)
     }
 
-    /// [`BandLu::solve`] with bandwidths `KL` and `KU2` (after pivoting)
-    /// known at compile time; `k > MAX_FIXED`. Forward elimination keeps
-    /// the `KL + 1` active entries in a window, back substitution runs by
-    /// rows (dot products), so no value is stored and reloaded in between.
-    #[inline(never)]
-    fn solve_fixed<const KL: usize, const KU2: usize>(&self, b: &mut [f64]) {
+    /// [`BandLu::solve`] for `kl = 3`, `ku2 = 4` (`ld = 8`), `k > 4`. The
+    /// forward pass carries the 4 active entries in locals (the interchange
+    /// is a select, not a branch); the back substitution runs by rows with
+    /// the last 4 solution values in locals, reading `U` from the zero
+    /// padding past the last column instead of testing the bounds.
+    fn solve_3_4(&self, b: &mut [f64]) {
         let k = self.k;
-        let ld = KL + KU2 + 1;
-        debug_assert!(self.kl == KL && self.ku2 == KU2 && self.ld == ld && k > MAX_FIXED);
-        let ab = &self.ab[..k * ld];
+        const LD: usize = 8;
+        let ab = &self.ab[..(k + 4) * LD];
         let b = &mut b[..k];
-        // L: column-oriented elimination with the row interchanges.
-        let mut w = [0.0f64; MAX_FIXED];
-        w[..=KL].copy_from_slice(&b[..=KL]);
+        let (mut w0, mut w1, mut w2, mut w3) = (b[0], b[1], b[2], b[3]);
         for j in 0..k {
             let p = self.piv[j] - j;
-            if p != 0 {
-                w.swap(0, p);
-            }
-            let bj = w[0];
-            b[j] = bj;
-            let l = &ab[j * ld + KU2 + 1..(j + 1) * ld];
-            for i in 0..KL {
-                w[i] = w[i + 1] - l[i] * bj;
-            }
-            w[KL] = if j + KL + 1 < k { b[j + KL + 1] } else { 0.0 };
+            let t0 = w0;
+            w0 = match p {
+                1 => w1,
+                2 => w2,
+                3 => w3,
+                _ => w0,
+            };
+            w1 = if p == 1 { t0 } else { w1 };
+            w2 = if p == 2 { t0 } else { w2 };
+            w3 = if p == 3 { t0 } else { w3 };
+            let l = &ab[j * LD + 5..j * LD + 8];
+            b[j] = w0;
+            let next = if j + 4 < k { b[j + 4] } else { 0.0 };
+            w1 -= l[0] * w0;
+            w2 -= l[1] * w0;
+            w3 -= l[2] * w0;
+            (w0, w1, w2, w3) = (w1, w2, w3, next);
         }
-        // U: by rows, x_j = (y_j - sum_c U(j, j + c) x_(j + c)) / U(j, j).
-        for j in (k - KU2..k).rev() {
-            let mut s = 0.0;
-            for c in 1..k - j {
-                s += ab[(j + c) * ld + KU2 - c] * b[j + c];
-            }
-            b[j] = (b[j] - s) * self.inv[j];
-        }
-        for j in (0..k - KU2).rev() {
-            let mut s = 0.0;
-            for c in (2..=KU2).rev() {
-                s += ab[(j + c) * ld + KU2 - c] * b[j + c];
-            }
-            s += ab[(j + 1) * ld + KU2 - 1] * b[j + 1];
-            b[j] = (b[j] - s) * self.inv[j];
+        let (mut x1, mut x2, mut x3, mut x4) = (0.0, 0.0, 0.0, 0.0);
+        for j in (0..k).rev() {
+            let u = &ab[(j + 1) * LD..(j + 5) * LD];
+            let s = u[3 * LD] * x4 + u[2 * LD + 1] * x3 + u[LD + 2] * x2;
+            let xj = (b[j] - s - u[3] * x1) * self.inv[j];
+            b[j] = xj;
+            (x1, x2, x3, x4) = (xj, x1, x2, x3);
         }
     }
 
@@ -399,5 +389,43 @@ mod tests {
         lu.add(1, 1, 1.0);
         assert_eq!(lu.factor(), Err(2));
         assert!(DenseLu::factor(2, vec![1.0, 2.0, 2.0, 4.0]).is_err());
+    }
+}
+#[cfg(test)]
+mod timing {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn time_band_solve() {
+        for diag in [4.0, 0.01] {
+            let k = 80;
+            let mut lu = BandLu::new(k, 3, 1);
+            let mut s = 1u64;
+            for i in 0..k {
+                for j in i.saturating_sub(3)..=(i + 1).min(k - 1) {
+                    s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+                    let v = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                    lu.add(i, j, v + if i == j { diag } else { 0.0 });
+                }
+            }
+            lu.factor().unwrap();
+            let mut b: Vec<f64> = (0..k).map(|i| (i as f64).sin()).collect();
+            let reps = 1_000_000;
+            for (name, f) in [("fixed", 0), ("any", 1)] {
+                let t = std::time::Instant::now();
+                for _ in 0..reps {
+                    if f == 0 {
+                        lu.solve(&mut b)
+                    } else {
+                        lu.solve_any(&mut b)
+                    }
+                    std::hint::black_box(&mut b);
+                }
+                eprintln!(
+                    "diag {diag} {name}: {:.1} ns",
+                    t.elapsed().as_secs_f64() / reps as f64 * 1e9
+                );
+            }
+        }
     }
 }

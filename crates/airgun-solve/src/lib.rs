@@ -15,6 +15,10 @@
 //!   faer sparse LU, or [`BorderedLu`] (banded LU of a leading block plus a
 //!   dense Schur complement of the border, found from the sparsity alone).
 //!
+//! * [`ndf`]: a native variable-order NDF/BDF (orders 1-5, `ode15s`-style)
+//!   on plain slices with [`BorderedFactor`] for the Newton matrix, the
+//!   same method as diffsol's BDF without the generic layers around it.
+//!
 //! * [`partitioned`]: velocity Verlet for a mechanical chain, an L-stable
 //!   SDIRK2 for the small stiff remainder, error control that can leave the
 //!   chain's interior out (for systems that provide a [`Partition`]).
@@ -43,6 +47,8 @@ mod driver;
 mod error;
 mod euler;
 mod jac_matrix;
+mod ndf;
+mod ndf_step;
 mod partitioned;
 mod partitioned_step;
 mod system;
@@ -54,5 +60,6 @@ pub use diffsol_eqn::HybridEqn;
 pub use error::{SolveError, SolveResult};
 pub use euler::{euler, EulerSettings};
 pub use jac_matrix::JacMatrix;
+pub use ndf::{ndf, Formula, NdfSettings};
 pub use partitioned::{partitioned, Partition, PartitionedSettings};
 pub use system::{Event, HybridSystem, Jump, Solution, Stats, StopReason};

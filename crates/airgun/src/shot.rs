@@ -4,8 +4,8 @@
 use crate::error::Result;
 use airgun_model::{root, Ledger, Mode, Model, PelletMode};
 use airgun_solve::{
-    adaptive, euler, partitioned, AdaptiveSettings, EulerSettings, HybridSystem, Jump,
-    LinearSolverKind, Method, Partition, PartitionedSettings, Stats, StopReason,
+    adaptive, euler, ndf, partitioned, AdaptiveSettings, EulerSettings, Formula, HybridSystem,
+    Jump, LinearSolverKind, Method, NdfSettings, Partition, PartitionedSettings, Stats, StopReason,
 };
 use serde::Serialize;
 
@@ -97,6 +97,16 @@ pub enum Integrator {
         /// Absolute tolerance in units of [`airgun_model::Model::scales`].
         atol: f64,
     },
+    /// The native NDF/BDF of [`airgun_solve::ndf`] (orders 1-5, banded-plus-border
+    /// Newton solves on plain slices).
+    Ndf {
+        /// NDF (`ode15s`) or plain BDF coefficients.
+        formula: Formula,
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
+    },
     /// The partitioned scheme of [`airgun_solve::partitioned`]: velocity
     /// Verlet for the spring, piston and pellet, L-stable SDIRK2 for the gas
     /// and the ledger, error control blind to the spring's interior.
@@ -125,6 +135,15 @@ impl Integrator {
         }
     }
 
+    /// The native NDF at `rtol = atol = tol`.
+    pub fn ndf(tol: f64) -> Self {
+        Integrator::Ndf {
+            formula: Formula::Ndf,
+            rtol: tol,
+            atol: tol,
+        }
+    }
+
     /// The partitioned scheme at `rtol = atol = tol` with its default error
     /// norm and step cap.
     pub fn partitioned(tol: f64) -> Self {
@@ -140,6 +159,11 @@ impl Integrator {
     pub fn describe(&self) -> String {
         match self {
             Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
+            Integrator::Ndf {
+                formula,
+                rtol,
+                atol,
+            } => format!("native {formula:?}, rtol = {rtol:e}, atol = {atol:e}").replace("Ndf", "NDF").replace("Bdf", "BDF"),
             Integrator::Partitioned {
                 rtol,
                 atol,
@@ -542,6 +566,20 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
                 ..AdaptiveSettings::default()
             };
             adaptive(&sys, 0.0, &y0, mode0, &s, observe)?
+        }
+        Integrator::Ndf {
+            formula,
+            rtol,
+            atol,
+        } => {
+            let s = NdfSettings {
+                formula,
+                rtol,
+                atol,
+                t_end: settings.t_end,
+                ..NdfSettings::default()
+            };
+            ndf(&sys, 0.0, &y0, mode0, &s, observe)?
         }
         Integrator::Partitioned {
             rtol,

@@ -174,3 +174,55 @@ fn the_partitioned_integrator_matches_bdf_and_closes_the_budget() {
         );
     }
 }
+
+#[test]
+fn the_native_ndf_and_bdf_match_diffsol_close_the_budget_and_survive_loose_tolerances() {
+    use airgun::solve::Formula;
+    let m = model_with(&[]);
+    let reference = shot(&m, adaptive(Method::Bdf, 1e-10));
+    let kinds = |s: &Shot| s.events.iter().map(|e| e.kind.clone()).collect::<Vec<_>>();
+    for formula in [Formula::Ndf, Formula::Bdf] {
+        let native = |tol: f64| Integrator::Ndf {
+            formula,
+            rtol: tol,
+            atol: tol,
+        };
+        let tight = shot(&m, native(1e-10));
+        // Measured (NDF): 2.6e-11 relative, closure -1.8e-7 J.
+        let r = rel(tight.muzzle_velocity, reference.muzzle_velocity);
+        assert!(r < 1e-8, "{formula:?}: {r:e}");
+        assert!(
+            tight.energy.closure.abs() < 1e-6,
+            "{formula:?}: closure {} J",
+            tight.energy.closure
+        );
+        assert_eq!(kinds(&tight), kinds(&reference));
+        for (a, b) in tight.events.iter().zip(&reference.events) {
+            assert!(
+                (a.time - b.time).abs() < 1e-9,
+                "{}: {} vs {}",
+                a.kind,
+                a.time,
+                b.time
+            );
+        }
+        // The error follows the tolerance.
+        let errs: Vec<f64> = [1e-6, 1e-8]
+            .iter()
+            .map(|&t| {
+                rel(
+                    shot(&m, native(t)).muzzle_velocity,
+                    reference.muzzle_velocity,
+                )
+            })
+            .collect();
+        assert!(
+            errs[1] < 0.1 * errs[0] && errs[0] < 1e-4,
+            "{formula:?}: {errs:?}"
+        );
+    }
+    // At 1e-3 diffsol's BDF stops on a negative breech mass; the native
+    // method rejects such steps and finishes the shot.
+    let loose = shot(&m, Integrator::ndf(1e-3));
+    assert!(rel(loose.muzzle_velocity, reference.muzzle_velocity) < 1e-2);
+}

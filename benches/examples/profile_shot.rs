@@ -1,7 +1,7 @@
 //! Fire the 40-element benchmark shot repeatedly in one process, for
 //! profilers: `cargo run --release -p airgun-benches --example profile_shot
-//! -- [runs] [tol] [bdf|ndf|partitioned]` (defaults 500 runs, rtol = atol =
-//! 1e-5, diffsol's BDF) prints the median integration wall time.
+//! -- [runs] [rtol] [bdf|ndf|partitioned] [atol]` (defaults 500 runs, rtol =
+//! 1e-5, atol = rtol, diffsol's BDF) prints the median integration wall time.
 
 use airgun::Integrator;
 use airgun_benches::{benchmark_model, shoot};
@@ -11,11 +11,19 @@ fn main() {
     let runs: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(500);
     let tol: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(1e-5);
     let m = benchmark_model(40);
-    let integ = match args.next().as_deref() {
+    let which = args.next();
+    let atol: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(tol);
+    let mut integ = match which.as_deref() {
         Some("ndf") => Integrator::ndf(tol),
         Some("partitioned") => Integrator::partitioned(tol),
         _ => Integrator::bdf(tol),
     };
+    match &mut integ {
+        Integrator::Ndf { atol: a, .. }
+        | Integrator::Partitioned { atol: a, .. }
+        | Integrator::Adaptive { atol: a, .. } => *a = atol,
+        Integrator::Euler { .. } => {}
+    }
     let mut t: Vec<f64> = (0..runs)
         .map(|_| shoot(&m, &integ).stats.wall_time_s)
         .collect();

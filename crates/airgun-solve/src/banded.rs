@@ -28,7 +28,7 @@ impl BandLu {
             kl,
             ku2,
             ld,
-            // Four zero columns of padding for the fixed-bandwidth kernel.
+            // Four zero columns of padding for the fixed-bandwidth kernels.
             ab: vec![0.0; ld * (k + 4)],
             piv: vec![0; k],
             inv: vec![0.0; k],
@@ -108,10 +108,10 @@ impl BandLu {
     /// branches; others take the general loop.
     pub fn solve(&self, b: &mut [f64]) {
         debug_assert_eq!(b.len(), self.k);
-        if self.kl == 3 && self.ku2 == 4 && self.k > 4 {
-            self.solve_3_4(b)
-        } else {
-            self.solve_any(b)
+        match (self.kl, self.ku2) {
+            (3, 4) if self.k > 4 => self.solve_3_4(b),
+            (1, 2) if self.k > 2 => self.solve_1_2(b),
+            _ => self.solve_any(b),
         }
     }
 
@@ -153,6 +153,33 @@ impl BandLu {
             let xj = (b[j] - s - u[3] * x1) * self.inv[j];
             b[j] = xj;
             (x1, x2, x3, x4) = (xj, x1, x2, x3);
+        }
+    }
+
+    /// [`BandLu::solve`] for `kl = 1`, `ku2 = 2` (`ld = 4`, tridiagonal with
+    /// pivoting), `k > 2`, in the manner of [`BandLu::solve_3_4`].
+    fn solve_1_2(&self, b: &mut [f64]) {
+        let k = self.k;
+        const LD: usize = 4;
+        let ab = &self.ab[..(k + 2) * LD];
+        let b = &mut b[..k];
+        let (mut w0, mut w1) = (b[0], b[1]);
+        for j in 0..k {
+            let swap = self.piv[j] != j;
+            let t0 = w0;
+            w0 = if swap { w1 } else { w0 };
+            w1 = if swap { t0 } else { w1 };
+            b[j] = w0;
+            let next = if j + 2 < k { b[j + 2] } else { 0.0 };
+            w1 -= ab[j * LD + 3] * w0;
+            (w0, w1) = (w1, next);
+        }
+        let (mut x1, mut x2) = (0.0, 0.0);
+        for j in (0..k).rev() {
+            let u = &ab[(j + 1) * LD..(j + 3) * LD];
+            let xj = (b[j] - u[LD] * x2 - u[1] * x1) * self.inv[j];
+            b[j] = xj;
+            (x1, x2) = (xj, x1);
         }
     }
 

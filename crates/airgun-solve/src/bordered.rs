@@ -1,28 +1,30 @@
 //! [`BorderedLu`]: the banded-plus-border factorisation
-//! ([`BorderedFactor`]) as a diffsol linear solver on faer sparse matrices:
+//! ([`crate::BorderedFactor`]) after the elimination of two-entry rows
+//! ([`ReducedFactor`]) as a diffsol linear solver on faer sparse matrices:
 //! the structure of a spring (block-tridiagonal in interleaved
 //! position/velocity ordering) coupled to a few gas and pellet states and to
 //! quadratures nothing depends on.
 //!
 //! The split is found from the sparsity pattern alone (see
-//! [`BorderedFactor`]); cost per factorisation `O(k kl (kl + ku))` plus one
+//! [`crate::BorderedFactor`]); cost per factorisation `O(k kl (kl + ku))` plus one
 //! banded solve per rank of the coupling `C`, per solve `O(k (kl + ku))` plus
 //! the dense core border.
 
-use crate::bordered_factor::BorderedFactor;
+use crate::reduced::ReducedFactor;
 use diffsol::{FaerContext, FaerSparseMat, FaerVec, LaError, Matrix, MatrixCommon, Vector};
 use diffsol_la::{LinearOp, LinearSolver};
 
 /// Banded-plus-border LU solver for [`FaerSparseMat`].
 #[derive(Default)]
 pub struct BorderedLu {
-    f: BorderedFactor,
+    f: ReducedFactor,
     a: Option<FaerSparseMat<f64>>,
     failed: Option<String>,
 }
 
 impl BorderedLu {
-    /// Size of the banded block and its bandwidths `(k, kl, ku)` (after `set_sparsity`).
+    /// Size of the banded block of the reduced system and its bandwidths
+    /// `(k, kl, ku)` (after `set_sparsity`).
     pub fn split(&self) -> (usize, usize, usize) {
         self.f.split()
     }
@@ -34,13 +36,19 @@ impl BorderedLu {
         entries: &[(usize, usize)],
         values: &[f64],
     ) -> Result<Self, String> {
-        let mut f = BorderedFactor::plan(n, entries);
+        let mut f = ReducedFactor::plan(n, entries);
         f.factor(values)?;
         Ok(Self {
             f,
             a: None,
             failed: None,
         })
+    }
+
+    /// Number of unknowns eliminated before the banded factorisation, and
+    /// whether the last factorisation fell back to the full matrix.
+    pub fn reduction(&self) -> (usize, bool) {
+        (self.f.eliminated(), self.f.used_full())
     }
 
     /// Solve `A x = b` in place with the factors of [`BorderedLu::from_triplets`].
@@ -75,7 +83,7 @@ impl LinearSolver<Mat> for BorderedLu {
         op: &C,
     ) {
         let a = Mat::new_from_sparsity(op.nrows(), op.ncols(), op.sparsity(), *op.context());
-        self.f = BorderedFactor::plan(a.nrows(), &Self::pattern(&a));
+        self.f = ReducedFactor::plan(a.nrows(), &Self::pattern(&a));
         self.a = Some(a);
         self.failed = None;
     }

@@ -126,6 +126,16 @@ impl BorderedFactor {
             };
             f.slots.push(slot);
         }
+        // Sort the R and sink-row entries by row, so that the solves sum each
+        // row in a register instead of chaining updates through memory.
+        let (r_perm, s_perm) = (by_row(&mut f.r_idx), by_row(&mut f.s_idx));
+        for slot in f.slots.iter_mut() {
+            match slot {
+                Slot::R(p) => *p = r_perm[*p],
+                Slot::SinkRow(p) => *p = s_perm[*p],
+                _ => {}
+            }
+        }
         f.r_val = vec![0.0; f.r_idx.len()];
         f.c_val = vec![0.0; f.c_idx.len()];
         f.s_val = vec![0.0; f.s_idx.len()];
@@ -234,9 +244,10 @@ impl BorderedFactor {
                 }
             }
         }
-        self.schur = DenseLu::factor(nc, std::mem::take(&mut self.d))
+        // The Schur block is factorised in a copy so that `d` keeps its size
+        // for the next factorisation whether or not this one succeeds.
+        self.schur = DenseLu::factor(nc, self.d.clone())
             .map_err(|j| format!("singular Schur complement at {j}"))?;
-        self.d = vec![0.0; nc * nc];
         Ok(())
     }
 
@@ -261,9 +272,7 @@ impl BorderedFactor {
             for (i, &g) in self.core.iter().enumerate() {
                 bb[i] = rest[g - k];
             }
-            for (&(rb, col), &v) in self.r_idx.iter().zip(&self.r_val) {
-                bb[rb] -= v * bs[col];
-            }
+            row_sums(&self.r_idx, &self.r_val, bs, |rb, s| bb[rb] -= s);
             self.schur.solve(bb);
             for t in 0..self.rank {
                 let z: f64 = self.q[t * nc..(t + 1) * nc]
@@ -290,9 +299,7 @@ impl BorderedFactor {
                 heap = vec![0.0; self.sinks.len()];
                 &mut heap
             };
-            for (&(sp, col), &v) in self.s_idx.iter().zip(&self.s_val) {
-                acc[sp] += v * b[col];
-            }
+            row_sums(&self.s_idx, &self.s_val, b, |sp, s| acc[sp] = s);
             for (i, &g) in self.sinks.iter().enumerate() {
                 b[g] = (b[g] - acc[i]) / self.s_diag[i];
             }
@@ -332,6 +339,39 @@ impl BorderedFactor {
         for (i, &g) in self.core.iter().enumerate() {
             rest[g - k] = bb[i];
         }
+    }
+}
+
+/// Sort `(row, col)` entries by row (stable); returns the new position of
+/// each old one.
+fn by_row(idx: &mut Vec<(usize, usize)>) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..idx.len()).collect();
+    order.sort_by_key(|&p| idx[p].0);
+    let mut new_pos = vec![0; idx.len()];
+    for (new, &old) in order.iter().enumerate() {
+        new_pos[old] = new;
+    }
+    *idx = order.iter().map(|&p| idx[p]).collect();
+    new_pos
+}
+
+/// For entries sorted by row, `emit(row, sum_j v_j x[col_j])` once per row.
+#[inline]
+fn row_sums(idx: &[(usize, usize)], val: &[f64], x: &[f64], mut emit: impl FnMut(usize, f64)) {
+    let mut cur = usize::MAX;
+    let mut sum = 0.0;
+    for (&(r, c), &v) in idx.iter().zip(val) {
+        if r != cur {
+            if cur != usize::MAX {
+                emit(cur, sum);
+            }
+            cur = r;
+            sum = 0.0;
+        }
+        sum += v * x[c];
+    }
+    if cur != usize::MAX {
+        emit(cur, sum);
     }
 }
 
@@ -449,6 +489,25 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_failed_factorisation_leaves_the_solver_reusable() {
+        let (n, pat, val) = system(40, &[39], 11);
+        let mut f = BorderedFactor::plan(n, &pat);
+        // A singular Schur complement: zero the rows of the core border.
+        let zero: Vec<f64> = pat
+            .iter()
+            .zip(&val)
+            .map(|(&(r, _), &v)| if (40..43).contains(&r) { 0.0 } else { v })
+            .collect();
+        let e = f.factor(&zero).unwrap_err();
+        assert!(e.contains("Schur"), "{e}");
+        f.factor(&val).unwrap();
+        let x: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let (mut ax, _) = products(n, &pat, &val, &x);
+        f.solve(&mut ax);
+        assert!(ax.iter().zip(&x).all(|(a, b)| (a - b).abs() < 1e-10));
     }
 
     #[test]

@@ -51,6 +51,7 @@ mod ndf;
 mod ndf_step;
 mod partitioned;
 mod partitioned_step;
+mod reduced;
 mod system;
 
 pub use adaptive::{adaptive, AdaptiveSettings, LinearSolverKind, Method};
@@ -62,4 +63,5 @@ pub use euler::{euler, EulerSettings};
 pub use jac_matrix::JacMatrix;
 pub use ndf::{ndf, Formula, NdfSettings};
 pub use partitioned::{partitioned, Partition, PartitionedSettings};
+pub use reduced::ReducedFactor;
 pub use system::{Event, HybridSystem, Jump, Solution, Stats, StopReason};

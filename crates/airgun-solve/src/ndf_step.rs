@@ -14,12 +14,16 @@
 
 #![allow(clippy::needless_range_loop)] // the formulas index their coefficient tables
 
-use crate::bordered_factor::BorderedFactor;
+use crate::reduced::ReducedFactor;
 use crate::system::{HybridSystem, Stats};
 
 /// Highest order.
 pub(crate) const MAX_ORDER: usize = 5;
 const NEWTON_MAXITER: usize = 4;
+/// Iterations of the full-Newton rescue.
+const FULL_NEWTON_MAXITER: usize = 8;
+/// Halvings of a Newton increment allowed per corrector solve.
+const NEWTON_BACKTRACKS: usize = 2;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 /// A step may grow by less than this without a change (CVODE's 1.5 is coarser).
@@ -74,7 +78,7 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
     /// Accepted steps since the Jacobian and since the factorisation.
     jac_age: usize,
     lu_age: usize,
-    lu: BorderedFactor,
+    lu: ReducedFactor,
     lu_c: f64,
     vals: Vec<f64>,
     y_pred: Vec<f64>,
@@ -83,6 +87,8 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
     y_new: Vec<f64>,
     f: Vec<f64>,
     dy: Vec<f64>,
+    /// The last Newton increment.
+    last_dy: Vec<f64>,
     /// Error weights `1 / (atol_i + rtol |y_i|)`.
     scale: Vec<f64>,
     tmp: Vec<f64>,
@@ -141,7 +147,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             jac_current: false,
             jac_age: 0,
             lu_age: 0,
-            lu: BorderedFactor::plan(n, &pattern),
+            lu: ReducedFactor::plan(n, &pattern),
             lu_c: f64::NAN,
             vals,
             y_pred: vec![0.0; n],
@@ -150,6 +156,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             y_new: vec![0.0; n],
             f: vec![0.0; n],
             dy: vec![0.0; n],
+            last_dy: vec![0.0; n],
             scale: vec![0.0; n],
             tmp: vec![0.0; (MAX_ORDER + 1) * n],
             safety: 0.9,
@@ -277,29 +284,42 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     }
 
     fn eval_jacobian(&mut self, mode: &S::Mode, t: f64) {
-        self.sys.jacobian(mode, t, &self.y_pred, &mut self.jv);
+        let y = std::mem::take(&mut self.y_pred);
+        self.eval_jacobian_at(mode, t, &y);
+        self.y_pred = y;
+    }
+
+    fn eval_jacobian_at(&mut self, mode: &S::Mode, t: f64, y: &[f64]) {
+        self.sys.jacobian(mode, t, y, &mut self.jv);
         self.stats.jacobian_evals += 1;
         self.jac_current = true;
         self.jac_age = 0;
     }
 
     /// Modified Newton on the corrector; returns (converged, iterations).
+    ///
+    /// When an increment comes out no smaller than the one before (rate >= 1),
+    /// the previous increment is halved instead of giving up, at most
+    /// [`NEWTON_BACKTRACKS`] times: near equal port pressures the residual
+    /// behaves like `sign(x) sqrt|x|`, on which full Newton steps jump from
+    /// `x` to `-x` forever while the half step lands on the root.
     fn newton(&mut self, mode: &S::Mode, t_new: f64, c: f64) -> (bool, usize) {
         self.y_new.copy_from_slice(&self.y_pred);
         self.corr.fill(0.0);
         let mut dy_norm_old = f64::NAN;
         let mut f = std::mem::take(&mut self.f);
         let mut dy = std::mem::take(&mut self.dy);
-        let mut result = (false, NEWTON_MAXITER);
-        for k in 0..NEWTON_MAXITER {
+        let mut last = std::mem::take(&mut self.last_dy);
+        let mut backtracks = 0;
+        let mut result = (false, 0);
+        let mut k = 0;
+        while k < NEWTON_MAXITER + 2 * backtracks {
             let y = std::mem::take(&mut self.y_new);
             self.rhs(mode, t_new, &y, &mut f);
             self.y_new = y;
             self.stats.newton_iterations += 1;
-            if !f.iter().all(|v| v.is_finite()) {
-                result = (false, k + 1);
-                break;
-            }
+            k += 1;
+            result = (false, k);
             for (((o, &fi), &p), &d) in dy.iter_mut().zip(&f).zip(&self.psi).zip(&self.corr) {
                 *o = c * fi - p - d;
             }
@@ -311,26 +331,100 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 dy.iter_mut().for_each(|v| *v *= g);
             }
             let dy_norm = self.rms(&dy);
-            let rate = dy_norm / dy_norm_old;
-            if rate.is_finite()
-                && (rate >= 1.0
-                    || rate.powi((NEWTON_MAXITER - k) as i32) / (1.0 - rate) * dy_norm
-                        > self.newton_tol)
-            {
-                result = (false, k + 1);
+            if !dy_norm.is_finite() {
+                // A non-finite derivative (or a singular solve) anywhere.
                 break;
             }
-            for ((y, c), &d) in self.y_new.iter_mut().zip(self.corr.iter_mut()).zip(&dy) {
+            let rate = dy_norm / dy_norm_old;
+            if rate >= 1.0 && backtracks < NEWTON_BACKTRACKS {
+                backtracks += 1;
+                for (((y, cr), l), _) in self
+                    .y_new
+                    .iter_mut()
+                    .zip(self.corr.iter_mut())
+                    .zip(last.iter_mut())
+                    .zip(&dy)
+                {
+                    *l *= 0.5;
+                    *y -= *l;
+                    *cr -= *l;
+                }
+                dy_norm_old = f64::NAN;
+                continue;
+            }
+            let left = (NEWTON_MAXITER + 2 * backtracks).saturating_sub(k - 1);
+            if rate.is_finite()
+                && (rate >= 1.0
+                    || rate.powi(left as i32) / (1.0 - rate) * dy_norm > self.newton_tol)
+            {
+                break;
+            }
+            for (((y, cr), l), &d) in self
+                .y_new
+                .iter_mut()
+                .zip(self.corr.iter_mut())
+                .zip(last.iter_mut())
+                .zip(&dy)
+            {
                 *y += d;
-                *c += d;
+                *cr += d;
+                *l = d;
             }
             if dy_norm == 0.0
                 || (rate.is_finite() && rate / (1.0 - rate) * dy_norm < self.newton_tol)
             {
-                result = (true, k + 1);
+                result = (true, k);
                 break;
             }
             dy_norm_old = dy_norm;
+        }
+        self.f = f;
+        self.dy = dy;
+        self.last_dy = last;
+        result
+    }
+
+    /// Full Newton on the corrector: the Jacobian re-evaluated and the matrix
+    /// refactorised at every iterate, at most [`FULL_NEWTON_MAXITER`]
+    /// iterations; converged once an increment is below the Newton
+    /// tolerance. For the corrector near a kink of the right-hand side (the
+    /// regularised port law near equal pressures), where the slope at the
+    /// predictor is not the slope at the solution.
+    fn newton_full(&mut self, mode: &S::Mode, t_new: f64, c: f64) -> (bool, usize) {
+        self.y_new.copy_from_slice(&self.y_pred);
+        self.corr.fill(0.0);
+        let mut f = std::mem::take(&mut self.f);
+        let mut dy = std::mem::take(&mut self.dy);
+        let mut result = (false, FULL_NEWTON_MAXITER);
+        for k in 0..FULL_NEWTON_MAXITER {
+            let y = std::mem::take(&mut self.y_new);
+            self.rhs(mode, t_new, &y, &mut f);
+            if k > 0 {
+                self.eval_jacobian_at(mode, t_new, &y);
+            }
+            self.y_new = y;
+            self.stats.newton_iterations += 1;
+            if k > 0 && !self.refactor(c) {
+                result = (false, k + 1);
+                break;
+            }
+            for (((o, &fi), &p), &d) in dy.iter_mut().zip(&f).zip(&self.psi).zip(&self.corr) {
+                *o = c * fi - p - d;
+            }
+            self.lu.solve(&mut dy);
+            let dy_norm = self.rms(&dy);
+            if !dy_norm.is_finite() {
+                result = (false, k + 1);
+                break;
+            }
+            for ((y, cr), &d) in self.y_new.iter_mut().zip(self.corr.iter_mut()).zip(&dy) {
+                *y += d;
+                *cr += d;
+            }
+            if dy_norm <= self.newton_tol {
+                result = (true, k + 1);
+                break;
+            }
         }
         self.f = f;
         self.dy = dy;
@@ -344,6 +438,10 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     pub fn step(&mut self, mode: &S::Mode, t: f64, t_end: f64) -> Result<f64, String> {
         let n = self.n;
         let min_step = 10.0 * (t.abs() * f64::EPSILON).max(f64::MIN_POSITIVE);
+        // Error weights from y_n for the whole step (as CVODE).
+        let yn = std::mem::take(&mut self.d);
+        self.set_scale(&yn[..n]);
+        self.d = yn;
         loop {
             if self.h < min_step {
                 return Err(format!("step size underflow (h = {:.3e} s)", self.h));
@@ -357,9 +455,9 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             }
             let h = t_new - t;
             let order = self.order;
-            self.y_pred.fill(0.0);
+            self.y_pred.copy_from_slice(&self.d[..n]);
             self.psi.fill(0.0);
-            for j in 0..=order {
+            for j in 1..=order {
                 let g = self.gamma[j] / self.alpha[order];
                 for ((p, s), &x) in self
                     .y_pred
@@ -368,14 +466,9 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                     .zip(&self.d[j * n..(j + 1) * n])
                 {
                     *p += x;
-                    if j > 0 {
-                        *s += g * x;
-                    }
+                    *s += g * x;
                 }
             }
-            let yp = std::mem::take(&mut self.y_pred);
-            self.set_scale(&yp);
-            self.y_pred = yp;
             let c = h / self.alpha[order];
             let (converged, iters) = loop {
                 let stale = !(self.lu_c.is_finite()
@@ -390,8 +483,13 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                     }
                 }
                 let (ok, it) = self.newton(mode, t_new, c);
-                if ok || (self.jac_current && self.lu_c == c) {
+                if ok {
                     break (ok, it);
+                }
+                if self.jac_current && self.lu_c == c {
+                    // Modified Newton fails even with a fresh matrix: full
+                    // Newton (Jacobian at every iterate) before cutting h.
+                    break self.newton_full(mode, t_new, c);
                 }
                 // Retry with a fresh Jacobian, factorised at this c.
                 if !self.jac_current {
@@ -410,9 +508,6 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             }
             self.safety =
                 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
-            let yn = std::mem::take(&mut self.y_new);
-            self.set_scale(&yn);
-            self.y_new = yn;
             let ec = self.error_const[order];
             let err = {
                 let s: f64 = self

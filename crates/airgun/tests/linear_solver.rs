@@ -53,7 +53,7 @@ fn bordered_lu_matches_dense_elimination_on_newton_matrices() {
         let mut vals = vec![0.0; pattern.len()];
         for (mode, y) in &states {
             m.jacobian(mode, 0.0, y, &mut vals);
-            for c in [1e-7, 1e-5, 1e-3] {
+            for c in [1e-7, 1e-5, 1e-3, 10.0] {
                 // A = I - c J
                 let mut entries = pattern.clone();
                 let mut v: Vec<f64> = vals.iter().map(|x| -c * x).collect();
@@ -67,6 +67,14 @@ fn bordered_lu_matches_dense_elimination_on_newton_matrices() {
                     .map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0)
                     .collect();
                 let lu = BorderedLu::from_triplets(n, &entries, &v).expect("factorises");
+                // Every node position and the pellet travel are eliminated
+                // (x' = v rows) at least; the full matrix is used only when c > 1.
+                let (eliminated, full) = lu.reduction();
+                assert!(
+                    eliminated > elements,
+                    "n={elements}: {eliminated} eliminated"
+                );
+                assert_eq!(full, c > 1.0, "n={elements} c={c}");
                 // The transposed solve against the transposed dense matrix.
                 let mut xt = b.clone();
                 lu.solve_transpose_slice_in_place(&mut xt);
@@ -77,9 +85,24 @@ fn bordered_lu_matches_dense_elimination_on_newton_matrices() {
                     .iter()
                     .zip(&reference_t)
                     .fold(0.0f64, |m, (a, r)| m.max((a - r).abs()));
+                // (Forward errors are compared where the matrix is well
+                // conditioned, c <= 1e-3; at c = 10 only backward errors.)
                 assert!(
-                    diff_t <= 1e-8 * scale_t.max(1e-300),
+                    c > 1.0 || diff_t <= 1e-8 * scale_t.max(1e-300),
                     "n={elements} c={c}: transposed |x - x_ref| = {diff_t:e}"
+                );
+                let res_t = (0..n)
+                    .map(|i| ((0..n).map(|j| dense[j * n + i] * xt[j]).sum::<f64>() - b[i]).abs())
+                    .fold(0.0, f64::max);
+                let norm_at = (0..n)
+                    .map(|i| (0..n).map(|j| dense[j * n + i].abs()).sum::<f64>())
+                    .fold(0.0, f64::max);
+                let norm_xt = xt.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let norm_b0 = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let backward_t = res_t / (norm_at * norm_xt + norm_b0);
+                assert!(
+                    backward_t < 1e-13,
+                    "n={elements} c={c}: transposed backward error {backward_t:e}"
                 );
                 let mut x = b.clone();
                 lu.solve_slice_in_place(&mut x);
@@ -105,7 +128,7 @@ fn bordered_lu_matches_dense_elimination_on_newton_matrices() {
                     .zip(&reference)
                     .fold(0.0f64, |m, (a, r)| m.max((a - r).abs()));
                 assert!(
-                    diff <= 1e-8 * norm_x.max(1e-300),
+                    c > 1.0 || diff <= 1e-8 * norm_x.max(1e-300),
                     "n={elements} c={c}: |x - x_ref| = {diff:e}"
                 );
             }

@@ -2,11 +2,12 @@
 //!
 //! * `shot40`: the benchmark with 40 elements, each integrator at settings that
 //!   give 1e-6 relative accuracy in muzzle velocity (target: best under 1 ms).
-//! * `paper_closure`: Euler and the best adaptive integrator at the energy
-//!   closure the paper reports (0.0033 J), side by side (target: 100x).
+//! * `paper_closure`: Euler, the best adaptive integrator (native NDF) and
+//!   diffsol's BDF at the energy closure the paper reports (0.0033 J), side by
+//!   side (target: 100x).
 //! * `elements`: cost per shot from 10 to 10,000 elements for each
 //!   integrator and linear solver where affordable (the 10,000-element case
-//!   runs BDF with the bordered solver only, about ten minutes).
+//!   runs the native NDF only).
 
 use airgun::solve::{LinearSolverKind as L, Method as M};
 use airgun::Integrator;
@@ -20,7 +21,8 @@ fn shot40(c: &mut Criterion) {
     let mut g = c.benchmark_group("shot40");
     g.sample_size(20).measurement_time(Duration::from_secs(5));
     let cases = [
-        ("bdf_bordered", best_at_1e6()),
+        ("ndf", best_at_1e6()),
+        ("bdf_bordered", diffsol_bdf_at_1e6()),
         ("bdf_sparse", adaptive(M::Bdf, L::Sparse, 1e-8, 1e-6)),
         ("bdf_dense", adaptive(M::Bdf, L::Dense, 1e-8, 1e-6)),
         (
@@ -50,8 +52,12 @@ fn paper_closure(c: &mut Criterion) {
         b.iter(|| black_box(shoot(&m, &euler).energy.closure))
     });
     let best = adaptive_at_paper_closure();
-    g.bench_function("bdf_bordered", |b| {
+    g.bench_function("ndf", |b| {
         b.iter(|| black_box(shoot(&m, &best).energy.closure))
+    });
+    let bdf = diffsol_bdf_at_paper_closure();
+    g.bench_function("bdf_bordered", |b| {
+        b.iter(|| black_box(shoot(&m, &bdf).energy.closure))
     });
     g.finish();
 }
@@ -63,7 +69,10 @@ fn elements(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(500));
     for n in [10usize, 40, 160, 640, 2560] {
         let m = benchmark_model(n);
-        let mut cases: Vec<(&str, Integrator)> = vec![("bdf_bordered", best_at_1e6())];
+        let mut cases: Vec<(&str, Integrator)> = vec![
+            ("ndf", best_at_1e6()),
+            ("bdf_bordered", diffsol_bdf_at_1e6()),
+        ];
         if n <= 640 {
             cases.push(("bdf_sparse", adaptive(M::Bdf, L::Sparse, 1e-8, 1e-6)));
             cases.push((
@@ -91,7 +100,7 @@ fn elements(c: &mut Criterion) {
     g.finish();
 }
 
-/// 10,000 elements: one integrator (about a minute per shot on this machine).
+/// 10,000 elements: one integrator (the native NDF).
 fn elements_10k(c: &mut Criterion) {
     let mut g = c.benchmark_group("elements");
     g.sample_size(10)
@@ -99,7 +108,7 @@ fn elements_10k(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(1));
     let m = benchmark_model(10_000);
     let integ = best_at_1e6();
-    g.bench_with_input(BenchmarkId::new("bdf_bordered", 10_000), &10_000, |b, _| {
+    g.bench_with_input(BenchmarkId::new("ndf", 10_000), &10_000, |b, _| {
         b.iter(|| black_box(shoot(&m, &integ).muzzle_velocity))
     });
     g.finish();

@@ -31,6 +31,7 @@ fn cases() -> Vec<(&'static str, Integrator)> {
         ),
         ("tsit45", adaptive(M::Tsit45, L::Dense, 1e-7, 1e-7)),
         ("partitioned", Integrator::partitioned(1e-6)),
+        ("ndf", Integrator::ndf(1e-7)),
     ]
 }
 

@@ -27,16 +27,30 @@ pub fn adaptive(
     }
 }
 
-/// The best integrator at 1e-6 relative accuracy in muzzle velocity (40 elements).
+/// The best integrator at 1e-6 relative accuracy in muzzle velocity (40
+/// elements): the native NDF at rtol = atol = 1e-7 (2.2e-7 relative error;
+/// the loosest decade that reaches 1e-6, `paper/NUMERICS.md` section 2).
 pub fn best_at_1e6() -> Integrator {
-    adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-8, 1e-6)
+    Integrator::ndf(1e-7)
+}
+
+/// diffsol's BDF with the bordered solver at its loosest decade reaching
+/// 1e-6 (rtol = atol = 1e-7, 3.9e-7 relative error).
+pub fn diffsol_bdf_at_1e6() -> Integrator {
+    adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-7)
 }
 
 /// Euler at the step whose budget closure matches the paper's 0.0033 J.
 pub const EULER_PAPER_DT: f64 = 2.4e-8;
 
-/// The adaptive settings whose closure is at or below the paper's 0.0033 J.
+/// The fastest adaptive run whose closure is at or below the paper's
+/// 0.0033 J: the native NDF at rtol = atol = 1e-5 (closure -1.3e-3 J).
 pub fn adaptive_at_paper_closure() -> Integrator {
+    Integrator::ndf(1e-5)
+}
+
+/// diffsol's BDF at the paper's closure (rtol 1e-7, atol 1e-4: +2.9e-3 J).
+pub fn diffsol_bdf_at_paper_closure() -> Integrator {
     adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-4)
 }
 

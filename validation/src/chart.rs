@@ -9,7 +9,7 @@ use std::path::Path;
 
 /// Colours of the series (index modulo 8); indices 8-15 repeat them with
 /// thin lines and open markers.
-const PALETTE: [RGBColor; 8] = [
+const PALETTE: [RGBColor; 9] = [
     RGBColor(31, 87, 196),
     RGBColor(214, 39, 40),
     RGBColor(0, 140, 0),
@@ -18,6 +18,7 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(0, 0, 0),
     RGBColor(0, 170, 190),
     RGBColor(140, 86, 75),
+    RGBColor(128, 128, 0),
 ];
 
 /// How an axis maps values.

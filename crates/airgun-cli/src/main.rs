@@ -170,7 +170,7 @@ struct Common {
     #[arg(long, value_enum)]
     spring: Option<SpringArg>,
     /// Integrator.
-    #[arg(long, value_enum, default_value = "bdf")]
+    #[arg(long, value_enum, default_value = "ndf")]
     integrator: IntegratorArg,
     /// Euler step, s.
     #[arg(long, default_value_t = airgun::DEFAULT_EULER_DT)]

@@ -148,8 +148,11 @@ impl Model {
     }
 
     fn at_wall(&self, y: &[f64]) -> bool {
+        // The tolerance is relative to the node position, not to the stroke:
+        // `x_s0 + stroke - x_s0` is not the stroke in floating point when the
+        // stroke is tiny against x_s0.
         let x_p = self.piston_travel(y[self.layout.x(self.layout.n)]);
-        x_p >= self.c.stroke * (1.0 - 1e-12)
+        x_p >= self.c.stroke - 1e-12 * (self.c.stroke + self.c.x_s0.abs())
     }
 
     /// Mode of a piston at rest (Coulomb sticking, MODEL-NOTES 9-10).

@@ -23,6 +23,12 @@ use crate::ndf_step::{NdfCore, MAX_ORDER};
 use crate::system::{HybridSystem, Solution, StopReason};
 use std::time::Instant;
 
+/// Consecutive events allowed within [`CHATTER_SPAN`] of the final time of
+/// each other.
+const MAX_CHATTER: usize = 100;
+/// Events closer than this fraction of the final time count as chattering.
+const CHATTER_SPAN: f64 = 1e-9;
+
 /// Which multistep formulas.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Formula {
@@ -120,6 +126,7 @@ pub fn ndf<S: HybridSystem>(
     let mut g0 = vec![0.0; nr];
     let mut g1 = vec![0.0; nr];
     let mut events = Vec::new();
+    let mut chatter = 0;
     core.start(&mode, t, &y, settings.h0.min(settings.t_end - t));
     sys.roots(&mode, t, &y, &mut g0);
     core.stats.root_evals += 1;
@@ -146,6 +153,22 @@ pub fn ndf<S: HybridSystem>(
         core.stats.root_evals += 1;
         if (0..nr).any(|i| g0[i] > 0.0 && g1[i] <= 0.0) {
             let (which, t_root) = locate(&mut core, &mode, t, t_new, &g0, &g1, &mut y);
+            // Events that keep firing without time passing (a Zeno sequence
+            // or a state edit that does not clear its root) end the run.
+            if t_root - t <= CHATTER_SPAN * settings.t_end {
+                chatter += 1;
+                if chatter >= MAX_CHATTER {
+                    return Err(SolveError::Event {
+                        t: t_root,
+                        what: format!(
+                            "{MAX_CHATTER} events in a row, each within {:.1e} s of the last                              (root {which}): the events chatter",
+                            CHATTER_SPAN * settings.t_end
+                        ),
+                    });
+                }
+            } else {
+                chatter = 0;
+            }
             t = t_root;
             if let Some(label) = apply_event(sys, &mut mode, which, t, &mut y, &mut events)? {
                 observe(t, &y, &mode);

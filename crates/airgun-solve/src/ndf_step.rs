@@ -20,6 +20,8 @@ use crate::system::{HybridSystem, Stats};
 /// Highest order.
 pub(crate) const MAX_ORDER: usize = 5;
 const NEWTON_MAXITER: usize = 4;
+/// Smallest step as a fraction of the final time.
+const MIN_STEP_OF_SPAN: f64 = 1e-12;
 /// Iterations of the full-Newton rescue.
 const FULL_NEWTON_MAXITER: usize = 8;
 /// Halvings of a Newton increment allowed per corrector solve.
@@ -434,10 +436,13 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     /// Take one step from `t` (not past `t_end`): retries until the error test
     /// passes and the system accepts the new state ([`HybridSystem::check`];
     /// a rejected state halves the step). Returns the new time; the new state
-    /// is [`NdfCore::y`]. Fails with a message when the step size underflows.
+    /// is [`NdfCore::y`]. Fails with a message when the step size falls below
+    /// 10 ulps of `t` or 1e-12 of `t_end`.
     pub fn step(&mut self, mode: &S::Mode, t: f64, t_end: f64) -> Result<f64, String> {
         let n = self.n;
-        let min_step = 10.0 * (t.abs() * f64::EPSILON).max(f64::MIN_POSITIVE);
+        // Smallest step: 10 ulps of t, and never below 1e-12 of the span
+        // (a step that small makes no progress a user could wait for).
+        let min_step = (10.0 * t.abs() * f64::EPSILON).max(MIN_STEP_OF_SPAN * t_end.abs());
         // Error weights from y_n for the whole step (as CVODE).
         let yn = std::mem::take(&mut self.d);
         self.set_scale(&yn[..n]);

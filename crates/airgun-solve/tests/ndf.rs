@@ -194,3 +194,49 @@ fn bad_settings_are_refused_with_the_field_and_range() {
         assert!(msg.starts_with(field) && msg.contains("must be"), "{msg}");
     }
 }
+
+/// A ball whose impact handler puts it back a hair above the floor with no
+/// rebound: under gravity it crosses the floor again at once, forever.
+struct Sticky;
+
+impl HybridSystem for Sticky {
+    type Mode = ();
+    fn dim(&self) -> usize {
+        2
+    }
+    fn num_roots(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _: &(), _t: f64, y: &[f64], dy: &mut [f64]) {
+        dy[0] = y[1];
+        dy[1] = -G;
+    }
+    fn roots(&self, _: &(), _t: f64, y: &[f64], g: &mut [f64]) {
+        g[0] = y[0];
+    }
+    fn on_root(&self, _: &(), _: usize, _t: f64, y: &mut [f64]) -> Result<Jump<()>, String> {
+        y[0] = 1e-300;
+        y[1] = 0.0;
+        Ok(Jump {
+            mode: (),
+            label: "impact",
+            terminal: false,
+        })
+    }
+    fn check(&self, _: &(), _t: f64, _y: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        vec![(0, 1)]
+    }
+    fn jacobian(&self, _: &(), _t: f64, _y: &[f64], vals: &mut [f64]) {
+        vals[0] = 1.0;
+    }
+}
+
+#[test]
+fn chattering_events_end_the_run_with_a_message() {
+    let s = settings(Formula::Ndf, 1e-6, 1.0);
+    let e = ndf(&Sticky, 0.0, &[0.1, 0.0], (), &s, |_, _, _| {}).unwrap_err();
+    assert!(e.to_string().contains("chatter"), "{e}");
+}

@@ -199,17 +199,19 @@ impl Integrator {
 pub const DEFAULT_EULER_DT: f64 = 2e-8;
 
 /// Default relative tolerance: with [`DEFAULT_ATOL`] the benchmark muzzle
-/// velocity is within 1e-6 of its converged value.
-pub const DEFAULT_RTOL: f64 = 1e-8;
+/// velocity is within 1e-6 of its converged value (native NDF: 2.2e-7
+/// relative; diffsol's BDF: 3.9e-7).
+pub const DEFAULT_RTOL: f64 = 1e-7;
 /// Default absolute tolerance, in units of [`airgun_model::Model::scales`].
-pub const DEFAULT_ATOL: f64 = 1e-6;
+pub const DEFAULT_ATOL: f64 = 1e-7;
 
 impl Default for Integrator {
-    /// BDF with the bordered linear solver at [`DEFAULT_RTOL`] and [`DEFAULT_ATOL`].
+    /// The native NDF ([`Integrator::ndf`]) at [`DEFAULT_RTOL`] and
+    /// [`DEFAULT_ATOL`]: the fastest integrator at 1e-6 accuracy on the
+    /// 40-element benchmark (`paper/NUMERICS.md`).
     fn default() -> Self {
-        Integrator::Adaptive {
-            method: Method::Bdf,
-            linear_solver: LinearSolverKind::Bordered,
+        Integrator::Ndf {
+            formula: Formula::Ndf,
             rtol: DEFAULT_RTOL,
             atol: DEFAULT_ATOL,
         }

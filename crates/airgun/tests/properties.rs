@@ -213,3 +213,17 @@ fn regression_pellet_with_sliding_friction_above_its_breaking_force() {
     );
     assert!(shot.energy.closure.abs() < 1e-4 * shot.energy.start_total);
 }
+
+/// Found by the input fuzzer: a stroke far below the resolution of the node
+/// positions (`x_s0 + stroke == x_s0` in floating point) left the piston
+/// "moving" at the wall, bouncing at every step without time passing. The
+/// piston starts at the wall, the pellet never starts, and it takes a few steps.
+#[test]
+fn regression_a_stroke_below_position_resolution_is_a_piston_at_the_wall() {
+    let mut s = airgun::Setup::benchmark();
+    s.set("chamber.stroke_mm=5.7178550306677e-309").unwrap();
+    let shot = fire(&s.model().unwrap(), &ShotSettings::default()).unwrap();
+    assert_eq!(shot.outcome, airgun::Outcome::PelletNeverStarted);
+    assert!(shot.events.is_empty(), "{:?}", shot.events);
+    assert!(shot.stats.steps < 1000, "{} steps", shot.stats.steps);
+}

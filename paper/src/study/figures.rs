@@ -13,6 +13,7 @@ fn colour(name: &str) -> usize {
         "esdirk34/bordered" => 3,
         "tsit45" => 4,
         "partitioned" => 1,
+        "ndf" => 8,
         _ => 5,
     }
 }

@@ -26,7 +26,7 @@ fn diffsol(method: Method, linear_solver: LinearSolverKind, tol: f64) -> Integra
 }
 
 /// Every integrator and linear solver of the workspace.
-pub const SCHEMES: [Scheme; 8] = [
+pub const SCHEMES: [Scheme; 9] = [
     Scheme {
         name: "bdf/bordered",
         make: |t| diffsol(Method::Bdf, LinearSolverKind::Bordered, t),
@@ -56,10 +56,19 @@ pub const SCHEMES: [Scheme; 8] = [
         make: Integrator::partitioned,
     },
     Scheme {
+        name: "ndf",
+        make: Integrator::ndf,
+    },
+    Scheme {
         name: "euler",
         make: |dt| Integrator::Euler { dt },
     },
 ];
+
+/// Whether scheme `name` is one of diffsol's methods.
+pub fn is_diffsol(name: &str) -> bool {
+    name.contains('/') || name == "tsit45"
+}
 
 /// The scheme called `name`.
 pub fn scheme(name: &str) -> Scheme {

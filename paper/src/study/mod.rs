@@ -80,6 +80,7 @@ impl StudyConfig {
                 ("esdirk34/bordered", tols(3, 10)),
                 ("tsit45", tols(3, 10)),
                 ("partitioned", tols(3, 9)),
+                ("ndf", tols(3, 10)),
             ],
             work_precision: vec![
                 (
@@ -91,6 +92,7 @@ impl StudyConfig {
                         ("esdirk34/bordered", tols(4, 8)),
                         ("tsit45", tols(4, 7)),
                         ("partitioned", tols(4, 8)),
+                        ("ndf", tols(3, 9)),
                     ],
                 ),
                 (
@@ -100,6 +102,7 @@ impl StudyConfig {
                         ("esdirk34/bordered", tols(5, 6)),
                         ("tsit45", tols(5, 6)),
                         ("partitioned", tols(5, 8)),
+                        ("ndf", tols(5, 8)),
                     ],
                 ),
             ],
@@ -112,6 +115,7 @@ impl StudyConfig {
                 "esdirk34/bordered",
                 "tsit45",
                 "partitioned",
+                "ndf",
             ],
             cost_accuracy: 1e-6,
             euler_counts: vec![10, 20, 40, 80, 160, 320, 640],
@@ -139,7 +143,11 @@ impl StudyConfig {
             .collect();
         c.work_precision = vec![(
             256,
-            vec![("bdf/bordered", tols(5, 7)), ("partitioned", tols(5, 7))],
+            vec![
+                ("bdf/bordered", tols(5, 7)),
+                ("partitioned", tols(5, 7)),
+                ("ndf", tols(5, 7)),
+            ],
         )];
         c.element_counts = (0..=8).map(|k| 1usize << k).collect();
         c.cost_counts = vec![16, 32, 64, 128, 256];
@@ -159,12 +167,13 @@ impl StudyConfig {
                 ("bdf/bordered", tols(5, 7)),
                 ("trbdf2/bordered", tols(5, 7)),
                 ("partitioned", tols(5, 7)),
+                ("ndf", tols(5, 7)),
             ],
             work_precision: vec![(8, vec![("bdf/bordered", tols(5, 6))])],
             element_counts: vec![1, 2, 4, 8],
             element_scheme: ("bdf/bordered", 1e-8),
             cost_counts: vec![2, 4, 8],
-            cost_schemes: vec!["bdf/bordered", "partitioned"],
+            cost_schemes: vec!["bdf/bordered", "partitioned", "ndf"],
             cost_accuracy: 1e-5,
             euler_counts: vec![2, 4],
             surge_counts: vec![8],

@@ -562,7 +562,7 @@ fn partitioned_section(w: &mut String, s: &Study) {
                     .min_by(|a, b| a.time.total_cmp(&b.time))
             };
             let p = best(&|x| x == "partitioned");
-            let d = best(&|x| x != "partitioned" && x != "euler");
+            let d = best(&|x| super::measure::is_diffsol(x));
             let speed = match (p, d) {
                 (Some(p), Some(d)) => format!("{:.2}", d.time / p.time),
                 _ => "n/a".into(),

@@ -405,6 +405,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         "esdirk34/bordered",
         "tsit45",
         "partitioned",
+        "ndf",
     ] {
         for &tol in dry_tols {
             let settings = ShotSettings {

@@ -509,7 +509,75 @@ pub fn markdown(s: &Study) -> String {
         shrink.join("; ")
     );
     partitioned_section(w, s);
+    ndf_section(w, s);
     o
+}
+
+fn ndf_section(w: &mut String, s: &Study) {
+    let _ = writeln!(w, "\n## The same method without the layers: a native NDF\n");
+    let _ = writeln!(
+        w,
+        "`airgun_solve::ndf` (`--integrator ndf`, the default; `native-bdf` for plain BDF \
+         coefficients) is the variable-order method of diffsol's BDF (orders 1-5 on backward \
+         differences, as `ode15s` and SciPy's `BDF`, with the Klopfenstein-Shampine NDF \
+         coefficients) written on plain slices. What differs is around the formulas: the Newton \
+         matrix `I - c J` is assembled from the Jacobian pattern into one value array and \
+         factorised by `ReducedFactor` (the rows `x' = v` eliminated first, so the spring block \
+         is tridiagonal in the velocities, then the banded-plus-border LU); factorisations are \
+         kept while `c` moves by less than 30% and for up to 20 steps, Jacobians for up to 50 \
+         steps or until Newton fails (CVODE's policy); Newton may stop on its first iteration \
+         with the contraction rate carried over; when modified Newton fails with a fresh matrix \
+         (near equal port pressures the corrector meets the kink of the regularised square \
+         root), full Newton is tried before the step is cut; a state the model rejects is a \
+         rejected step, not an error; events are located on the step's interpolating \
+         polynomial. Side by side with diffsol's BDF on the bordered solver, same tolerances \
+         (rtol = atol):\n"
+    );
+    let _ = writeln!(
+        w,
+        "| n | rtol = atol | scheme | error | steps | Newton iterations | factorisations | wall (ms) | per step (us) |"
+    );
+    let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");
+    for n in s.wp_counts() {
+        let nd = s.runs_of(n, "ndf");
+        for r in nd {
+            let Some(b) = s
+                .runs_of(n, "bdf/bordered")
+                .into_iter()
+                .find(|b| b.tol == r.tol)
+            else {
+                continue;
+            };
+            for x in [b, r] {
+                match &x.shot {
+                    Ok(sh) => {
+                        let st = &sh.stats;
+                        let _ = writeln!(
+                            w,
+                            "| {n} | {:.0e} | {} | {} | {} | {} | {} | {} | {:.2} |",
+                            x.tol,
+                            x.scheme,
+                            e(s.error(x)),
+                            st.steps,
+                            st.newton_iterations,
+                            st.factorisations,
+                            ms(x.time),
+                            x.time / st.steps.max(1) as f64 * 1e6
+                        );
+                    }
+                    Err(msg) => {
+                        let _ = writeln!(
+                            w,
+                            "| {n} | {:.0e} | {} | failed: {} | | | | | |",
+                            x.tol,
+                            x.scheme,
+                            msg.lines().next().unwrap_or("").replace('|', "/")
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
 
 fn partitioned_section(w: &mut String, s: &Study) {

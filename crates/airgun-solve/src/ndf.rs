@@ -17,7 +17,7 @@
 //! to a bracket of a few ulps of `t`; the state there (on the far side of the
 //! root) goes to [`HybridSystem::on_root`] and the method restarts at order 1.
 
-use crate::driver::{apply_event, check_state};
+use crate::driver::{apply_event, check_state, locate_root};
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::ndf_step::{NdfCore, MAX_ORDER};
 use crate::system::{HybridSystem, Solution, StopReason};
@@ -198,8 +198,8 @@ pub fn ndf<S: HybridSystem>(
     })
 }
 
-/// The first root crossing in `(t_a, t_b]` on the last step's interpolant:
-/// Illinois iteration to a bracket of 4 ulps. Returns the root and the time
+/// The first root crossing in `(t_a, t_b]` on the last step's interpolant
+/// ([`locate_root`], to a bracket of 4 ulps). Returns the root and the time
 /// on its far side, with the state there in `out`.
 fn locate<S: HybridSystem>(
     core: &mut NdfCore<'_, S>,
@@ -211,51 +211,14 @@ fn locate<S: HybridSystem>(
     out: &mut [f64],
 ) -> (usize, f64) {
     let sys = core.sys();
-    let nr = g_a.len();
-    let earliest = |ga: &[f64], gb: &[f64], lo: f64, hi: f64| {
-        (0..nr)
-            .filter(|&i| ga[i] > 0.0 && gb[i] <= 0.0)
-            .map(|i| (i, lo + (hi - lo) * ga[i] / (ga[i] - gb[i])))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-    };
-    let (mut which, _) = earliest(g_a, g_b, t_a, t_b).expect("a crossing exists");
-    let mut g = vec![0.0; nr];
-    let (mut lo, mut hi) = (t_a, t_b);
-    let (mut f_lo, mut f_hi) = (g_a[which], g_b[which]);
-    let mut side = 0i8;
     let tol = 4.0 * f64::EPSILON * t_b.abs().max(t_a.abs()).max(f64::MIN_POSITIVE);
-    for _ in 0..200 {
-        if hi - lo <= tol {
-            break;
-        }
-        let mut tm = hi - f_hi * (hi - lo) / (f_hi - f_lo);
-        if !(tm > lo && tm < hi) {
-            tm = 0.5 * (lo + hi);
-        }
-        core.interpolate(t_b, tm, out);
-        sys.roots(mode, tm, out, &mut g);
+    let found = locate_root(g_a, g_b, (t_a, t_b), tol, 200, |t, g| {
+        core.interpolate(t_b, t, out);
+        sys.roots(mode, t, out, g);
         core.stats.root_evals += 1;
-        // Another root may cross before this one.
-        if let Some((j, _)) = earliest(g_a, &g, t_a, tm).filter(|&(j, _)| j != which) {
-            which = j;
-            (hi, f_hi, lo, f_lo) = (tm, g[j], t_a, g_a[j]);
-            side = 0;
-            continue;
-        }
-        if g[which] <= 0.0 {
-            (hi, f_hi) = (tm, g[which]);
-            if side == -1 {
-                f_lo *= 0.5;
-            }
-            side = -1;
-        } else {
-            (lo, f_lo) = (tm, g[which]);
-            if side == 1 {
-                f_hi *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    core.interpolate(t_b, hi, out);
-    (which, hi)
+        Ok::<(), ()>(())
+    });
+    let (which, t) = found.unwrap_or_else(|()| unreachable!("interpolation cannot fail"));
+    core.interpolate(t_b, t, out);
+    (which, t)
 }

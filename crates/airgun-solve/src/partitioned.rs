@@ -23,7 +23,7 @@
 //! step; the state is handed to [`HybridSystem::on_root`] on the far side of
 //! the root.
 
-use crate::driver::{apply_event, check_state};
+use crate::driver::{apply_event, check_state, locate_root};
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::partitioned_step::Stepper;
 use crate::system::{HybridSystem, Solution, StopReason};
@@ -203,9 +203,9 @@ pub fn partitioned<S: HybridSystem>(
 }
 
 /// Find the first root crossing inside a step of size `h` from `(t, y)`:
-/// Illinois iteration on the step fraction, re-taking the step each time.
-/// Returns the root index and the fraction on the far side of the root, with
-/// the state there in `out`.
+/// [`locate_root`] on the step fraction, re-taking the step each time, to a
+/// bracket of 1e-10. Returns the root index and the fraction on the far side
+/// of the root, with the state there in `out`.
 #[allow(clippy::too_many_arguments)]
 fn locate<S: HybridSystem>(
     st: &mut Stepper<'_, S>,
@@ -218,57 +218,19 @@ fn locate<S: HybridSystem>(
     out: &mut [f64],
 ) -> SolveResult<(usize, f64)> {
     let sys = st.sys;
-    let nr = g0.len();
-    let earliest = |ga: &[f64], gb: &[f64], hi: f64| {
-        (0..nr)
-            .filter(|&i| ga[i] > 0.0 && gb[i] <= 0.0)
-            .map(|i| (i, hi * ga[i] / (ga[i] - gb[i])))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-    };
-    let mut g = vec![0.0; nr];
-    let (mut which, _) = earliest(g0, g1, 1.0).expect("a crossing exists");
-    let (mut lo, mut hi) = (0.0, 1.0);
-    let (mut f_lo, mut f_hi) = (g0[which], g1[which]);
-    let mut side = 0i8;
     let fail = |st: &Stepper<'_, S>, theta: f64| SolveError::Integrator {
         t: t + theta * h,
         steps: st.stats.steps,
         what: "the step to a root failed (Newton did not converge)".into(),
         context: sys.describe(mode, t, y),
     };
-    for _ in 0..60 {
-        if hi - lo <= 1e-10 {
-            break;
-        }
-        let mut theta = hi - f_hi * (hi - lo) / (f_hi - f_lo);
-        if !(theta > lo && theta < hi) {
-            theta = 0.5 * (lo + hi);
-        }
+    let (which, hi) = locate_root(g0, g1, (0.0, 1.0), 1e-10, 60, |theta, g| {
         st.step(mode, t, y, theta * h, out)
             .ok_or_else(|| fail(st, theta))?;
-        sys.roots(mode, t + theta * h, out, &mut g);
+        sys.roots(mode, t + theta * h, out, g);
         st.stats.root_evals += 1;
-        // Another root may cross before this one.
-        if let Some((j, _)) = earliest(g0, &g, theta).filter(|&(j, _)| j != which) {
-            which = j;
-            (hi, f_hi, f_lo) = (theta, g[j], g0[j]);
-            side = 0;
-            continue;
-        }
-        if g[which] <= 0.0 {
-            (hi, f_hi) = (theta, g[which]);
-            if side == -1 {
-                f_lo *= 0.5;
-            }
-            side = -1;
-        } else {
-            (lo, f_lo) = (theta, g[which]);
-            if side == 1 {
-                f_hi *= 0.5;
-            }
-            side = 1;
-        }
-    }
+        Ok(())
+    })?;
     st.step(mode, t, y, hi * h, out)
         .ok_or_else(|| fail(st, hi))?;
     Ok((which, hi))

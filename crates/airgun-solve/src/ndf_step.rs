@@ -460,13 +460,16 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         // Smallest step: 10 ulps of t, and never below 1e-12 of the span
         // (a step that small makes no progress a user could wait for).
         let min_step = (10.0 * t.abs() * f64::EPSILON).max(MIN_STEP_OF_SPAN * t_end.abs());
+        // Why the last attempt was refused (for the underflow message).
+        let mut last_rejected: Option<String> = None;
         // Error weights from y_n for the whole step (as CVODE).
         let yn = std::mem::take(&mut self.d);
         self.set_scale(&yn[..n]);
         self.d = yn;
         loop {
             if self.h < min_step {
-                return Err(format!("step size underflow (h = {:.3e} s)", self.h));
+                let why = last_rejected.map_or(String::new(), |w| format!(" after: {w}"));
+                return Err(format!("step size underflow (h = {:.3e} s){why}", self.h));
             }
             let mut t_new = t + self.h;
             if t_new > t_end {
@@ -523,6 +526,9 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             };
             if !converged {
                 self.stats.newton_failures += 1;
+                last_rejected = Some(format!(
+                    "Newton did not converge at t = {t_new:.6e} s, also with a fresh Jacobian"
+                ));
                 self.h *= 0.5;
                 self.change_d(0.5);
                 self.lu_c = f64::NAN;
@@ -540,7 +546,19 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                     .sum();
                 (s / n as f64).sqrt()
             };
-            let valid = err <= 1.0 && self.sys.check(mode, t_new, &self.y_new).is_ok();
+            let rejected_state = if err <= 1.0 {
+                self.sys.check(mode, t_new, &self.y_new).err()
+            } else {
+                None
+            };
+            let valid = err <= 1.0 && rejected_state.is_none();
+            if let Some(what) = rejected_state {
+                last_rejected = Some(format!(
+                    "the state at t = {t_new:.6e} s was refused: {what}"
+                ));
+            } else if err > 1.0 {
+                last_rejected = Some(format!("the error test failed (error norm {err:.3e})"));
+            }
             if !valid {
                 self.stats.rejected_steps += 1;
                 let factor = if err > 1.0 {

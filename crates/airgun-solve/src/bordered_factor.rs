@@ -169,11 +169,6 @@ impl BorderedFactor {
         (self.core.len(), self.sinks.len())
     }
 
-    /// Dimension.
-    pub fn dim(&self) -> usize {
-        self.n
-    }
-
     /// Factorise from `values`, one per entry of the planned pattern, in its
     /// order (repeated entries add up). Diagonal entries absent from the
     /// pattern are zero. Fails with a description on a zero pivot.
@@ -342,9 +337,9 @@ impl BorderedFactor {
     }
 }
 
-/// Sort `(row, col)` entries by row (stable); returns the new position of
-/// each old one.
-fn by_row(idx: &mut Vec<(usize, usize)>) -> Vec<usize> {
+/// Sort entries whose first field is a row by row (stable); returns the new
+/// position of each old one.
+pub(crate) fn by_row<T: Copy>(idx: &mut Vec<(usize, T)>) -> Vec<usize> {
     let mut order: Vec<usize> = (0..idx.len()).collect();
     order.sort_by_key(|&p| idx[p].0);
     let mut new_pos = vec![0; idx.len()];

@@ -27,6 +27,52 @@ pub(crate) fn apply_event<S: HybridSystem>(
     Ok(jump.terminal.then_some(jump.label))
 }
 
+/// Ends a run whose events keep firing without time passing (a Zeno
+/// sequence, or a state edit that does not clear its root): more than
+/// [`ChatterGuard::MAX`] events in a row, each within
+/// [`ChatterGuard::SPAN`] of the final time of the one before.
+pub(crate) struct ChatterGuard {
+    span: f64,
+    count: usize,
+}
+
+impl ChatterGuard {
+    /// Consecutive close events allowed.
+    pub const MAX: usize = 100;
+    /// Events closer than this fraction of the final time count as close.
+    pub const SPAN: f64 = 1e-9;
+
+    /// A guard for a run ending at `t_end`.
+    pub fn new(t_end: f64) -> Self {
+        Self {
+            span: Self::SPAN * t_end.abs(),
+            count: 0,
+        }
+    }
+
+    /// Record an event of root `which` at `t_event`, the step having started
+    /// at `t_prev`; an error once the events chatter.
+    pub fn record(&mut self, t_prev: f64, t_event: f64, which: usize) -> SolveResult<()> {
+        if t_event - t_prev > self.span {
+            self.count = 0;
+            return Ok(());
+        }
+        self.count += 1;
+        if self.count < Self::MAX {
+            return Ok(());
+        }
+        Err(SolveError::Event {
+            t: t_event,
+            what: format!(
+                "{} events in a row, each within {:.1e} s of the last (root {which}): \
+                 the events chatter",
+                Self::MAX,
+                self.span
+            ),
+        })
+    }
+}
+
 /// Reject a state the system cannot represent, with its description.
 pub(crate) fn check_state<S: HybridSystem>(
     sys: &S,

@@ -17,17 +17,11 @@
 //! to a bracket of a few ulps of `t`; the state there (on the far side of the
 //! root) goes to [`HybridSystem::on_root`] and the method restarts at order 1.
 
-use crate::driver::{apply_event, check_state, locate_root};
+use crate::driver::{apply_event, check_state, locate_root, ChatterGuard};
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::ndf_step::{NdfCore, MAX_ORDER};
 use crate::system::{HybridSystem, Solution, StopReason};
 use std::time::Instant;
-
-/// Consecutive events allowed within [`CHATTER_SPAN`] of the final time of
-/// each other.
-const MAX_CHATTER: usize = 100;
-/// Events closer than this fraction of the final time count as chattering.
-const CHATTER_SPAN: f64 = 1e-9;
 
 /// Which multistep formulas.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,8 +46,9 @@ pub struct NdfSettings {
     pub atol: f64,
     /// Final time, s. Default 0.05.
     pub t_end: f64,
-    /// Largest first step (at the start and after each event), s; the
-    /// starting-step estimate usually picks a smaller one. Default 1e-7.
+    /// Largest first step, s; the starting-step estimate usually picks a
+    /// smaller one (after an event the first step is at most the last one
+    /// before it). Default 1e-7.
     pub h0: f64,
     /// Newton stops once its estimated remaining error is below this, in
     /// the weighted RMS norm of the error test (1 = the tolerance). Default
@@ -126,7 +121,7 @@ pub fn ndf<S: HybridSystem>(
     let mut g0 = vec![0.0; nr];
     let mut g1 = vec![0.0; nr];
     let mut events = Vec::new();
-    let mut chatter = 0;
+    let mut chatter = ChatterGuard::new(settings.t_end);
     core.start(&mode, t, &y, settings.h0.min(settings.t_end - t));
     sys.roots(&mode, t, &y, &mut g0);
     core.stats.root_evals += 1;
@@ -153,27 +148,15 @@ pub fn ndf<S: HybridSystem>(
         core.stats.root_evals += 1;
         if (0..nr).any(|i| g0[i] > 0.0 && g1[i] <= 0.0) {
             let (which, t_root) = locate(&mut core, &mode, t, t_new, &g0, &g1, &mut y);
-            // Events that keep firing without time passing (a Zeno sequence
-            // or a state edit that does not clear its root) end the run.
-            if t_root - t <= CHATTER_SPAN * settings.t_end {
-                chatter += 1;
-                if chatter >= MAX_CHATTER {
-                    return Err(SolveError::Event {
-                        t: t_root,
-                        what: format!(
-                            "{MAX_CHATTER} events in a row, each within {:.1e} s of the last                              (root {which}): the events chatter",
-                            CHATTER_SPAN * settings.t_end
-                        ),
-                    });
-                }
-            } else {
-                chatter = 0;
-            }
+            chatter.record(t, t_root, which)?;
             t = t_root;
             if let Some(label) = apply_event(sys, &mut mode, which, t, &mut y, &mut events)? {
                 observe(t, &y, &mode);
                 break StopReason::Terminal(label);
             }
+            // The step only returns states the system accepts (`NdfCore::step`);
+            // an edited one is checked here.
+            check_state(sys, &mode, t, &y, core.stats.steps)?;
             core.start(&mode, t, &y, core.last.1.min(settings.t_end - t));
             sys.roots(&mode, t, &y, &mut g0);
             core.stats.root_evals += 1;
@@ -183,7 +166,6 @@ pub fn ndf<S: HybridSystem>(
             std::mem::swap(&mut g0, &mut g1);
             core.adapt();
         }
-        check_state(sys, &mode, t, &y, core.stats.steps)?;
         observe(t, &y, &mode);
     };
     let mut stats = core.stats.clone();

@@ -16,7 +16,7 @@
 //! in time units for `x' = v`); otherwise the factorisation falls back to
 //! the full matrix. Both paths are [`BorderedFactor`]s planned once.
 
-use crate::bordered_factor::BorderedFactor;
+use crate::bordered_factor::{by_row, BorderedFactor};
 
 /// Where a value of `A` goes in the reduced matrix.
 #[derive(Clone, Copy, Debug)]
@@ -144,13 +144,10 @@ impl ReducedFactor {
             targets.push(t);
         }
         // Sort the eliminated-column entries by row (see `solve`).
-        let mut order: Vec<usize> = (0..xcol.len()).collect();
-        order.sort_by_key(|&p| xcol[p].0);
-        let mut new_pos = vec![0; xcol.len()];
-        for (new, &old) in order.iter().enumerate() {
-            new_pos[old] = new;
-        }
-        let xcol: Vec<(usize, usize, usize)> = order.iter().map(|&p| xcol[p]).collect();
+        let mut by_r: Vec<(usize, (usize, usize))> =
+            xcol.iter().map(|&(r, e, s)| (r, (e, s))).collect();
+        let new_pos = by_row(&mut by_r);
+        let xcol: Vec<(usize, usize, usize)> = by_r.iter().map(|&(r, (e, s))| (r, e, s)).collect();
         for t in targets.iter_mut() {
             if let Target::XCol(x) = t {
                 *x = new_pos[*x];

@@ -5,45 +5,9 @@
 
 use airgun_solve::{ndf, Formula, HybridSystem, Jump, NdfSettings, Solution, StopReason};
 
-const W: f64 = 3.0;
-const LAMBDA: f64 = 1e7;
+mod common;
 
-/// `x'' = -W^2 x`, `g' = -LAMBDA (g - x)`; terminal event at `x = 0`.
-struct Osc;
-
-impl HybridSystem for Osc {
-    type Mode = ();
-    fn dim(&self) -> usize {
-        3
-    }
-    fn num_roots(&self) -> usize {
-        1
-    }
-    fn rhs(&self, _: &(), _t: f64, y: &[f64], dy: &mut [f64]) {
-        dy[0] = y[1];
-        dy[1] = -W * W * y[0];
-        dy[2] = -LAMBDA * (y[2] - y[0]);
-    }
-    fn roots(&self, _: &(), _t: f64, y: &[f64], g: &mut [f64]) {
-        g[0] = y[0];
-    }
-    fn on_root(&self, _: &(), _: usize, _t: f64, _y: &mut [f64]) -> Result<Jump<()>, String> {
-        Ok(Jump {
-            mode: (),
-            label: "zero",
-            terminal: true,
-        })
-    }
-    fn check(&self, _: &(), _t: f64, _y: &[f64]) -> Result<(), String> {
-        Ok(())
-    }
-    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
-        vec![(0, 1), (1, 0), (2, 0), (2, 2)]
-    }
-    fn jacobian(&self, _: &(), _t: f64, _y: &[f64], vals: &mut [f64]) {
-        vals.copy_from_slice(&[1.0, -W * W, LAMBDA, -LAMBDA]);
-    }
-}
+use common::{Osc, LAMBDA, W};
 
 fn settings(formula: Formula, tol: f64, t_end: f64) -> NdfSettings {
     NdfSettings {

@@ -3,53 +3,11 @@
 //! relaxation `g' = -lambda (g - x)` (implicit set), with a terminal event at
 //! the first zero of `x`.
 
-use airgun_solve::{partitioned, HybridSystem, Jump, Partition, PartitionedSettings, StopReason};
+use airgun_solve::{partitioned, HybridSystem, Jump, PartitionedSettings, StopReason};
 
-const W: f64 = 3.0;
-const LAMBDA: f64 = 1e7;
+mod common;
 
-struct Osc;
-
-impl HybridSystem for Osc {
-    type Mode = ();
-    fn dim(&self) -> usize {
-        3
-    }
-    fn num_roots(&self) -> usize {
-        1
-    }
-    fn rhs(&self, _: &(), _t: f64, y: &[f64], dy: &mut [f64]) {
-        dy[0] = y[1];
-        dy[1] = -W * W * y[0];
-        dy[2] = -LAMBDA * (y[2] - y[0]);
-    }
-    fn roots(&self, _: &(), _t: f64, y: &[f64], g: &mut [f64]) {
-        g[0] = y[0];
-    }
-    fn on_root(&self, _: &(), _: usize, _t: f64, _y: &mut [f64]) -> Result<Jump<()>, String> {
-        Ok(Jump {
-            mode: (),
-            label: "zero",
-            terminal: true,
-        })
-    }
-    fn check(&self, _: &(), _t: f64, _y: &[f64]) -> Result<(), String> {
-        Ok(())
-    }
-    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
-        vec![(0, 1), (1, 0), (2, 0), (2, 2)]
-    }
-    fn jacobian(&self, _: &(), _t: f64, _y: &[f64], vals: &mut [f64]) {
-        vals.copy_from_slice(&[1.0, -W * W, LAMBDA, -LAMBDA]);
-    }
-    fn partition(&self) -> Option<Partition> {
-        Some(Partition {
-            pairs: vec![(0, 1)],
-            unmonitored: vec![],
-            max_step: 2.0 / W,
-        })
-    }
-}
+use common::{Osc, LAMBDA, W};
 
 fn run(tol: f64) -> airgun_solve::Solution<()> {
     let s = PartitionedSettings {

@@ -28,6 +28,21 @@ fn adaptive(method: Method, tol: f64) -> Integrator {
     }
 }
 
+/// The same events in the same order, at times within `tol` s.
+fn assert_same_events(a: &Shot, b: &Shot, tol: f64) {
+    let kinds = |s: &Shot| s.events.iter().map(|e| e.kind.clone()).collect::<Vec<_>>();
+    assert_eq!(kinds(a), kinds(b));
+    for (x, y) in a.events.iter().zip(&b.events) {
+        assert!(
+            (x.time - y.time).abs() < tol,
+            "{}: {} vs {}",
+            x.kind,
+            x.time,
+            y.time
+        );
+    }
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
@@ -162,17 +177,7 @@ fn the_partitioned_integrator_matches_bdf_and_closes_the_budget() {
         "closure {} J",
         p.energy.closure
     );
-    let kinds = |s: &Shot| s.events.iter().map(|e| e.kind.clone()).collect::<Vec<_>>();
-    assert_eq!(kinds(&p), kinds(&reference));
-    for (a, b) in p.events.iter().zip(&reference.events) {
-        assert!(
-            (a.time - b.time).abs() < 1e-9,
-            "{}: {} vs {}",
-            a.kind,
-            a.time,
-            b.time
-        );
-    }
+    assert_same_events(&p, &reference, 1e-9);
 }
 
 #[test]
@@ -180,7 +185,6 @@ fn the_native_ndf_and_bdf_match_diffsol_close_the_budget_and_survive_loose_toler
     use airgun::solve::Formula;
     let m = model_with(&[]);
     let reference = shot(&m, adaptive(Method::Bdf, 1e-10));
-    let kinds = |s: &Shot| s.events.iter().map(|e| e.kind.clone()).collect::<Vec<_>>();
     for formula in [Formula::Ndf, Formula::Bdf] {
         let native = |tol: f64| Integrator::Ndf {
             formula,
@@ -196,16 +200,7 @@ fn the_native_ndf_and_bdf_match_diffsol_close_the_budget_and_survive_loose_toler
             "{formula:?}: closure {} J",
             tight.energy.closure
         );
-        assert_eq!(kinds(&tight), kinds(&reference));
-        for (a, b) in tight.events.iter().zip(&reference.events) {
-            assert!(
-                (a.time - b.time).abs() < 1e-9,
-                "{}: {} vs {}",
-                a.kind,
-                a.time,
-                b.time
-            );
-        }
+        assert_same_events(&tight, &reference, 1e-9);
         // The error follows the tolerance.
         let errs: Vec<f64> = [1e-6, 1e-8]
             .iter()

@@ -64,6 +64,14 @@ pub struct BorderedFactor {
     s_idx: Vec<(usize, usize)>,
     s_val: Vec<f64>,
     s_diag: Vec<f64>,
+    /// Reciprocals of `s_diag`.
+    s_inv: Vec<f64>,
+    /// Row pointers of the (row-sorted) `R` and sink entries: row `r` owns
+    /// `ptr[r]..ptr[r + 1]`; and their columns alone.
+    r_ptr: Vec<usize>,
+    r_col: Vec<usize>,
+    s_ptr: Vec<usize>,
+    s_col: Vec<usize>,
     d: Vec<f64>,
     schur: DenseLu,
 }
@@ -136,6 +144,9 @@ impl BorderedFactor {
                 _ => {}
             }
         }
+        (f.r_ptr, f.r_col) = row_pointers(&f.r_idx, nc);
+        (f.s_ptr, f.s_col) = row_pointers(&f.s_idx, f.s_diag.len());
+        f.s_inv = vec![0.0; f.s_diag.len()];
         f.r_val = vec![0.0; f.r_idx.len()];
         f.c_val = vec![0.0; f.c_idx.len()];
         f.s_val = vec![0.0; f.s_idx.len()];
@@ -194,6 +205,9 @@ impl BorderedFactor {
         }
         if let Some(i) = self.s_diag.iter().position(|&d| d == 0.0 || !d.is_finite()) {
             return Err(format!("zero pivot at unknown {}", self.sinks[i]));
+        }
+        for (inv, &d) in self.s_inv.iter_mut().zip(&self.s_diag) {
+            *inv = 1.0 / d;
         }
         if k > 0 {
             self.band
@@ -267,7 +281,10 @@ impl BorderedFactor {
             for (i, &g) in self.core.iter().enumerate() {
                 bb[i] = rest[g - k];
             }
-            row_sums(&self.r_idx, &self.r_val, bs, |rb, s| bb[rb] -= s);
+            for (rb, x) in bb.iter_mut().enumerate() {
+                let (lo, hi) = (self.r_ptr[rb], self.r_ptr[rb + 1]);
+                *x -= dot_at(&self.r_val[lo..hi], &self.r_col[lo..hi], bs);
+            }
             self.schur.solve(bb);
             for t in 0..self.rank {
                 let z: f64 = self.q[t * nc..(t + 1) * nc]
@@ -285,19 +302,11 @@ impl BorderedFactor {
                 rest[g - k] = bb[i];
             }
         }
-        if !self.sinks.is_empty() {
-            let mut acc = [0.0; 32];
-            let mut heap;
-            let acc: &mut [f64] = if self.sinks.len() <= 32 {
-                &mut acc[..self.sinks.len()]
-            } else {
-                heap = vec![0.0; self.sinks.len()];
-                &mut heap
-            };
-            row_sums(&self.s_idx, &self.s_val, b, |sp, s| acc[sp] = s);
-            for (i, &g) in self.sinks.iter().enumerate() {
-                b[g] = (b[g] - acc[i]) / self.s_diag[i];
-            }
+        // Sinks: their rows read no sink, so each is one substitution.
+        for (i, &g) in self.sinks.iter().enumerate() {
+            let (lo, hi) = (self.s_ptr[i], self.s_ptr[i + 1]);
+            let s = dot_at(&self.s_val[lo..hi], &self.s_col[lo..hi], b);
+            b[g] = (b[g] - s) * self.s_inv[i];
         }
     }
 
@@ -350,24 +359,22 @@ pub(crate) fn by_row<T: Copy>(idx: &mut Vec<(usize, T)>) -> Vec<usize> {
     new_pos
 }
 
-/// For entries sorted by row, `emit(row, sum_j v_j x[col_j])` once per row.
+/// Row pointers (`rows + 1` of them) and columns of entries sorted by row.
+fn row_pointers(idx: &[(usize, usize)], rows: usize) -> (Vec<usize>, Vec<usize>) {
+    let mut ptr = vec![0; rows + 1];
+    for &(r, _) in idx {
+        ptr[r + 1] += 1;
+    }
+    for r in 0..rows {
+        ptr[r + 1] += ptr[r];
+    }
+    (ptr, idx.iter().map(|&(_, c)| c).collect())
+}
+
+/// `sum_j val_j x[col_j]`.
 #[inline]
-fn row_sums(idx: &[(usize, usize)], val: &[f64], x: &[f64], mut emit: impl FnMut(usize, f64)) {
-    let mut cur = usize::MAX;
-    let mut sum = 0.0;
-    for (&(r, c), &v) in idx.iter().zip(val) {
-        if r != cur {
-            if cur != usize::MAX {
-                emit(cur, sum);
-            }
-            cur = r;
-            sum = 0.0;
-        }
-        sum += v * x[c];
-    }
-    if cur != usize::MAX {
-        emit(cur, sum);
-    }
+fn dot_at(val: &[f64], col: &[usize], x: &[f64]) -> f64 {
+    val.iter().zip(col).map(|(v, &c)| v * x[c]).sum()
 }
 
 /// The split `(k, kl, ku)` for one bandwidth limit `w`: the longest leading

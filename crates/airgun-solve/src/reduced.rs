@@ -58,9 +58,8 @@ pub struct ReducedFactor {
     xval: Vec<f64>,
     /// `xval / a_ii` of the eliminated column (for the right-hand side).
     xw: Vec<f64>,
-    /// The entries of `xcol` by reduced row (they are sorted by row):
-    /// row `r` owns `x_ptr[r]..x_ptr[r + 1]`; global eliminated column of each.
-    x_ptr: Vec<usize>,
+    /// Reduced row and global eliminated column of each entry of `xcol`.
+    x_row: Vec<usize>,
     x_global: Vec<usize>,
     /// Per eliminated unknown: global index, reduced index of the partner,
     /// `1 / a_ii` and `a_ip / a_ii`.
@@ -143,7 +142,7 @@ impl ReducedFactor {
             };
             targets.push(t);
         }
-        // Sort the eliminated-column entries by row (see `solve`).
+        // Sort the eliminated-column entries by row (memory order in `solve`).
         let mut by_r: Vec<(usize, (usize, usize))> =
             xcol.iter().map(|&(r, e, s)| (r, (e, s))).collect();
         let new_pos = by_row(&mut by_r);
@@ -154,13 +153,7 @@ impl ReducedFactor {
             }
         }
         let x_global: Vec<usize> = xcol.iter().map(|&(_, e, _)| elim[e].i).collect();
-        let mut x_ptr = vec![0; keep.len() + 1];
-        for &(r, _, _) in &xcol {
-            x_ptr[r + 1] += 1;
-        }
-        for r in 0..keep.len() {
-            x_ptr[r + 1] += x_ptr[r];
-        }
+        let x_row: Vec<usize> = xcol.iter().map(|&(r, _, _)| r).collect();
         let red = BorderedFactor::plan(keep.len(), &red_pattern);
         let full = BorderedFactor::plan(n, pattern);
         Self {
@@ -174,7 +167,7 @@ impl ReducedFactor {
             targets,
             xcol,
             x_global,
-            x_ptr,
+            x_row,
             red,
             full,
             use_full: false,
@@ -243,15 +236,10 @@ impl ReducedFactor {
         }
         let mut z = self.scratch.borrow_mut();
         z.clear();
-        z.extend(self.keep.iter().enumerate().map(|(r, &g)| {
-            let (lo, hi) = (self.x_ptr[r], self.x_ptr[r + 1]);
-            let s: f64 = self.xw[lo..hi]
-                .iter()
-                .zip(&self.x_global[lo..hi])
-                .map(|(w, &i)| w * b[i])
-                .sum();
-            b[g] - s
-        }));
+        z.extend(self.keep.iter().map(|&g| b[g]));
+        for (&r, (&w, &i)) in self.x_row.iter().zip(self.xw.iter().zip(&self.x_global)) {
+            z[r] -= w * b[i];
+        }
         self.red.solve(&mut z);
         for &(i, pk, inv, ratio) in &self.back {
             b[i] = b[i] * inv - ratio * z[pk];

@@ -28,7 +28,7 @@ pub fn adaptive(
 }
 
 /// The best integrator at 1e-6 relative accuracy in muzzle velocity (40
-/// elements): the native NDF at rtol = atol = 1e-7 (2.2e-7 relative error;
+/// elements): the native NDF at rtol = atol = 1e-7 (4.7e-7 relative error;
 /// the loosest decade that reaches 1e-6, `paper/NUMERICS.md` section 2).
 pub fn best_at_1e6() -> Integrator {
     Integrator::ndf(1e-7)

@@ -56,6 +56,14 @@ pub struct NdfSettings {
     /// `sqrt(rtol)` below 9e-4, which costs a third more iterations here for
     /// no measurable gain).
     pub newton_tol: f64,
+    /// Largest `c omega_max` (`c = h / alpha`, the factor of `J` in the
+    /// Newton matrix; `omega_max` from [`HybridSystem::non_stiff_block`]) at
+    /// which the Newton matrix leaves out the non-stiff block's couplings
+    /// (modified Newton then contracts at about this rate on the block, and
+    /// each solve skips the block's banded elimination); 0 disables. A
+    /// corrector that does not converge with the partial matrix is retried
+    /// with the full one. Default 0.25.
+    pub non_stiff_rate: f64,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
 }
@@ -70,6 +78,7 @@ impl Default for NdfSettings {
             t_end: 0.05,
             h0: 1e-7,
             newton_tol: 0.03,
+            non_stiff_rate: 0.25,
             max_steps: 10_000_000,
         }
     }
@@ -90,6 +99,12 @@ impl NdfSettings {
             self.newton_tol,
             "> 0 and < 1",
             self.newton_tol > 0.0 && self.newton_tol < 1.0,
+        )?;
+        require(
+            "non_stiff_rate",
+            self.non_stiff_rate,
+            ">= 0 and < 1",
+            (0.0..1.0).contains(&self.non_stiff_rate),
         )
     }
 }
@@ -115,6 +130,8 @@ pub fn ndf<S: HybridSystem>(
         settings.max_order,
         ndf,
         settings.newton_tol,
+        sys.non_stiff_block(),
+        settings.non_stiff_rate,
     );
     let nr = sys.num_roots();
     let (mut t, mut y, mut mode) = (t0, y0.to_vec(), mode0);

@@ -14,6 +14,7 @@
 
 #![allow(clippy::needless_range_loop)] // the formulas index their coefficient tables
 
+use crate::partial::{NonStiffBlock, PartialFactor};
 use crate::reduced::ReducedFactor;
 use crate::system::{HybridSystem, Stats};
 
@@ -84,6 +85,15 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
     jac_age: usize,
     lu_age: usize,
     lu: ReducedFactor,
+    /// The Newton matrix without the non-stiff block's couplings, with the
+    /// block's `omega_max`; used while `c omega_max <= partial_rate`.
+    partial: Option<(PartialFactor, f64)>,
+    partial_rate: f64,
+    /// The current factors are the partial ones.
+    use_partial: bool,
+    /// Factorise the full matrix for the rest of this step (the partial one
+    /// did not converge).
+    force_full: bool,
     lu_c: f64,
     vals: Vec<f64>,
     y_pred: Vec<f64>,
@@ -107,7 +117,9 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     /// A stepper with tolerances `rtol` and absolute tolerances `atol` per
     /// component, orders up to `max_order`, NDF (`ndf`) or BDF coefficients,
     /// Newton stopped once its estimated remaining error is below
-    /// `newton_tol` in the weighted RMS norm.
+    /// `newton_tol` in the weighted RMS norm; Newton matrices leave out the
+    /// couplings of `block` while `c omega_max <= partial_rate`.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         sys: &'a S,
         rtol: f64,
@@ -115,11 +127,16 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         max_order: usize,
         ndf: bool,
         newton_tol: f64,
+        block: Option<NonStiffBlock>,
+        partial_rate: f64,
     ) -> Self {
         let n = sys.dim();
         let mut pattern = sys.jacobian_pattern();
         let np = pattern.len();
         pattern.extend((0..n).map(|i| (i, i)));
+        let partial = block
+            .filter(|b| partial_rate > 0.0 && !b.components.is_empty())
+            .map(|b| (PartialFactor::plan(n, &pattern, &b.components), b.omega_max));
         let mut gamma = [0.0; 6];
         for k in 1..=MAX_ORDER {
             gamma[k] = gamma[k - 1] + 1.0 / k as f64;
@@ -154,6 +171,10 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             jac_age: 0,
             lu_age: 0,
             lu: ReducedFactor::plan(n, &pattern),
+            partial,
+            partial_rate,
+            use_partial: false,
+            force_full: false,
             lu_c: f64::NAN,
             vals,
             y_pred: vec![0.0; n],
@@ -281,12 +302,36 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         self.stats.factorisations += 1;
         self.lu_age = 0;
         self.rate_est = 1.0;
-        if self.lu.factor(&self.vals).is_ok() {
-            self.lu_c = c;
-            true
-        } else {
-            self.lu_c = f64::NAN;
-            false
+        let rate = self.partial_rate;
+        let force_full = self.force_full;
+        let ok = match self.partial.as_mut() {
+            Some((pf, omega)) if !force_full && c * *omega <= rate => {
+                self.use_partial = true;
+                pf.factor(&self.vals).is_ok()
+            }
+            _ => {
+                self.use_partial = false;
+                self.lu.factor(&self.vals).is_ok()
+            }
+        };
+        self.lu_c = if ok { c } else { f64::NAN };
+        ok
+    }
+
+    /// The contraction rate the partial matrix is known to have at `c`
+    /// (0 with the full matrix).
+    fn partial_floor(&self, c: f64) -> f64 {
+        match &self.partial {
+            Some((_, omega)) if self.use_partial => c * omega,
+            _ => 0.0,
+        }
+    }
+
+    /// Solve with the current factors.
+    fn solve(&self, b: &mut [f64]) {
+        match &self.partial {
+            Some((pf, _)) if self.use_partial => pf.solve(b),
+            _ => self.lu.solve(b),
         }
     }
 
@@ -335,7 +380,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             for (((o, &fi), &p), &d) in dy.iter_mut().zip(&f).zip(&self.psi).zip(&self.corr) {
                 *o = c * fi - p - d;
             }
-            self.lu.solve(&mut dy);
+            self.solve(&mut dy);
             if c != self.lu_c {
                 // Factors of I - c' J for I - c J: scale the stiff part of the
                 // correction back (CVODE's 2 / (1 + c / c')).
@@ -385,12 +430,17 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             if rate.is_finite() {
                 self.rate_est = rate.max(0.3 * self.rate_est);
             }
-            // On the first iteration the rate is the one carried over.
+            // On the first iteration the rate is the one carried over. With
+            // the partial matrix the block's updates alternate between its
+            // positions and velocities, so the ratio of two updates can
+            // understate the contraction: it is taken as at least the
+            // block's bound `c omega_max`.
             let r = if rate.is_finite() {
                 rate
             } else {
                 self.rate_est
-            };
+            }
+            .max(self.partial_floor(c));
             if dy_norm == 0.0 || (r < 1.0 && r / (1.0 - r) * dy_norm < self.newton_tol) {
                 result = (true, k);
                 break;
@@ -430,7 +480,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             for (((o, &fi), &p), &d) in dy.iter_mut().zip(&f).zip(&self.psi).zip(&self.corr) {
                 *o = c * fi - p - d;
             }
-            self.lu.solve(&mut dy);
+            self.solve(&mut dy);
             let dy_norm = self.rms(&dy);
             if !dy_norm.is_finite() {
                 result = (false, k + 1);
@@ -511,6 +561,14 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 if ok {
                     break (ok, it);
                 }
+                if self.use_partial {
+                    // Not contracting without the block: the full matrix.
+                    self.force_full = true;
+                    if !self.refactor(c) {
+                        break (false, 0);
+                    }
+                    continue;
+                }
                 if self.jac_current && self.lu_c == c {
                     // Modified Newton fails even with a fresh matrix: full
                     // Newton (Jacobian at every iterate) before cutting h.
@@ -571,6 +629,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 continue;
             }
             self.error_norm = err;
+            self.force_full = false;
             self.stats.steps += 1;
             self.n_equal_steps += 1;
             self.jac_current = false;

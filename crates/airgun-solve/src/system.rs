@@ -69,6 +69,12 @@ pub trait HybridSystem {
     fn partition(&self) -> Option<crate::Partition> {
         None
     }
+    /// Components whose mutual couplings are not stiff, with a bound on their
+    /// frequency: [`crate::ndf`] leaves their couplings out of its Newton
+    /// matrices while `c omega_max` is small. `None` (the default): none.
+    fn non_stiff_block(&self) -> Option<crate::NonStiffBlock> {
+        None
+    }
 }
 
 /// One event on the timeline.

@@ -5,7 +5,8 @@ use crate::error::Result;
 use airgun_model::{root, Ledger, Mode, Model, PelletMode};
 use airgun_solve::{
     adaptive, euler, ndf, partitioned, AdaptiveSettings, EulerSettings, Formula, HybridSystem,
-    Jump, LinearSolverKind, Method, NdfSettings, Partition, PartitionedSettings, Stats, StopReason,
+    Jump, LinearSolverKind, Method, NdfSettings, NonStiffBlock, Partition, PartitionedSettings,
+    Stats, StopReason,
 };
 use serde::Serialize;
 
@@ -68,6 +69,16 @@ impl HybridSystem for Hybrid<'_> {
             pairs: self.0.mechanical_pairs(),
             unmonitored,
             max_step: 2.0 / self.0.spring_omega_max(),
+        })
+    }
+    /// The spring's interior nodes (the piston node stays in the Newton
+    /// matrix: the gas acts on it), bounded by the chain's `omega_max`.
+    fn non_stiff_block(&self) -> Option<NonStiffBlock> {
+        let l = self.0.layout;
+        let components: Vec<usize> = (1..l.n).flat_map(|i| [l.x(i), l.v(i)]).collect();
+        (!components.is_empty()).then(|| NonStiffBlock {
+            components,
+            omega_max: self.0.spring_omega_max(),
         })
     }
     fn check(&self, mode: &Mode, t: f64, y: &[f64]) -> std::result::Result<(), String> {
@@ -199,8 +210,8 @@ impl Integrator {
 pub const DEFAULT_EULER_DT: f64 = 2e-8;
 
 /// Default relative tolerance: with [`DEFAULT_ATOL`] the benchmark muzzle
-/// velocity is within 1e-6 of its converged value (native NDF: 2.2e-7
-/// relative; diffsol's BDF: 3.9e-7).
+/// velocity is within 1e-6 of its converged value (native NDF: 4.7e-7
+/// relative; diffsol's BDF: 3.7e-7).
 pub const DEFAULT_RTOL: f64 = 1e-7;
 /// Default absolute tolerance, in units of [`airgun_model::Model::scales`].
 pub const DEFAULT_ATOL: f64 = 1e-7;

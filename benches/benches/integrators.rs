@@ -7,7 +7,8 @@
 //!   side (target: 100x).
 //! * `elements`: cost per shot from 10 to 10,000 elements for each
 //!   integrator and linear solver where affordable (the 10,000-element case
-//!   runs the native NDF only).
+//!   runs the partitioned scheme and the native NDF; every integrator up to
+//!   10,000 is in the study, `paper/NUMERICS.md` section 5).
 
 use airgun::solve::{LinearSolverKind as L, Method as M};
 use airgun::Integrator;
@@ -72,6 +73,7 @@ fn elements(c: &mut Criterion) {
         let mut cases: Vec<(&str, Integrator)> = vec![
             ("ndf", best_at_1e6()),
             ("bdf_bordered", diffsol_bdf_at_1e6()),
+            ("partitioned", Integrator::partitioned(1e-6)),
         ];
         if n <= 640 {
             cases.push(("bdf_sparse", adaptive(M::Bdf, L::Sparse, 1e-8, 1e-6)));
@@ -100,17 +102,22 @@ fn elements(c: &mut Criterion) {
     g.finish();
 }
 
-/// 10,000 elements: one integrator (the native NDF).
+/// 10,000 elements: the partitioned scheme and the native NDF (about 50 s
+/// a shot; diffsol's methods there are in `paper/NUMERICS.md` section 5).
 fn elements_10k(c: &mut Criterion) {
     let mut g = c.benchmark_group("elements");
     g.sample_size(10)
         .warm_up_time(Duration::from_millis(1))
         .measurement_time(Duration::from_secs(1));
     let m = benchmark_model(10_000);
-    let integ = best_at_1e6();
-    g.bench_with_input(BenchmarkId::new("ndf", 10_000), &10_000, |b, _| {
-        b.iter(|| black_box(shoot(&m, &integ).muzzle_velocity))
-    });
+    for (name, integ) in [
+        ("partitioned", Integrator::partitioned(1e-6)),
+        ("ndf", best_at_1e6()),
+    ] {
+        g.bench_with_input(BenchmarkId::new(name, 10_000), &10_000, |b, _| {
+            b.iter(|| black_box(shoot(&m, &integ).muzzle_velocity))
+        });
+    }
     g.finish();
 }
 

@@ -108,7 +108,7 @@ impl StudyConfig {
             ],
             element_counts: (0..=12).map(|k| 1usize << k).collect(),
             element_scheme: ("partitioned", 1e-8),
-            cost_counts: vec![16, 32, 64, 128, 256, 512, 1024, 2048, 4096],
+            cost_counts: vec![10, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 10_000],
             cost_schemes: vec![
                 "bdf/bordered",
                 "trbdf2/bordered",

@@ -115,8 +115,14 @@ pub struct Run {
     pub repeats: usize,
 }
 
+/// Shots faster than this are repeated until their runs add up to it, s.
+pub const FAST_TOTAL: f64 = 0.25;
+/// Most runs of one point.
+pub const FAST_MAX: usize = 100;
+
 /// Fire `scheme` at `tol` on `setup` `repeats` times (once only if the first
-/// run takes longer than `slow` seconds) and keep the median wall time.
+/// run takes longer than `slow` seconds; more often if it is shorter than
+/// [`FAST_TOTAL`]) and keep the median wall time.
 pub fn measure(
     setup: &Setup,
     n: usize,
@@ -135,12 +141,20 @@ pub fn measure(
     let first = fire(&model, &settings).map_err(|e| e.to_string());
     let mut times = Vec::new();
     if let Ok(s) = &first {
-        times.push(s.stats.wall_time_s);
-        if s.stats.wall_time_s < slow {
-            for _ in 1..repeats {
+        let t0 = s.stats.wall_time_s;
+        times.push(t0);
+        if t0 < slow {
+            // Short shots are noisy: repeat them until the repeats add up to
+            // FAST_TOTAL seconds (at most FAST_MAX runs), and drop the cold
+            // first run once there are enough others.
+            let runs = repeats.max(((FAST_TOTAL / t0).ceil() as usize).min(FAST_MAX));
+            for _ in 1..runs {
                 if let Ok(s) = fire(&model, &settings) {
                     times.push(s.stats.wall_time_s);
                 }
+            }
+            if times.len() >= 5 {
+                times.remove(0);
             }
         }
     }

@@ -360,7 +360,7 @@ pub(crate) fn by_row<T: Copy>(idx: &mut Vec<(usize, T)>) -> Vec<usize> {
 }
 
 /// Row pointers (`rows + 1` of them) and columns of entries sorted by row.
-fn row_pointers(idx: &[(usize, usize)], rows: usize) -> (Vec<usize>, Vec<usize>) {
+pub(crate) fn row_pointers(idx: &[(usize, usize)], rows: usize) -> (Vec<usize>, Vec<usize>) {
     let mut ptr = vec![0; rows + 1];
     for &(r, _) in idx {
         ptr[r + 1] += 1;
@@ -373,7 +373,7 @@ fn row_pointers(idx: &[(usize, usize)], rows: usize) -> (Vec<usize>, Vec<usize>)
 
 /// `sum_j val_j x[col_j]`.
 #[inline]
-fn dot_at(val: &[f64], col: &[usize], x: &[f64]) -> f64 {
+pub(crate) fn dot_at(val: &[f64], col: &[usize], x: &[f64]) -> f64 {
     val.iter().zip(col).map(|(v, &c)| v * x[c]).sum()
 }
 

@@ -12,6 +12,7 @@
 //! unknown plus a dense solve of the small rest.
 
 use crate::banded::DenseLu;
+use crate::bordered_factor::{dot_at, row_pointers};
 
 /// State components whose couplings are not stiff at the steps an
 /// integrator takes: apart from each component's own diagonal entry, the
@@ -121,21 +122,18 @@ impl PartialFactor {
             })
             .collect();
         sink_entries.sort_by_key(|&(sp, _, _)| sp);
-        let mut sink_ptr = vec![0; sinks.len() + 1];
-        for (p, &(sp, _, e)) in sink_entries.iter().enumerate() {
-            sink_ptr[sp + 1] += 1;
+        for (p, &(_, _, e)) in sink_entries.iter().enumerate() {
             dest[e] = Dest::SinkRow(p);
         }
-        for k in 0..sinks.len() {
-            sink_ptr[k + 1] += sink_ptr[k];
-        }
+        let by_sink: Vec<(usize, usize)> = sink_entries.iter().map(|&(sp, c, _)| (sp, c)).collect();
+        let (sink_ptr, sink_col) = row_pointers(&by_sink, sinks.len());
         Self {
             block: components.to_vec(),
             dense: vec![0.0; nc * nc],
             lu: None,
             lower_vals: vec![0.0; lower.len()],
             lower,
-            sink_col: sink_entries.iter().map(|&(_, c, _)| c).collect(),
+            sink_col,
             sink_vals: vec![0.0; sink_entries.len()],
             sink_ptr,
             sink_diag: vec![0.0; sinks.len()],
@@ -203,11 +201,7 @@ impl PartialFactor {
         }
         for (k, &g) in self.sinks.iter().enumerate() {
             let (lo, hi) = (self.sink_ptr[k], self.sink_ptr[k + 1]);
-            let s: f64 = self.sink_vals[lo..hi]
-                .iter()
-                .zip(&self.sink_col[lo..hi])
-                .map(|(v, &c)| v * b[c])
-                .sum();
+            let s = dot_at(&self.sink_vals[lo..hi], &self.sink_col[lo..hi], b);
             b[g] = (b[g] - s) * self.sink_diag[k];
         }
     }

@@ -145,6 +145,20 @@ fn bad_settings_are_refused_with_the_field_and_range() {
         ),
         (
             NdfSettings {
+                non_stiff_rate: -0.1,
+                ..d()
+            },
+            "non_stiff_rate",
+        ),
+        (
+            NdfSettings {
+                non_stiff_rate: 1.0,
+                ..d()
+            },
+            "non_stiff_rate",
+        ),
+        (
+            NdfSettings {
                 h0: 1.0,
                 t_end: 0.5,
                 ..d()

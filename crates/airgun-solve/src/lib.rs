@@ -17,7 +17,9 @@
 //!
 //! * [`ndf`]: a native variable-order NDF/BDF (orders 1-5, `ode15s`-style)
 //!   on plain slices with [`BorderedFactor`] for the Newton matrix, the
-//!   same method as diffsol's BDF without the generic layers around it.
+//!   same method as diffsol's BDF without the generic layers around it; while
+//!   its steps are short against a [`NonStiffBlock`]'s period, the Newton
+//!   matrix leaves that block's couplings out.
 //!
 //! * [`partitioned`]: velocity Verlet for a mechanical chain, an L-stable
 //!   SDIRK2 for the small stiff remainder, error control that can leave the

@@ -185,6 +185,11 @@ struct Common {
     /// Linear solver of the implicit integrators.
     #[arg(long, value_enum, default_value = "bordered")]
     linear_solver: LinearArg,
+    /// Native NDF/BDF: keep the spring interior in every Newton matrix
+    /// (by default it is left out while the steps are short against the
+    /// spring's period).
+    #[arg(long)]
+    full_newton: bool,
     /// Time limit of the shot, s.
     #[arg(long, default_value_t = 0.05)]
     t_end: f64,
@@ -376,6 +381,7 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
             },
             rtol: a.rtol,
             atol: a.atol,
+            partial_newton: !a.full_newton,
         },
         IntegratorArg::Partitioned => Integrator::Partitioned {
             rtol: a.rtol,

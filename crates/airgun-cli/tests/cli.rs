@@ -226,3 +226,37 @@ fn sweep_json_names_outcomes_as_shot_json_does() {
     assert!(text.contains("\"muzzle_exit\""), "{text}");
     assert!(!text.contains("MuzzleExit"), "{text}");
 }
+
+/// `--full-newton` keeps the spring in every Newton matrix of the NDF: the
+/// same shot to well within the tolerance's accuracy (both within 1e-6 of the
+/// converged 213.16916 m/s; measured 4.7e-7 and 2.7e-7), in a different
+/// number of Newton iterations, and the description says which.
+#[test]
+fn full_newton_gives_the_same_benchmark_shot() {
+    let shot = |extra: &[&str]| {
+        let mut args = vec!["shot", "--json"];
+        args.extend_from_slice(extra);
+        let out = airgun(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).expect("one JSON object")
+    };
+    let (partial, full) = (shot(&[]), shot(&["--full-newton"]));
+    let converged = 213.1691575;
+    for v in [&partial, &full] {
+        let mv = v["muzzle_velocity"].as_f64().unwrap();
+        assert!(((mv - converged) / converged).abs() < 1e-6, "{mv}");
+    }
+    assert_ne!(
+        partial["stats"]["newton_iterations"],
+        full["stats"]["newton_iterations"]
+    );
+    assert!(full["integrator"]
+        .as_str()
+        .unwrap()
+        .ends_with("full Newton matrix"));
+    assert!(!partial["integrator"].as_str().unwrap().contains("full"));
+}

@@ -117,6 +117,10 @@ pub enum Integrator {
         rtol: f64,
         /// Absolute tolerance in units of [`airgun_model::Model::scales`].
         atol: f64,
+        /// Leave the spring interior out of the Newton matrix while the steps
+        /// are short against its period ([`NdfSettings::non_stiff_rate`]);
+        /// `false` keeps the full matrix (for comparisons). Default true.
+        partial_newton: bool,
     },
     /// The partitioned scheme of [`airgun_solve::partitioned`]: velocity
     /// Verlet for the spring, piston and pellet, L-stable SDIRK2 for the gas
@@ -152,6 +156,7 @@ impl Integrator {
             formula: Formula::Ndf,
             rtol: tol,
             atol: tol,
+            partial_newton: true,
         }
     }
 
@@ -174,7 +179,19 @@ impl Integrator {
                 formula,
                 rtol,
                 atol,
-            } => format!("native {formula:?}, rtol = {rtol:e}, atol = {atol:e}").replace("Ndf", "NDF").replace("Bdf", "BDF"),
+                partial_newton,
+            } => format!(
+                "native {}, rtol = {rtol:e}, atol = {atol:e}{}",
+                match formula {
+                    Formula::Ndf => "NDF",
+                    Formula::Bdf => "BDF",
+                },
+                if *partial_newton {
+                    ""
+                } else {
+                    ", full Newton matrix"
+                }
+            ),
             Integrator::Partitioned {
                 rtol,
                 atol,
@@ -225,6 +242,7 @@ impl Default for Integrator {
             formula: Formula::Ndf,
             rtol: DEFAULT_RTOL,
             atol: DEFAULT_ATOL,
+            partial_newton: true,
         }
     }
 }
@@ -584,13 +602,20 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
             formula,
             rtol,
             atol,
+            partial_newton,
         } => {
+            let d = NdfSettings::default();
             let s = NdfSettings {
                 formula,
                 rtol,
                 atol,
                 t_end: settings.t_end,
-                ..NdfSettings::default()
+                non_stiff_rate: if partial_newton {
+                    d.non_stiff_rate
+                } else {
+                    0.0
+                },
+                ..d
             };
             ndf(&sys, 0.0, &y0, mode0, &s, observe)?
         }

@@ -190,6 +190,7 @@ fn the_native_ndf_and_bdf_match_diffsol_close_the_budget_and_survive_loose_toler
             formula,
             rtol: tol,
             atol: tol,
+            partial_newton: true,
         };
         let tight = shot(&m, native(1e-10));
         // Measured (NDF): 2.6e-11 relative, closure -1.8e-7 J.

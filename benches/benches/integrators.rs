@@ -73,7 +73,7 @@ fn elements(c: &mut Criterion) {
         let mut cases: Vec<(&str, Integrator)> = vec![
             ("ndf", best_at_1e6()),
             ("bdf_bordered", diffsol_bdf_at_1e6()),
-            ("partitioned", Integrator::partitioned(1e-6)),
+            ("partitioned", partitioned_at_1e6()),
         ];
         if n <= 640 {
             cases.push(("bdf_sparse", adaptive(M::Bdf, L::Sparse, 1e-8, 1e-6)));
@@ -111,7 +111,7 @@ fn elements_10k(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(1));
     let m = benchmark_model(10_000);
     for (name, integ) in [
-        ("partitioned", Integrator::partitioned(1e-6)),
+        ("partitioned", partitioned_at_1e6()),
         ("ndf", best_at_1e6()),
     ] {
         g.bench_with_input(BenchmarkId::new(name, 10_000), &10_000, |b, _| {

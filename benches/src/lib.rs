@@ -41,6 +41,12 @@ pub fn diffsol_bdf_at_1e6() -> Integrator {
 }
 
 /// Euler at the step whose budget closure matches the paper's 0.0033 J.
+/// The partitioned scheme at its 1e-6 setting (rtol = atol = 1e-6: 9.9e-7
+/// relative error at 40 elements, `paper/NUMERICS.md` section 5).
+pub fn partitioned_at_1e6() -> Integrator {
+    Integrator::partitioned(1e-6)
+}
+
 pub const EULER_PAPER_DT: f64 = 2.4e-8;
 
 /// The fastest adaptive run whose closure is at or below the paper's

@@ -185,6 +185,13 @@ impl Model {
         interior.max(piston).sqrt()
     }
 
+    /// State indices of the spring's interior nodes `1..n` (positions and
+    /// velocities, interleaved; the piston node `n` excluded).
+    pub fn spring_interior(&self) -> Vec<usize> {
+        let l = self.layout;
+        (1..l.n).flat_map(|i| [l.x(i), l.v(i)]).collect()
+    }
+
     /// Mechanical `(position, velocity)` index pairs of the state: the spring
     /// nodes `1..=n` (the last is the piston) and the pellet.
     pub fn mechanical_pairs(&self) -> Vec<(usize, usize)> {

@@ -329,14 +329,7 @@ impl DenseLu {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A seeded pseudo-random number in [-1, 1) (xorshift).
-    fn rng(state: &mut u64) -> f64 {
-        *state ^= *state << 13;
-        *state ^= *state >> 7;
-        *state ^= *state << 17;
-        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
+    use crate::test_util::{assert_close, rng};
 
     fn dense_band(k: usize, kl: usize, ku: usize, seed: u64) -> Vec<f64> {
         let mut s = seed;
@@ -380,20 +373,8 @@ mod tests {
                 .map(|i| (0..k).map(|j| a[j * k + i] * x[j]).sum())
                 .collect();
             lu.solve_transpose(&mut bt);
-            for i in 0..k {
-                assert!(
-                    (b[i] - x[i]).abs() < 1e-9,
-                    "k={k} solve {i}: {} vs {}",
-                    b[i],
-                    x[i]
-                );
-                assert!(
-                    (bt[i] - x[i]).abs() < 1e-9,
-                    "k={k} transpose {i}: {} vs {}",
-                    bt[i],
-                    x[i]
-                );
-            }
+            assert_close(&b, &x, 1e-9, &format!("k={k} solve"));
+            assert_close(&bt, &x, 1e-9, &format!("k={k} transpose"));
             let d = DenseLu::factor(k, a.clone()).unwrap();
             let mut b: Vec<f64> = (0..k)
                 .map(|i| (0..k).map(|j| a[i * k + j] * x[j]).sum())

@@ -409,24 +409,7 @@ fn solve_cost(n: usize, k: usize, kl: usize, ku: usize, entries: &[(usize, usize
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Seeded pseudo-random numbers in [-1, 1) (xorshift).
-    fn rng(state: &mut u64) -> f64 {
-        *state ^= *state << 13;
-        *state ^= *state >> 7;
-        *state ^= *state << 17;
-        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-
-    /// `A x` and `A^T x` for a pattern with values.
-    fn products(n: usize, pat: &[(usize, usize)], val: &[f64], x: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let (mut ax, mut atx) = (vec![0.0; n], vec![0.0; n]);
-        for (&(r, c), &v) in pat.iter().zip(val) {
-            ax[r] += v * x[c];
-            atx[c] += v * x[r];
-        }
-        (ax, atx)
-    }
+    use crate::test_util::{assert_close, products, rng};
 
     /// A tridiagonal-by-pairs leading block of `k`, a core border of 3 and
     /// 2 sinks; `c_rows` rows of the leading block couple to the border.
@@ -476,20 +459,8 @@ mod tests {
             let (mut ax, mut atx) = products(n, &pat, &val, &x);
             f.solve(&mut ax);
             f.solve_transpose(&mut atx);
-            for i in 0..n {
-                assert!(
-                    (ax[i] - x[i]).abs() < 1e-10,
-                    "solve {i}: {} vs {}",
-                    ax[i],
-                    x[i]
-                );
-                assert!(
-                    (atx[i] - x[i]).abs() < 1e-10,
-                    "transpose {i}: {} vs {}",
-                    atx[i],
-                    x[i]
-                );
-            }
+            assert_close(&ax, &x, 1e-10, "solve");
+            assert_close(&atx, &x, 1e-10, "transpose");
         }
     }
 

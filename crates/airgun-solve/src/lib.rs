@@ -56,6 +56,8 @@ mod partitioned;
 mod partitioned_step;
 mod reduced;
 mod system;
+#[cfg(test)]
+mod test_util;
 
 pub use adaptive::{adaptive, AdaptiveSettings, LinearSolverKind, Method};
 pub use bordered::BorderedLu;

@@ -210,6 +210,7 @@ impl PartialFactor {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_util::{assert_close, products};
 
     /// On a matrix whose block has no couplings but its diagonal, `M = A`:
     /// the solve is exact.
@@ -230,14 +231,9 @@ mod tests {
         let mut f = PartialFactor::plan(4, &pattern, &[1, 3]);
         f.factor(&values).unwrap();
         let x = [1.0, -2.0, 0.5, 3.0];
-        let mut b = [0.0; 4];
-        for (&(r, c), &v) in pattern.iter().zip(&values) {
-            b[r] += v * x[c];
-        }
+        let (mut b, _) = products(4, &pattern, &values, &x);
         f.solve(&mut b);
-        for i in 0..4 {
-            assert!((b[i] - x[i]).abs() < 1e-13, "{i}: {} vs {}", b[i], x[i]);
-        }
+        assert_close(&b, &x, 1e-13, "solve");
     }
 
     /// Entries of the block's rows off their diagonal are left out: the

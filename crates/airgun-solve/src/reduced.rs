@@ -277,6 +277,7 @@ impl ReducedFactor {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_util::{assert_close, products};
 
     /// `I - c J` for a chain `x_i' = v_i`, `v_i' = x_{i-1} - 2 x_i + x_{i+1}
     /// - v_i + b` (interleaved), a border unknown `b' = -b + x_n + v_1` and
@@ -316,27 +317,11 @@ mod tests {
             f.factor(&val).unwrap();
             assert_eq!(f.used_full(), full, "c = {c}");
             let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin() + 0.2).collect();
-            let (mut ax, mut atx) = (vec![0.0; n], vec![0.0; n]);
-            for (&(r, col), &v) in pat.iter().zip(&val) {
-                ax[r] += v * x[col];
-                atx[col] += v * x[r];
-            }
+            let (mut ax, mut atx) = products(n, &pat, &val, &x);
             f.solve(&mut ax);
             f.solve_transpose(&mut atx);
-            for i in 0..n {
-                assert!(
-                    (ax[i] - x[i]).abs() < 1e-9,
-                    "c = {c}, solve {i}: {} vs {}",
-                    ax[i],
-                    x[i]
-                );
-                assert!(
-                    (atx[i] - x[i]).abs() < 1e-9,
-                    "c = {c}, transpose {i}: {} vs {}",
-                    atx[i],
-                    x[i]
-                );
-            }
+            assert_close(&ax, &x, 1e-9, &format!("c = {c}, solve"));
+            assert_close(&atx, &x, 1e-9, &format!("c = {c}, transpose"));
         }
     }
 }

@@ -63,19 +63,16 @@ impl HybridSystem for Hybrid<'_> {
     /// implicit; the interior spring nodes are left out of the error norm;
     /// stability limit `2 / omega_max` of the chain.
     fn partition(&self) -> Option<Partition> {
-        let l = self.0.layout;
-        let unmonitored = (1..l.n).flat_map(|i| [l.x(i), l.v(i)]).collect();
         Some(Partition {
             pairs: self.0.mechanical_pairs(),
-            unmonitored,
+            unmonitored: self.0.spring_interior(),
             max_step: 2.0 / self.0.spring_omega_max(),
         })
     }
     /// The spring's interior nodes (the piston node stays in the Newton
     /// matrix: the gas acts on it), bounded by the chain's `omega_max`.
     fn non_stiff_block(&self) -> Option<NonStiffBlock> {
-        let l = self.0.layout;
-        let components: Vec<usize> = (1..l.n).flat_map(|i| [l.x(i), l.v(i)]).collect();
+        let components = self.0.spring_interior();
         (!components.is_empty()).then(|| NonStiffBlock {
             components,
             omega_max: self.0.spring_omega_max(),

@@ -562,6 +562,16 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                     break (ok, it);
                 }
                 if self.use_partial {
+                    if !self.jac_current {
+                        // A stale Jacobian is the likelier cause (the gas
+                        // changes fast once the pellet moves): a fresh one,
+                        // still with the partial matrix.
+                        self.eval_jacobian(mode, t_new);
+                        if !self.refactor(c) {
+                            break (false, 0);
+                        }
+                        continue;
+                    }
                     // Not contracting without the block: the full matrix.
                     self.force_full = true;
                     if !self.refactor(c) {

@@ -64,21 +64,25 @@ impl PortLaw {
         }
     }
 
-    /// `g(r) = phi(r) / (1 - r)` evaluated stably for `x = 1 - r` in `[0, 1)`.
-    fn g<S: Scalar>(&self, x: S) -> S {
+    /// `(sqrt(g(r)), r^a)` for `x = 1 - r` in `[0, 1)`, `a = (gamma-1)/gamma`,
+    /// where `g(r) = phi(r) / (1 - r) = r^(2/gamma) (1 - r^a) / (1 - r)`.
+    /// One power serves both factors: `r^(2/gamma) = r^2 / (r^a)^2`, so
+    /// `sqrt(g) = (r / r^a) sqrt((1 - r^a) / (1 - r))`; the last quotient is
+    /// a series in `x` near equal pressures.
+    fn sqrt_g<S: Scalar>(&self, x: S) -> (S, S) {
         let gm = self.gamma;
         let a = (gm - 1.0) / gm;
         let r = -x + 1.0;
-        // (1 - r^a) / (1 - r): series in x near equal pressures.
+        let ra = r.powf(a);
         let q = if x.re() < 1e-3 {
             let c1 = a * (1.0 - a) / 2.0;
             let c2 = c1 * (2.0 - a) / 3.0;
             let c3 = c2 * (3.0 - a) / 4.0;
             ((x * c3 + c2) * x + c1) * x + a
         } else {
-            (-r.powf(a) + 1.0) / x
+            (-ra + 1.0) / x
         };
-        r.powf(2.0 / gm) * q
+        (r / ra * q.sqrt(), ra)
     }
 
     /// `regRoot(x, d) = x / (x^2 + d^2)^(1/4)`, smooth version of `sqrt(x)`.
@@ -87,17 +91,28 @@ impl PortLaw {
         if d == 0.0 {
             return if x.re() == 0.0 { S::cst(0.0) } else { x.sqrt() };
         }
-        x / (x * x + d * d).powf(0.25)
+        x / (x * x + d * d).sqrt().sqrt()
     }
 
     /// Dimensionless flux `sqrt(phi)` (regularised) for `x = 1 - p_l/p_u`.
     pub fn flux_function<S: Scalar>(&self, x: S) -> S {
+        self.flux_and_ratio_power(x).0
+    }
+
+    /// The flux function and `r_d^a` (`r_d = max(1 - x, r*)`,
+    /// `a = (gamma-1)/gamma`), from one power.
+    fn flux_and_ratio_power<S: Scalar>(&self, x: S) -> (S, S) {
         let xs = 1.0 - self.critical_ratio;
         if x.re() >= xs {
-            let c = S::cst(xs);
-            self.g(c).sqrt() * self.reg_root(c)
+            // Choked: `r*^a = 2 / (gamma + 1)` (EQ 19).
+            let (sg, _) = self.sqrt_g(S::cst(xs));
+            (
+                sg * self.reg_root(S::cst(xs)),
+                S::cst(2.0 / (self.gamma + 1.0)),
+            )
         } else {
-            self.g(x).sqrt() * self.reg_root(x)
+            let (sg, ra) = self.sqrt_g(x);
+            (sg * self.reg_root(x), ra)
         }
     }
 
@@ -112,7 +127,8 @@ impl PortLaw {
         let gm = self.gamma;
         let x = -(pl / pu) + 1.0;
         let k = (2.0 * gm / ((gm - 1.0) * self.gas_constant)).sqrt();
-        let flux = pu / tu.sqrt() * self.flux_function(x) * k;
+        let (phi, rda) = self.flux_and_ratio_power(x);
+        let flux = pu / tu.sqrt() * phi * k;
         let mass_flow = flux * (sign * self.effective_area);
         let rd = if pl.re() / pu.re() < self.critical_ratio {
             S::cst(self.critical_ratio)
@@ -120,8 +136,9 @@ impl PortLaw {
             pl / pu
         };
         let p_d = pu * rd;
-        let t_d = tu * rd.powf((gm - 1.0) / gm);
-        let m2 = 2.0 / (gm - 1.0) * (rd.re().powf(-(gm - 1.0) / gm) - 1.0);
+        // EQ 21 and EQ 20 with `r_d^a`.
+        let t_d = tu * rda;
+        let m2 = 2.0 / (gm - 1.0) * (1.0 / rda.re() - 1.0);
         PortFlow {
             mass_flow,
             energy_flow: mass_flow * tu * cp,

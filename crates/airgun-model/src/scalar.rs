@@ -176,8 +176,11 @@ impl<const N: usize> Scalar for Dual<N> {
     }
     fn powf(self, e: f64) -> Self {
         let p = self.v.powf(e);
+        // d(v^e)/dv = e v^e / v, one power; at v = 0 from its own power.
         let dp = if e == 0.0 {
             0.0
+        } else if self.v != 0.0 {
+            e * p / self.v
         } else {
             e * self.v.powf(e - 1.0)
         };

@@ -284,22 +284,29 @@ impl DenseLu {
     /// Solve `A x = b` in place.
     pub fn solve(&self, b: &mut [f64]) {
         let n = self.n;
-        for j in 0..n {
-            b.swap(j, self.piv[j]);
+        if n == 0 {
+            return;
         }
-        for i in 0..n {
-            let mut s = b[i];
-            for c in 0..i {
-                s -= self.a[i * n + c] * b[c];
-            }
-            b[i] = s;
+        let b = &mut b[..n];
+        for (j, &p) in self.piv.iter().enumerate() {
+            b.swap(j, p);
         }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for c in i + 1..n {
-                s -= self.a[i * n + c] * b[c];
-            }
-            b[i] = s / self.a[i * n + i];
+        // Rows as slices (no index checks in the inner loops); the sums in
+        // the same order as the textbook loops.
+        for (i, row) in self.a.chunks_exact(n).enumerate().skip(1) {
+            let (done, rest) = b.split_at_mut(i);
+            rest[0] = row[..i]
+                .iter()
+                .zip(done.iter())
+                .fold(rest[0], |s, (l, x)| s - l * x);
+        }
+        for (i, row) in self.a.chunks_exact(n).enumerate().rev() {
+            let (head, done) = b.split_at_mut(i + 1);
+            let s = row[i + 1..]
+                .iter()
+                .zip(done.iter())
+                .fold(head[i], |s, (u, x)| s - u * x);
+            head[i] = s / row[i];
         }
     }
 

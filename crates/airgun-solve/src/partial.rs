@@ -54,6 +54,8 @@ enum Dest {
 #[derive(Clone, Debug)]
 pub(crate) struct PartialFactor {
     block: Vec<usize>,
+    /// The block as a range when its components are consecutive.
+    block_range: Option<std::ops::Range<usize>>,
     core: Vec<usize>,
     sinks: Vec<usize>,
     dest: Vec<Dest>,
@@ -128,6 +130,12 @@ impl PartialFactor {
         let by_sink: Vec<(usize, usize)> = sink_entries.iter().map(|&(sp, c, _)| (sp, c)).collect();
         let (sink_ptr, sink_col) = row_pointers(&by_sink, sinks.len());
         Self {
+            block_range: match components {
+                [first, .., last] if components.windows(2).all(|w| w[1] == w[0] + 1) => {
+                    Some(*first..*last + 1)
+                }
+                _ => None,
+            },
             block: components.to_vec(),
             dense: vec![0.0; nc * nc],
             lu: None,
@@ -183,8 +191,16 @@ impl PartialFactor {
 
     /// Solve `M x = b` in place (after a successful [`PartialFactor::factor`]).
     pub fn solve(&self, b: &mut [f64]) {
-        for (&i, &inv) in self.block.iter().zip(&self.diag) {
-            b[i] *= inv;
+        match self.block_range.clone() {
+            Some(r) => b[r]
+                .iter_mut()
+                .zip(&self.diag)
+                .for_each(|(x, &inv)| *x *= inv),
+            None => {
+                for (&i, &inv) in self.block.iter().zip(&self.diag) {
+                    b[i] *= inv;
+                }
+            }
         }
         let mut z = self.scratch.borrow_mut();
         for (z, &g) in z.iter_mut().zip(&self.core) {

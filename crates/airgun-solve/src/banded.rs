@@ -283,10 +283,52 @@ impl DenseLu {
 
     /// Solve `A x = b` in place.
     pub fn solve(&self, b: &mut [f64]) {
-        let n = self.n;
-        if n == 0 {
-            return;
+        // Small sizes (the partial Newton matrix's core, solved thousands of
+        // times per shot) with the size known to the compiler: unrolled,
+        // without index checks.
+        match self.n {
+            0 => {}
+            1 => b[0] /= self.a[0],
+            2 => self.solve_fixed::<2>(b),
+            3 => self.solve_fixed::<3>(b),
+            4 => self.solve_fixed::<4>(b),
+            5 => self.solve_fixed::<5>(b),
+            6 => self.solve_fixed::<6>(b),
+            7 => self.solve_fixed::<7>(b),
+            8 => self.solve_fixed::<8>(b),
+            9 => self.solve_fixed::<9>(b),
+            10 => self.solve_fixed::<10>(b),
+            _ => self.solve_any(b),
         }
+    }
+
+    /// [`DenseLu::solve`] for `n == N`, the same operations in the same order.
+    #[inline(always)]
+    fn solve_fixed<const N: usize>(&self, b: &mut [f64]) {
+        let a = &self.a[..N * N];
+        let piv = &self.piv[..N];
+        let b = &mut b[..N];
+        for j in 0..N {
+            b.swap(j, piv[j]);
+        }
+        for i in 1..N {
+            let mut s = b[i];
+            for c in 0..i {
+                s -= a[i * N + c] * b[c];
+            }
+            b[i] = s;
+        }
+        for i in (0..N).rev() {
+            let mut s = b[i];
+            for c in i + 1..N {
+                s -= a[i * N + c] * b[c];
+            }
+            b[i] = s / a[i * N + i];
+        }
+    }
+
+    fn solve_any(&self, b: &mut [f64]) {
+        let n = self.n;
         let b = &mut b[..n];
         for (j, &p) in self.piv.iter().enumerate() {
             b.swap(j, p);

@@ -1,5 +1,5 @@
 //! An approximate Newton matrix that leaves out the couplings of a
-//! non-stiff block ([`NonStiffBlock`]).
+//! non-stiff block ([`NonStiffBlock`]) and of the sinks.
 //!
 //! With the state split into the block `c` and the rest `r`,
 //! `A = I - c J = [A_cc A_cr; A_rc A_rr]` is replaced by the block lower
@@ -8,11 +8,19 @@
 //! with `M` converges to the same corrector as with `A` (its iteration matrix
 //! `M^-1 (M - A)` holds only the block's off-diagonal couplings, scaled by
 //! `c`), at a rate of about `c omega_max` when the block is an undamped chain
-//! of highest frequency `omega_max`; the solve costs one substitution per block
-//! unknown plus a dense solve of the small rest.
+//! of highest frequency `omega_max`.
+//!
+//! The rest splits into its *core*, read by other rows (factorised
+//! densely), and its *sinks*, read by no other row (the ledger
+//! quadratures). The sinks' rows are kept to their diagonal as
+//! well: nothing reads them, so the left-out entries only delay each sink's
+//! Newton update by one iteration (that part of the iteration matrix is
+//! nilpotent) and the converged corrector is the same. The solve costs one
+//! multiplication per block or sink unknown plus a dense solve of the small
+//! core.
 
 use crate::banded::DenseLu;
-use crate::bordered_factor::{dot_at, row_pointers};
+use std::ops::Range;
 
 /// State components whose couplings are not stiff at the steps an
 /// integrator takes: apart from each component's own diagonal entry, the
@@ -33,89 +41,87 @@ pub struct NonStiffBlock {
 /// Where a value of `A` goes.
 #[derive(Clone, Copy, Debug)]
 enum Dest {
-    /// Onto the diagonal of the block (position in `diag`).
+    /// Onto the diagonal of a block or sink unknown (position in `diag`).
     Diag(usize),
-    /// Into the dense core of the rest (row-major position).
+    /// Into the dense core (row-major position).
     Core(usize),
     /// Into a core row, in a block column (position in `lower`).
     Lower(usize),
-    /// Into a sink row, off its diagonal (position in `sink_row`).
-    SinkRow(usize),
-    /// Onto a sink's diagonal (position in `sink_diag`).
-    SinkDiag(usize),
     /// Left out.
     Drop,
 }
 
-/// `M` planned once from the pattern of `A`. The rest splits into its
-/// *core*, read by other rows of the rest (factorised densely), and its
-/// *sinks*, read by none (ledger quadratures), solved by one substitution
-/// each after everything else.
+/// `M` planned once from the pattern of `A`.
 #[derive(Clone, Debug)]
 pub(crate) struct PartialFactor {
-    block: Vec<usize>,
-    /// The block as a range when its components are consecutive.
-    block_range: Option<std::ops::Range<usize>>,
+    /// The unknowns solved by their diagonal: the block, then the sinks.
+    diag_idx: Vec<usize>,
+    /// `diag_idx` as runs of consecutive unknowns: (first position in
+    /// `diag_idx`, range of unknowns).
+    diag_runs: Vec<(usize, Range<usize>)>,
     core: Vec<usize>,
-    sinks: Vec<usize>,
     dest: Vec<Dest>,
     dense: Vec<f64>,
     lu: Option<DenseLu>,
     /// Core-row entries in block columns: (core position, global column).
     lower: Vec<(usize, usize)>,
     lower_vals: Vec<f64>,
-    /// Sink-row entries (sorted by sink): columns, values, row pointers.
-    sink_col: Vec<usize>,
-    sink_vals: Vec<f64>,
-    sink_ptr: Vec<usize>,
-    sink_diag: Vec<f64>,
+    /// Reciprocal diagonal of the `diag_idx` unknowns.
     diag: Vec<f64>,
     scratch: std::cell::RefCell<Vec<f64>>,
+}
+
+/// Runs of consecutive values in `idx`, each with its first position.
+fn runs(idx: &[usize]) -> Vec<(usize, Range<usize>)> {
+    let mut out: Vec<(usize, Range<usize>)> = Vec::new();
+    for (k, &i) in idx.iter().enumerate() {
+        match out.last_mut() {
+            Some((_, r)) if r.end == i => r.end += 1,
+            _ => out.push((k, i..i + 1)),
+        }
+    }
+    out
 }
 
 impl PartialFactor {
     /// Plan for an `n x n` matrix with entries at `pattern` (which must hold
     /// the diagonal) and the block `components`.
     pub fn plan(n: usize, pattern: &[(usize, usize)], components: &[usize]) -> Self {
-        let mut in_block = vec![None; n];
-        for (k, &i) in components.iter().enumerate() {
-            in_block[i] = Some(k);
+        let mut in_block = vec![false; n];
+        for &i in components {
+            in_block[i] = true;
         }
-        // A column of the rest read off the diagonal by a row of the rest.
+        // An unknown of the rest read off the diagonal by any row: core.
+        // Read by none: a sink.
         let mut read = vec![false; n];
         for &(r, c) in pattern {
-            if r != c && in_block[r].is_none() && in_block[c].is_none() {
+            if r != c && !in_block[c] {
                 read[c] = true;
             }
         }
-        let is_rest = |i: usize| in_block[i].is_none();
-        let core: Vec<usize> = (0..n).filter(|&i| is_rest(i) && read[i]).collect();
-        let sinks: Vec<usize> = (0..n).filter(|&i| is_rest(i) && !read[i]).collect();
-        let (mut cpos, mut spos) = (vec![usize::MAX; n], vec![usize::MAX; n]);
+        let core: Vec<usize> = (0..n).filter(|&i| !in_block[i] && read[i]).collect();
+        let mut diag_idx = components.to_vec();
+        diag_idx.extend((0..n).filter(|&i| !in_block[i] && !read[i]));
+        let (mut cpos, mut dpos) = (vec![usize::MAX; n], vec![usize::MAX; n]);
         for (k, &i) in core.iter().enumerate() {
             cpos[i] = k;
         }
-        for (k, &i) in sinks.iter().enumerate() {
-            spos[i] = k;
+        for (k, &i) in diag_idx.iter().enumerate() {
+            dpos[i] = k;
         }
         let nc = core.len();
         let mut lower = Vec::new();
-        let mut sink_entries: Vec<(usize, usize, usize)> = Vec::new(); // (sink, col, entry)
-        let mut dest: Vec<Dest> = pattern
+        let dest: Vec<Dest> = pattern
             .iter()
-            .enumerate()
-            .map(|(e, &(r, c))| {
-                if let Some(k) = in_block[r] {
-                    return if r == c { Dest::Diag(k) } else { Dest::Drop };
-                }
-                if spos[r] != usize::MAX {
+            .map(|&(r, c)| {
+                if dpos[r] != usize::MAX {
+                    // Block and sink rows: the diagonal only.
                     if r == c {
-                        return Dest::SinkDiag(spos[r]);
+                        Dest::Diag(dpos[r])
+                    } else {
+                        Dest::Drop
                     }
-                    sink_entries.push((spos[r], c, e));
-                    return Dest::Drop; // placed below, once sorted
-                }
-                if in_block[c].is_some() {
+                } else if in_block[c] {
                     lower.push((cpos[r], c));
                     Dest::Lower(lower.len() - 1)
                 } else {
@@ -123,32 +129,16 @@ impl PartialFactor {
                 }
             })
             .collect();
-        sink_entries.sort_by_key(|&(sp, _, _)| sp);
-        for (p, &(_, _, e)) in sink_entries.iter().enumerate() {
-            dest[e] = Dest::SinkRow(p);
-        }
-        let by_sink: Vec<(usize, usize)> = sink_entries.iter().map(|&(sp, c, _)| (sp, c)).collect();
-        let (sink_ptr, sink_col) = row_pointers(&by_sink, sinks.len());
         Self {
-            block_range: match components {
-                [first, .., last] if components.windows(2).all(|w| w[1] == w[0] + 1) => {
-                    Some(*first..*last + 1)
-                }
-                _ => None,
-            },
-            block: components.to_vec(),
+            diag_runs: runs(&diag_idx),
+            diag: vec![0.0; diag_idx.len()],
+            diag_idx,
             dense: vec![0.0; nc * nc],
             lu: None,
             lower_vals: vec![0.0; lower.len()],
             lower,
-            sink_col,
-            sink_vals: vec![0.0; sink_entries.len()],
-            sink_ptr,
-            sink_diag: vec![0.0; sinks.len()],
-            diag: vec![0.0; components.len()],
             scratch: std::cell::RefCell::new(vec![0.0; nc]),
             core,
-            sinks,
             dest,
         }
     }
@@ -160,27 +150,19 @@ impl PartialFactor {
         self.diag.fill(0.0);
         self.dense.fill(0.0);
         self.lower_vals.fill(0.0);
-        self.sink_vals.fill(0.0);
-        self.sink_diag.fill(0.0);
         self.lu = None;
         for (d, &v) in self.dest.iter().zip(values) {
             match *d {
                 Dest::Diag(p) => self.diag[p] += v,
                 Dest::Core(p) => self.dense[p] += v,
                 Dest::Lower(p) => self.lower_vals[p] += v,
-                Dest::SinkRow(p) => self.sink_vals[p] += v,
-                Dest::SinkDiag(p) => self.sink_diag[p] += v,
                 Dest::Drop => {}
             }
         }
-        let bad = |d: &f64| *d == 0.0 || !d.is_finite();
-        if let Some(k) = self.diag.iter().position(bad) {
-            return Err(format!("zero pivot at unknown {}", self.block[k]));
+        if let Some(k) = self.diag.iter().position(|d| *d == 0.0 || !d.is_finite()) {
+            return Err(format!("zero pivot at unknown {}", self.diag_idx[k]));
         }
-        if let Some(k) = self.sink_diag.iter().position(bad) {
-            return Err(format!("zero pivot at unknown {}", self.sinks[k]));
-        }
-        for d in self.diag.iter_mut().chain(self.sink_diag.iter_mut()) {
+        for d in self.diag.iter_mut() {
             *d = 1.0 / *d;
         }
         let lu = DenseLu::factor(self.core.len(), self.dense.clone())
@@ -191,16 +173,9 @@ impl PartialFactor {
 
     /// Solve `M x = b` in place (after a successful [`PartialFactor::factor`]).
     pub fn solve(&self, b: &mut [f64]) {
-        match self.block_range.clone() {
-            Some(r) => b[r]
-                .iter_mut()
-                .zip(&self.diag)
-                .for_each(|(x, &inv)| *x *= inv),
-            None => {
-                for (&i, &inv) in self.block.iter().zip(&self.diag) {
-                    b[i] *= inv;
-                }
-            }
+        for (k, r) in &self.diag_runs {
+            let inv = &self.diag[*k..*k + r.len()];
+            b[r.clone()].iter_mut().zip(inv).for_each(|(x, &d)| *x *= d);
         }
         let mut z = self.scratch.borrow_mut();
         for (z, &g) in z.iter_mut().zip(&self.core) {
@@ -214,11 +189,6 @@ impl PartialFactor {
         }
         for (&g, &v) in self.core.iter().zip(z.iter()) {
             b[g] = v;
-        }
-        for (k, &g) in self.sinks.iter().enumerate() {
-            let (lo, hi) = (self.sink_ptr[k], self.sink_ptr[k + 1]);
-            let s = dot_at(&self.sink_vals[lo..hi], &self.sink_col[lo..hi], b);
-            b[g] = (b[g] - s) * self.sink_diag[k];
         }
     }
 }
@@ -267,5 +237,49 @@ mod tests {
             (b[1] - 2.0).abs() < 1e-15 && (b[0] - 0.5).abs() < 1e-15,
             "{b:?}"
         );
+    }
+
+    /// Sinks (read by no other row) keep only their diagonal: one solve
+    /// gives them from the old values of what they read, and iterating
+    /// `x += M^-1 (b - A x)` reaches the exact solution of `A x = b` one
+    /// iteration after the rest (here the rest is exact: two iterations).
+    #[test]
+    fn sinks_lag_one_iteration_and_converge_exactly() {
+        // Unknowns 0..5: core {0, 1} (reading each other), block {2} (no
+        // couplings), sinks {3, 4} reading the core and the block.
+        let pattern = [
+            (0, 0),
+            (0, 1),
+            (1, 0),
+            (1, 1),
+            (2, 2),
+            (3, 0),
+            (3, 2),
+            (3, 3),
+            (4, 1),
+            (4, 4),
+            (1, 2),
+        ];
+        let values = [3.0, 1.0, -1.0, 2.0, 5.0, 0.7, -1.3, 1.5, 2.2, -4.0, 0.4];
+        let mut f = PartialFactor::plan(5, &pattern, &[2]);
+        assert_eq!(f.core, [0, 1]);
+        assert_eq!(f.diag_idx, [2, 3, 4]);
+        f.factor(&values).unwrap();
+        let want = [1.0, -2.0, 0.5, 3.0, -0.25];
+        let (b, _) = products(5, &pattern, &values, &want);
+        let mut x = vec![0.0; 5];
+        for it in 0..2 {
+            let (ax, _) = products(5, &pattern, &values, &x);
+            let mut r: Vec<f64> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
+            f.solve(&mut r);
+            x.iter_mut().zip(&r).for_each(|(x, d)| *x += d);
+            if it == 0 {
+                // The core and the block are exact after one solve ...
+                assert_close(&x[..3], &want[..3], 1e-13, "first iterate");
+                // ... the sinks are not (they saw x = 0).
+                assert!((x[3] - want[3]).abs() > 1e-3 && (x[4] - want[4]).abs() > 1e-3);
+            }
+        }
+        assert_close(&x, &want, 1e-13, "second iterate");
     }
 }

@@ -84,7 +84,11 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
     /// Accepted steps since the Jacobian and since the factorisation.
     jac_age: usize,
     lu_age: usize,
-    lu: ReducedFactor,
+    /// The full Newton matrix's factors, planned when first needed (with a
+    /// partial matrix they may never be).
+    lu: Option<ReducedFactor>,
+    /// The Newton matrix's pattern (the system's, then the diagonal).
+    pattern: Vec<(usize, usize)>,
     /// The Newton matrix without the non-stiff block's couplings, with the
     /// block's `omega_max`; used while `c omega_max <= partial_rate`.
     partial: Option<(PartialFactor, f64)>,
@@ -170,8 +174,9 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             rate_est: 1.0,
             jac_age: 0,
             lu_age: 0,
-            lu: ReducedFactor::plan(n, &pattern),
+            lu: None,
             partial,
+            pattern,
             partial_rate,
             use_partial: false,
             force_full: false,
@@ -311,7 +316,11 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             }
             _ => {
                 self.use_partial = false;
-                self.lu.factor(&self.vals).is_ok()
+                let (n, pattern) = (self.n, &self.pattern);
+                self.lu
+                    .get_or_insert_with(|| ReducedFactor::plan(n, pattern))
+                    .factor(&self.vals)
+                    .is_ok()
             }
         };
         self.lu_c = if ok { c } else { f64::NAN };
@@ -331,7 +340,11 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     fn solve(&self, b: &mut [f64]) {
         match &self.partial {
             Some((pf, _)) if self.use_partial => pf.solve(b),
-            _ => self.lu.solve(b),
+            _ => self
+                .lu
+                .as_ref()
+                .expect("full factors exist once used")
+                .solve(b),
         }
     }
 
@@ -561,27 +574,21 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 if ok {
                     break (ok, it);
                 }
-                if self.use_partial {
-                    if !self.jac_current {
-                        // A stale Jacobian is the likelier cause (the gas
-                        // changes fast once the pellet moves): a fresh one,
-                        // still with the partial matrix.
-                        self.eval_jacobian(mode, t_new);
-                        if !self.refactor(c) {
-                            break (false, 0);
-                        }
-                        continue;
+                if self.jac_current && self.lu_c == c {
+                    // Modified Newton fails even with a fresh matrix: full
+                    // Newton (Jacobian at every iterate) before cutting h.
+                    // With the partial matrix the block contracts at its
+                    // bound, so a failure there is the rest's own
+                    // nonlinearity (the port law near equal pressures); the
+                    // full matrix is the last resort.
+                    let full = self.newton_full(mode, t_new, c);
+                    if full.0 || !self.use_partial {
+                        break full;
                     }
-                    // Not contracting without the block: the full matrix.
                     self.force_full = true;
                     if !self.refactor(c) {
                         break (false, 0);
                     }
-                    continue;
-                }
-                if self.jac_current && self.lu_c == c {
-                    // Modified Newton fails even with a fresh matrix: full
-                    // Newton (Jacobian at every iterate) before cutting h.
                     break self.newton_full(mode, t_new, c);
                 }
                 // Retry with a fresh Jacobian, factorised at this c.

@@ -253,6 +253,22 @@ impl DenseLu {
     /// Factorise the row-major `n x n` matrix `a`. Returns the column of a zero pivot.
     pub fn factor(n: usize, mut a: Vec<f64>) -> Result<Self, usize> {
         let mut piv = vec![0; n];
+        // Small sizes with the size known to the compiler (as the solve).
+        let fixed = match n {
+            2 => Some(Self::factor_fixed::<2>(&mut a, &mut piv)),
+            3 => Some(Self::factor_fixed::<3>(&mut a, &mut piv)),
+            4 => Some(Self::factor_fixed::<4>(&mut a, &mut piv)),
+            5 => Some(Self::factor_fixed::<5>(&mut a, &mut piv)),
+            6 => Some(Self::factor_fixed::<6>(&mut a, &mut piv)),
+            7 => Some(Self::factor_fixed::<7>(&mut a, &mut piv)),
+            8 => Some(Self::factor_fixed::<8>(&mut a, &mut piv)),
+            9 => Some(Self::factor_fixed::<9>(&mut a, &mut piv)),
+            10 => Some(Self::factor_fixed::<10>(&mut a, &mut piv)),
+            _ => None,
+        };
+        if let Some(r) = fixed {
+            return r.map(|()| Self { n, a, piv });
+        }
         for j in 0..n {
             let mut p = j;
             for i in j + 1..n {
@@ -279,6 +295,39 @@ impl DenseLu {
             }
         }
         Ok(Self { n, a, piv })
+    }
+
+    /// [`DenseLu::factor`] for `n == N`, the same operations in the same order.
+    #[inline(always)]
+    fn factor_fixed<const N: usize>(a: &mut [f64], piv: &mut [usize]) -> Result<(), usize> {
+        let a = &mut a[..N * N];
+        let piv = &mut piv[..N];
+        for j in 0..N {
+            let mut p = j;
+            for i in j + 1..N {
+                if a[i * N + j].abs() > a[p * N + j].abs() {
+                    p = i;
+                }
+            }
+            let d = a[p * N + j];
+            if d == 0.0 || !d.is_finite() {
+                return Err(j);
+            }
+            piv[j] = p;
+            if p != j {
+                for c in 0..N {
+                    a.swap(j * N + c, p * N + c);
+                }
+            }
+            for i in j + 1..N {
+                let l = a[i * N + j] / d;
+                a[i * N + j] = l;
+                for c in j + 1..N {
+                    a[i * N + c] -= l * a[j * N + c];
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Solve `A x = b` in place.

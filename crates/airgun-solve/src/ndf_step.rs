@@ -207,6 +207,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         &self.d[..self.n]
     }
 
+    #[inline(always)]
     fn rms(&self, v: &[f64]) -> f64 {
         let s: f64 = v
             .iter()
@@ -216,6 +217,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         (s / self.n as f64).sqrt()
     }
 
+    #[inline(always)]
     fn set_scale(&mut self, y: &[f64]) {
         for ((s, a), v) in self.scale.iter_mut().zip(&self.atol).zip(y) {
             *s = 1.0 / (a + self.rtol * v.abs());
@@ -275,6 +277,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     }
 
     /// Rescale the differences for a step-size change by `factor`.
+    #[inline(always)]
     fn change_d(&mut self, factor: f64) {
         let (n, order) = (self.n, self.order);
         let r = compute_r(order, factor);
@@ -337,6 +340,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     }
 
     /// Solve with the current factors.
+    #[inline(always)]
     fn solve(&self, b: &mut [f64]) {
         match &self.partial {
             Some((pf, _)) if self.use_partial => pf.solve(b),
@@ -373,6 +377,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     /// [`NEWTON_BACKTRACKS`] times: near equal port pressures the residual
     /// behaves like `sign(x) sqrt|x|`, on which full Newton steps jump from
     /// `x` to `-x` forever while the half step lands on the root.
+    #[inline(always)]
     fn newton(&mut self, mode: &S::Mode, t_new: f64, c: f64) -> (bool, usize) {
         self.y_new.copy_from_slice(&self.y_pred);
         self.corr.fill(0.0);
@@ -519,6 +524,25 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     /// is [`NdfCore::y`]. Fails with a message when the step size falls below
     /// 10 ulps of `t` or 1e-12 of `t_end`.
     pub fn step(&mut self, mode: &S::Mode, t: f64, t_end: f64) -> Result<f64, String> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.step_avx2(mode, t, t_end) };
+        }
+        self.step_impl(mode, t, t_end)
+    }
+
+    /// [`NdfCore::step`] with its vector loops compiled for AVX2 (4 lanes
+    /// instead of SSE2's 2; the same operations in the same order, so the
+    /// same results).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn step_avx2(&mut self, mode: &S::Mode, t: f64, t_end: f64) -> Result<f64, String> {
+        self.step_impl(mode, t, t_end)
+    }
+
+    #[inline(always)]
+    fn step_impl(&mut self, mode: &S::Mode, t: f64, t_end: f64) -> Result<f64, String> {
         let n = self.n;
         // Smallest step: 10 ulps of t, and never below 1e-12 of the span
         // (a step that small makes no progress a user could wait for).
@@ -692,6 +716,23 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     /// After an accepted step without event: choose the order and step size
     /// of the next step (once the order has been held for `order + 1` steps).
     pub fn adapt(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.adapt_avx2() };
+        }
+        self.adapt_impl()
+    }
+
+    /// [`NdfCore::adapt`] compiled for AVX2 (as [`NdfCore::step_avx2`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn adapt_avx2(&mut self) {
+        self.adapt_impl()
+    }
+
+    #[inline(always)]
+    fn adapt_impl(&mut self) {
         let (n, order) = (self.n, self.order);
         if self.n_equal_steps < order + 1 {
             return;

@@ -172,6 +172,7 @@ impl PartialFactor {
     }
 
     /// Solve `M x = b` in place (after a successful [`PartialFactor::factor`]).
+    #[inline(always)]
     pub fn solve(&self, b: &mut [f64]) {
         for (k, r) in &self.diag_runs {
             let inv = &self.diag[*k..*k + r.len()];

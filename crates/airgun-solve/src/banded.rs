@@ -401,6 +401,44 @@ impl DenseLu {
         }
     }
 
+    /// The inverse, written row-major into `inv` (`n x n`): the `n` unit
+    /// vectors solved together, row by row (the columns are independent, so
+    /// the substitutions run side by side instead of as one dependency chain
+    /// per right-hand side).
+    pub fn inverse_into(&self, inv: &mut [f64]) {
+        let n = self.n;
+        let x = &mut inv[..n * n];
+        x.fill(0.0);
+        // P: row j of the permuted identity holds a 1 in the column of the
+        // unknown that ends up in row j after the interchanges.
+        let mut perm: Vec<usize> = (0..n).collect();
+        for (j, &p) in self.piv.iter().enumerate() {
+            perm.swap(j, p);
+        }
+        for (j, &c) in perm.iter().enumerate() {
+            x[j * n + c] = 1.0;
+        }
+        // L y = P I (unit lower), then U x = y.
+        for i in 1..n {
+            let (done, rest) = x.split_at_mut(i * n);
+            let row = &mut rest[..n];
+            for (c, &l) in self.a[i * n..i * n + i].iter().enumerate() {
+                let src = &done[c * n..(c + 1) * n];
+                row.iter_mut().zip(src).for_each(|(r, &s)| *r -= l * s);
+            }
+        }
+        for i in (0..n).rev() {
+            let (head, done) = x.split_at_mut((i + 1) * n);
+            let row = &mut head[i * n..];
+            for (k, &u) in self.a[i * n + i + 1..(i + 1) * n].iter().enumerate() {
+                let src = &done[k * n..(k + 1) * n];
+                row.iter_mut().zip(src).for_each(|(r, &s)| *r -= u * s);
+            }
+            let d = 1.0 / self.a[i * n + i];
+            row.iter_mut().for_each(|r| *r *= d);
+        }
+    }
+
     /// Solve `A^T x = b` in place.
     pub fn solve_transpose(&self, b: &mut [f64]) {
         let n = self.n;
@@ -484,6 +522,25 @@ mod tests {
             d.solve_transpose(&mut bt);
             for i in 0..k {
                 assert!((b[i] - x[i]).abs() < 1e-9 && (bt[i] - x[i]).abs() < 1e-9);
+            }
+        }
+    }
+
+    /// The inverse times the matrix is the identity, for the unrolled sizes
+    /// and beyond, with pivoting exercised (small diagonal).
+    #[test]
+    fn dense_inverse_is_the_inverse() {
+        for k in 1..=12 {
+            let a = dense_band(k, k, k, 0x51ed_270b + k as u64);
+            let lu = DenseLu::factor(k, a.clone()).unwrap();
+            let mut inv = vec![f64::NAN; k * k];
+            lu.inverse_into(&mut inv);
+            for i in 0..k {
+                let row: Vec<f64> = (0..k)
+                    .map(|j| (0..k).map(|m| inv[i * k + m] * a[m * k + j]).sum())
+                    .collect();
+                let unit: Vec<f64> = (0..k).map(|j| f64::from(u8::from(i == j))).collect();
+                assert_close(&row, &unit, 1e-9, &format!("k={k} row {i} of inv A"));
             }
         }
     }

@@ -62,7 +62,11 @@ pub(crate) struct PartialFactor {
     core: Vec<usize>,
     dest: Vec<Dest>,
     dense: Vec<f64>,
-    lu: Option<DenseLu>,
+    /// Inverse of the dense core, row-major: a product per solve, whose rows
+    /// are independent (the triangular solves of its LU factors are one
+    /// chain of dependent operations, divisions included, and the core is
+    /// solved about thirteen times per factorisation).
+    core_inv: Vec<f64>,
     /// Core-row entries in block columns: (core position, global column).
     lower: Vec<(usize, usize)>,
     lower_vals: Vec<f64>,
@@ -134,7 +138,7 @@ impl PartialFactor {
             diag: vec![0.0; diag_idx.len()],
             diag_idx,
             dense: vec![0.0; nc * nc],
-            lu: None,
+            core_inv: vec![0.0; nc * nc],
             lower_vals: vec![0.0; lower.len()],
             lower,
             scratch: std::cell::RefCell::new(vec![0.0; nc]),
@@ -150,7 +154,6 @@ impl PartialFactor {
         self.diag.fill(0.0);
         self.dense.fill(0.0);
         self.lower_vals.fill(0.0);
-        self.lu = None;
         for (d, &v) in self.dest.iter().zip(values) {
             match *d {
                 Dest::Diag(p) => self.diag[p] += v,
@@ -167,7 +170,7 @@ impl PartialFactor {
         }
         let lu = DenseLu::factor(self.core.len(), self.dense.clone())
             .map_err(|j| format!("zero pivot at unknown {}", self.core[j]))?;
-        self.lu = Some(lu);
+        lu.inverse_into(&mut self.core_inv);
         Ok(())
     }
 
@@ -185,11 +188,11 @@ impl PartialFactor {
         for (&(r, c), &v) in self.lower.iter().zip(&self.lower_vals) {
             z[r] -= v * b[c];
         }
-        if let Some(lu) = &self.lu {
-            lu.solve(&mut z);
-        }
-        for (&g, &v) in self.core.iter().zip(z.iter()) {
-            b[g] = v;
+        let nc = self.core.len();
+        if nc > 0 {
+            for (&g, row) in self.core.iter().zip(self.core_inv.chunks_exact(nc)) {
+                b[g] = row.iter().zip(z.iter()).map(|(a, x)| a * x).sum();
+            }
         }
     }
 }

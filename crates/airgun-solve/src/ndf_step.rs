@@ -57,6 +57,29 @@ fn compute_r(order: usize, factor: f64) -> [[f64; 6]; 6] {
     r
 }
 
+/// Weighted RMS norm `sqrt(mean((v_i w_i)^2))` of `v` with weights `w`,
+/// summed in eight interleaved partial sums: independent additions that
+/// vector units run side by side, instead of one chain of dependent ones.
+#[inline(always)]
+fn wrms(v: &[f64], w: &[f64]) -> f64 {
+    let n = v.len();
+    let w = &w[..n];
+    let split = n - n % 8;
+    let mut acc = [0.0; 8];
+    for (a, b) in v[..split].chunks_exact(8).zip(w[..split].chunks_exact(8)) {
+        for k in 0..8 {
+            let x = a[k] * b[k];
+            acc[k] += x * x;
+        }
+    }
+    let mut s = (acc[0] + acc[4]) + (acc[1] + acc[5]) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for (a, b) in v[split..].iter().zip(&w[split..]) {
+        let x = a * b;
+        s += x * x;
+    }
+    (s / n as f64).sqrt()
+}
+
 /// The NDF/BDF stepper state.
 pub(crate) struct NdfCore<'a, S: HybridSystem> {
     sys: &'a S,
@@ -209,12 +232,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
 
     #[inline(always)]
     fn rms(&self, v: &[f64]) -> f64 {
-        let s: f64 = v
-            .iter()
-            .zip(&self.scale)
-            .map(|(x, w)| (x * w) * (x * w))
-            .sum();
-        (s / self.n as f64).sqrt()
+        wrms(v, &self.scale)
     }
 
     #[inline(always)]
@@ -636,15 +654,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             self.safety =
                 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
             let ec = self.error_const[order];
-            let err = {
-                let s: f64 = self
-                    .corr
-                    .iter()
-                    .zip(&self.scale)
-                    .map(|(d, w)| (ec * d * w).powi(2))
-                    .sum();
-                (s / n as f64).sqrt()
-            };
+            let err = ec.abs() * self.rms(&self.corr);
             let rejected_state = if err <= 1.0 {
                 self.sys.check(mode, t_new, &self.y_new).err()
             } else {
@@ -737,14 +747,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         if self.n_equal_steps < order + 1 {
             return;
         }
-        let norm_of = |row: usize, ec: f64| {
-            let s: f64 = self.d[row * n..(row + 1) * n]
-                .iter()
-                .zip(&self.scale)
-                .map(|(d, w)| (ec * d * w).powi(2))
-                .sum();
-            (s / n as f64).sqrt()
-        };
+        let norm_of = |row: usize, ec: f64| ec.abs() * self.rms(&self.d[row * n..(row + 1) * n]);
         let e_m = if order > 1 {
             norm_of(order, self.error_const[order - 1])
         } else {

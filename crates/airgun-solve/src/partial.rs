@@ -60,7 +60,13 @@ pub(crate) struct PartialFactor {
     /// `diag_idx`, range of unknowns).
     diag_runs: Vec<(usize, Range<usize>)>,
     core: Vec<usize>,
-    dest: Vec<Dest>,
+    /// Entries kept, as (entry, position) per destination: the diagonal of
+    /// block and sinks, the dense core, the core's block columns.
+    to_diag: Vec<(usize, usize)>,
+    to_core: Vec<(usize, usize)>,
+    to_lower: Vec<(usize, usize)>,
+    /// Number of entries of the planned pattern.
+    entries: usize,
     dense: Vec<f64>,
     /// Inverse of the dense core, row-major: a product per solve, whose rows
     /// are independent (the triangular solves of its LU factors are one
@@ -85,6 +91,14 @@ fn runs(idx: &[usize]) -> Vec<(usize, Range<usize>)> {
         }
     }
     out
+}
+
+/// The entries of `dest` that `pick` maps to a position, as (entry, position).
+fn kept(dest: &[Dest], pick: impl Fn(Dest) -> Option<usize>) -> Vec<(usize, usize)> {
+    dest.iter()
+        .enumerate()
+        .filter_map(|(e, &d)| pick(d).map(|p| (e, p)))
+        .collect()
 }
 
 impl PartialFactor {
@@ -143,24 +157,37 @@ impl PartialFactor {
             lower,
             scratch: std::cell::RefCell::new(vec![0.0; nc]),
             core,
-            dest,
+            to_diag: kept(&dest, |d| match d {
+                Dest::Diag(p) => Some(p),
+                _ => None,
+            }),
+            to_core: kept(&dest, |d| match d {
+                Dest::Core(p) => Some(p),
+                _ => None,
+            }),
+            to_lower: kept(&dest, |d| match d {
+                Dest::Lower(p) => Some(p),
+                _ => None,
+            }),
+            entries: dest.len(),
         }
     }
 
     /// Factorise from `values`, one per entry of the planned pattern
     /// (repeated entries add up).
     pub fn factor(&mut self, values: &[f64]) -> Result<(), String> {
-        assert_eq!(values.len(), self.dest.len(), "one value per entry");
+        assert_eq!(values.len(), self.entries, "one value per entry");
         self.diag.fill(0.0);
         self.dense.fill(0.0);
         self.lower_vals.fill(0.0);
-        for (d, &v) in self.dest.iter().zip(values) {
-            match *d {
-                Dest::Diag(p) => self.diag[p] += v,
-                Dest::Core(p) => self.dense[p] += v,
-                Dest::Lower(p) => self.lower_vals[p] += v,
-                Dest::Drop => {}
-            }
+        for &(e, p) in &self.to_diag {
+            self.diag[p] += values[e];
+        }
+        for &(e, p) in &self.to_core {
+            self.dense[p] += values[e];
+        }
+        for &(e, p) in &self.to_lower {
+            self.lower_vals[p] += values[e];
         }
         if let Some(k) = self.diag.iter().position(|d| *d == 0.0 || !d.is_finite()) {
             return Err(format!("zero pivot at unknown {}", self.diag_idx[k]));

@@ -329,7 +329,10 @@ impl Model {
     pub fn check_state(&self, mode: &Mode, t: f64, y: &[f64]) -> Result<()> {
         let l = self.layout;
         let c = &self.c;
-        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        // An OR over all components first (vectorises; no early exit), the
+        // position only when something is wrong.
+        if y.iter().fold(false, |bad, v| bad | !v.is_finite()) {
+            let i = y.iter().position(|v| !v.is_finite()).unwrap_or(0);
             return Err(ModelError::InvalidState {
                 t,
                 what: format!("state component {i} is {}", y[i]),

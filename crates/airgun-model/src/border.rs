@@ -288,6 +288,35 @@ impl Model {
         ]
     }
 
+    /// Chamber and breech pressure and temperature `[p_c (Pa), T_c (K), p_b
+    /// (Pa), T_b (K)]` at a state vector, as in [`Model::border_at`] but
+    /// without the port flow where the gas state does not need it (only the
+    /// breech kinetic-energy option, EQ 37-39, makes it depend on the flow).
+    pub fn gas_state_at(&self, mode: &Mode, y: &[f64]) -> [f64; 4] {
+        let c = &self.c;
+        if c.breech_ke {
+            let b = self.border_at(mode, y);
+            return [b.p_c, b.t_c, b.p_b, b.t_b];
+        }
+        let [_, x_n, _, m_c, u_c, m_b, e_b, x_b, _] = self.border_inputs(y);
+        let v_main = (-(x_n - c.x_s0) + (c.stroke + c.delta)) * c.a_p;
+        let vol_b = x_b * c.a_b + c.v_dead;
+        let (p_b, t_b) = (e_b * c.gm1 / vol_b, e_b / (m_b * c.cv));
+        let [p_c, t_c, _, _] = self.chamber_state(m_c, u_c, v_main, p_b, t_b);
+        [p_c, t_c, p_b, t_b]
+    }
+
+    /// Unsigned port Mach number (EQ 20) at chamber and breech pressures
+    /// `p_c`, `p_b` (Pa), as [`Model::gas_state_at`] gives them; 0 with the
+    /// chamber vented.
+    pub fn port_mach(&self, p_c: f64, p_b: f64) -> f64 {
+        if self.c.vented {
+            0.0
+        } else {
+            self.c.port.mach_number(p_c, p_b)
+        }
+    }
+
     /// Border evaluated at a state vector with `f64`.
     pub fn border_at(&self, mode: &Mode, y: &[f64]) -> Border<f64> {
         self.border(mode, &self.border_inputs(y))

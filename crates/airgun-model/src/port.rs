@@ -116,6 +116,16 @@ impl PortLaw {
         }
     }
 
+    /// Discharge Mach number (EQ 20, unsigned) for pressures `p_1`, `p_2` on
+    /// the two sides of the port: a function of their ratio alone, rising
+    /// with it until the port chokes (Mach 1).
+    pub fn mach_number(&self, p_1: f64, p_2: f64) -> f64 {
+        let gm = self.gamma;
+        let rd = (p_1.min(p_2) / p_1.max(p_2)).max(self.critical_ratio);
+        let m2 = 2.0 / (gm - 1.0) * (rd.powf(-(gm - 1.0) / gm) - 1.0);
+        m2.max(0.0).sqrt()
+    }
+
     /// Flow between chamber (`p_c, T_c`) and breech (`p_b, T_b`).
     pub fn flow<S: Scalar>(&self, p_c: S, t_c: S, p_b: S, t_b: S, cp: f64) -> PortFlow<S> {
         let forward = p_c.re() >= p_b.re();

@@ -554,20 +554,28 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
     let mut trace = Vec::new();
     let mut next_sample = 0.0;
     let mut last_mode = mode0;
+    // Largest pressure ratio across the port so far.
+    let mut port_ratio = 0.0;
     let observe = |t: f64, y: &[f64], m: &Mode| {
-        let b = model.border_at(m, y);
         if let Some(dt) = settings.sample_interval {
             if t >= next_sample || *m != last_mode {
                 next_sample = t + dt;
                 last_mode = *m;
-                trace.push(Sample::of(model, t, y, m, &b));
+                trace.push(Sample::of(model, t, y, m, &model.border_at(m, y)));
             }
         }
-        peaks.chamber_pressure.update(b.p_c, t);
-        peaks.chamber_temperature.update(b.t_c, t);
-        peaks.breech_pressure.update(b.p_b, t);
-        peaks.breech_temperature.update(b.t_b, t);
-        peaks.port_mach.update(b.flow.mach.abs(), t);
+        let [p_c, t_c, p_b, t_b] = model.gas_state_at(m, y);
+        peaks.chamber_pressure.update(p_c, t);
+        peaks.chamber_temperature.update(t_c, t);
+        peaks.breech_pressure.update(p_b, t);
+        peaks.breech_temperature.update(t_b, t);
+        // The port Mach number rises with the pressure ratio alone: it can
+        // only peak where the ratio does.
+        let ratio = p_c.max(p_b) / p_c.min(p_b);
+        if ratio > port_ratio {
+            port_ratio = ratio;
+            peaks.port_mach.update(model.port_mach(p_c, p_b), t);
+        }
     };
     let sys = Hybrid(model);
     let sol = match settings.integrator {

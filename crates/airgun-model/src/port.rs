@@ -67,20 +67,26 @@ impl PortLaw {
     /// `(sqrt(g(r)), r^a)` for `x = 1 - r` in `[0, 1)`, `a = (gamma-1)/gamma`,
     /// where `g(r) = phi(r) / (1 - r) = r^(2/gamma) (1 - r^a) / (1 - r)`.
     /// One power serves both factors: `r^(2/gamma) = r^2 / (r^a)^2`, so
-    /// `sqrt(g) = (r / r^a) sqrt((1 - r^a) / (1 - r))`; the last quotient is
-    /// a series in `x` near equal pressures.
+    /// `sqrt(g) = (r / r^a) sqrt(q)`, `q = (1 - r^a) / (1 - r)`. Near equal
+    /// pressures (`x < 1e-3`, most evaluations of a shot) no power at all:
+    /// the binomial series `q = a + c_1 x + ... + c_5 x^5`,
+    /// `c_k = c_(k-1) (k - a) / (k + 1)` (truncation below `x^6 < 1e-18`),
+    /// gives `r^a = 1 - x q` too.
     fn sqrt_g<S: Scalar>(&self, x: S) -> (S, S) {
         let gm = self.gamma;
         let a = (gm - 1.0) / gm;
         let r = -x + 1.0;
-        let ra = r.powf(a);
-        let q = if x.re() < 1e-3 {
+        let (ra, q) = if x.re() < 1e-3 {
             let c1 = a * (1.0 - a) / 2.0;
             let c2 = c1 * (2.0 - a) / 3.0;
             let c3 = c2 * (3.0 - a) / 4.0;
-            ((x * c3 + c2) * x + c1) * x + a
+            let c4 = c3 * (4.0 - a) / 5.0;
+            let c5 = c4 * (5.0 - a) / 6.0;
+            let q = ((((x * c5 + c4) * x + c3) * x + c2) * x + c1) * x + a;
+            (-(x * q) + 1.0, q)
         } else {
-            (-ra + 1.0) / x
+            let ra = r.powf(a);
+            (ra, (-ra + 1.0) / x)
         };
         (r / ra * q.sqrt(), ra)
     }
@@ -188,6 +194,31 @@ mod tests {
         ] {
             let f = law.flow(pu, tu, pl, 300.0, 1004.0);
             assert_relative_eq!(f.mass_flow, paper_flux(pu, tu, pl), max_relative = 1e-12);
+        }
+    }
+
+    /// Near equal pressures the law uses its series (`x < 1e-3`): on both
+    /// sides of the switch it matches the paper's chain, whose own
+    /// cancellation (`(p_u/p_d)^a - 1`) limits the comparison to about
+    /// `1e-16 / x`.
+    #[test]
+    fn near_equal_pressures_the_series_matches_paper_chain() {
+        let law = PortLaw::new(G, R, 1.0, 0.0);
+        let (pu, tu) = (2.0e6, 600.0);
+        for x in [1e-6, 1e-5, 1e-4, 9.99e-4, 1.001e-3, 3e-3] {
+            let pl = pu * (1.0 - x);
+            let f = law.flow(pu, tu, pl, 300.0, 1004.0);
+            assert_relative_eq!(
+                f.mass_flow,
+                paper_flux(pu, tu, pl),
+                max_relative = 1e-13 / x
+            );
+            // The discharge temperature (EQ 21) from the same power.
+            assert_relative_eq!(
+                f.t_d,
+                tu * (pl / pu).powf((G - 1.0) / G),
+                max_relative = 1e-14
+            );
         }
     }
 

@@ -57,6 +57,28 @@ fn compute_r(order: usize, factor: f64) -> [[f64; 6]; 6] {
     r
 }
 
+/// The predictor `y = sum_{j <= K} D_j` and `psi = sum_{1 <= j <= K} g_j D_j`
+/// (row-major differences `d`, `n = y.len()` components) in one pass: each
+/// component read once from each row and written once, the sums in the
+/// order of `j` (as row-by-row accumulation would do them).
+#[inline(always)]
+fn predict<const K: usize>(d: &[f64], g: &[f64; MAX_ORDER + 1], y: &mut [f64], psi: &mut [f64]) {
+    let n = y.len();
+    let psi = &mut psi[..n];
+    let row = |j: usize| &d[j.min(K) * n..j.min(K) * n + n];
+    let (r0, r1, r2, r3, r4, r5) = (row(0), row(1), row(2), row(3), row(4), row(5));
+    for i in 0..n {
+        let mut p = r0[i];
+        let mut s = 0.0;
+        for (j, r) in [r1, r2, r3, r4, r5].iter().enumerate().take(K) {
+            p += r[i];
+            s += g[j + 1] * r[i];
+        }
+        y[i] = p;
+        psi[i] = s;
+    }
+}
+
 /// Weighted RMS norm `sqrt(mean((v_i w_i)^2))` of `v` with weights `w`,
 /// summed in eight interleaved partial sums: independent additions that
 /// vector units run side by side, instead of one chain of dependent ones.
@@ -585,19 +607,17 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             }
             let h = t_new - t;
             let order = self.order;
-            self.y_pred.copy_from_slice(&self.d[..n]);
-            self.psi.fill(0.0);
+            let mut g = [0.0; MAX_ORDER + 1];
             for j in 1..=order {
-                let g = self.gamma[j] / self.alpha[order];
-                for ((p, s), &x) in self
-                    .y_pred
-                    .iter_mut()
-                    .zip(self.psi.iter_mut())
-                    .zip(&self.d[j * n..(j + 1) * n])
-                {
-                    *p += x;
-                    *s += g * x;
-                }
+                g[j] = self.gamma[j] / self.alpha[order];
+            }
+            let (d, y, psi) = (&self.d, &mut self.y_pred, &mut self.psi);
+            match order {
+                1 => predict::<1>(d, &g, y, psi),
+                2 => predict::<2>(d, &g, y, psi),
+                3 => predict::<3>(d, &g, y, psi),
+                4 => predict::<4>(d, &g, y, psi),
+                _ => predict::<5>(d, &g, y, psi),
             }
             let c = h / self.alpha[order];
             let (converged, iters) = loop {

@@ -1,7 +1,8 @@
 //! Fire the 40-element benchmark shot repeatedly in one process, for
 //! profilers: `cargo run --release -p airgun-benches --example profile_shot
 //! -- [runs] [rtol] [bdf|ndf|partitioned] [atol]` (defaults 500 runs, rtol =
-//! 1e-5, atol = rtol, diffsol's BDF) prints the median integration wall time.
+//! 1e-5, atol = rtol, diffsol's BDF) prints the median integration wall time
+//! and that of the whole shot (`fire`, as the criterion benches time it).
 
 use airgun::Integrator;
 use airgun_benches::{benchmark_model, shoot};
@@ -24,15 +25,24 @@ fn main() {
         | Integrator::Adaptive { atol: a, .. } => *a = atol,
         Integrator::Euler { .. } => {}
     }
+    let mut whole = Vec::with_capacity(runs);
     let mut t: Vec<f64> = (0..runs)
-        .map(|_| shoot(&m, &integ).stats.wall_time_s)
+        .map(|_| {
+            let start = std::time::Instant::now();
+            let s = shoot(&m, &integ).stats.wall_time_s;
+            whole.push(start.elapsed().as_secs_f64());
+            s
+        })
         .collect();
     t.sort_by(f64::total_cmp);
+    whole.sort_by(f64::total_cmp);
     let s = shoot(&m, &integ);
     println!(
-        "median {:.3} ms (min {:.3}) over {runs} runs; v = {:.6} m/s, closure {:+.3e} J, {} steps",
+        "median {:.3} ms (min {:.3}; whole shot {:.3}, min {:.3}) over {runs} runs; v = {:.6} m/s, closure {:+.3e} J, {} steps",
         t[runs / 2] * 1e3,
         t[0] * 1e3,
+        whole[runs / 2] * 1e3,
+        whole[0] * 1e3,
         s.muzzle_velocity,
         s.energy.closure,
         s.stats.steps

@@ -790,7 +790,10 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             );
         let factor = MAX_FACTOR.min(self.safety * fmax);
         if best == 1 && (1.0..KEEP_STEP_BELOW).contains(&factor) {
-            // Not worth a change of the history; look again next step.
+            // Not worth a change of the history; look again after another
+            // `order + 1` steps, as after a change (SciPy's `BDF` changes
+            // every time, CVODE waits `q + 1` steps between order decisions).
+            self.n_equal_steps = 0;
             return;
         }
         self.order = order + best - 1;

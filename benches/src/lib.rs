@@ -28,7 +28,7 @@ pub fn adaptive(
 }
 
 /// The best integrator at 1e-6 relative accuracy in muzzle velocity (40
-/// elements): the native NDF at rtol = atol = 1e-7 (4.7e-7 relative error;
+/// elements): the native NDF at rtol = atol = 1e-7 (2.7e-7 relative error;
 /// the loosest decade that reaches 1e-6, `paper/NUMERICS.md` section 2).
 pub fn best_at_1e6() -> Integrator {
     Integrator::ndf(1e-7)
@@ -40,17 +40,17 @@ pub fn diffsol_bdf_at_1e6() -> Integrator {
     adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-7)
 }
 
-/// Euler at the step whose budget closure matches the paper's 0.0033 J.
 /// The partitioned scheme at its 1e-6 setting (rtol = atol = 1e-6: 9.9e-7
 /// relative error at 40 elements, `paper/NUMERICS.md` section 5).
 pub fn partitioned_at_1e6() -> Integrator {
     Integrator::partitioned(1e-6)
 }
 
+/// Euler at the step whose budget closure matches the paper's 0.0033 J, s.
 pub const EULER_PAPER_DT: f64 = 2.4e-8;
 
 /// The fastest adaptive run whose closure is at or below the paper's
-/// 0.0033 J: the native NDF at rtol = atol = 1e-5 (closure -1.3e-3 J).
+/// 0.0033 J: the native NDF at rtol = atol = 1e-5 (closure -9.1e-4 J).
 pub fn adaptive_at_paper_closure() -> Integrator {
     Integrator::ndf(1e-5)
 }

@@ -19,7 +19,9 @@
 //!   on plain slices with [`BorderedFactor`] for the Newton matrix, the
 //!   same method as diffsol's BDF without the generic layers around it; while
 //!   its steps are short against a [`NonStiffBlock`]'s period, the Newton
-//!   matrix leaves that block's couplings out.
+//!   matrix leaves that block's couplings out. Where the CPU has AVX2 its
+//!   step runs a second compilation of the same code with 4-lane vector
+//!   loops (chosen at run time; the same operations, the same results).
 //!
 //! * [`partitioned`]: velocity Verlet for a mechanical chain, an L-stable
 //!   SDIRK2 for the small stiff remainder, error control that can leave the

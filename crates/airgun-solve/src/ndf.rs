@@ -60,9 +60,11 @@ pub struct NdfSettings {
     /// Newton matrix; `omega_max` from [`HybridSystem::non_stiff_block`]) at
     /// which the Newton matrix leaves out the non-stiff block's couplings
     /// (modified Newton then contracts at about this rate on the block, and
-    /// each solve skips the block's banded elimination); 0 disables. A
-    /// corrector that does not converge with the partial matrix is retried
-    /// with the full one. Default 0.25.
+    /// each solve skips the block's banded elimination; the sinks, read by
+    /// no other row, keep only their diagonal too); 0 disables. A corrector
+    /// that does not converge with the partial matrix is retried with a
+    /// fresh Jacobian, then with full Newton (Jacobian at every iterate) on
+    /// the partial matrix, and only then with the full matrix. Default 0.25.
     pub non_stiff_rate: f64,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,

@@ -536,9 +536,11 @@ fn ndf_section(w: &mut String, s: &Study) {
          with the contraction rate carried over; when modified Newton fails with a fresh matrix \
          (near equal port pressures the corrector meets the kink of the regularised square \
          root), full Newton is tried before the step is cut; while `c omega_max <= 0.25` the \
-         Newton matrix leaves the spring interior out (`NdfSettings::non_stiff_rate`: that block \
-         by its diagonal, piston, gas and pellet densely, the full matrix again for a corrector \
-         that does not converge); a state the model rejects is a \
+         Newton matrix leaves the spring interior's couplings out (`NdfSettings::non_stiff_rate`: \
+         that block and the ledger quadratures by their diagonal, piston, gas and pellet densely; \
+         a corrector that does not converge gets a fresh Jacobian, then full Newton with that \
+         matrix, the full matrix only last); the vector loops run 4 lanes wide where the CPU has \
+         AVX2 (chosen at run time, same results); a state the model rejects is a \
          rejected step, not an error; events are located on the step's interpolating \
          polynomial. Side by side with diffsol's BDF on the bordered solver, same tolerances \
          (rtol = atol):\n"

@@ -52,6 +52,7 @@ mod error;
 mod euler;
 mod jac_matrix;
 mod ndf;
+mod ndf_kernels;
 mod ndf_step;
 mod partial;
 mod partitioned;

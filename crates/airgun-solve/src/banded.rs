@@ -251,23 +251,43 @@ pub struct DenseLu {
 
 impl DenseLu {
     /// Factorise the row-major `n x n` matrix `a`. Returns the column of a zero pivot.
-    pub fn factor(n: usize, mut a: Vec<f64>) -> Result<Self, usize> {
-        let mut piv = vec![0; n];
+    pub fn factor(n: usize, a: Vec<f64>) -> Result<Self, usize> {
+        let mut lu = Self {
+            n,
+            a,
+            piv: vec![0; n],
+        };
+        lu.factor_in_place()?;
+        Ok(lu)
+    }
+
+    /// Factorise the row-major `n x n` matrix `a` into `self`, reusing its
+    /// storage. Returns the column of a zero pivot.
+    pub fn refactor(&mut self, n: usize, a: &[f64]) -> Result<(), usize> {
+        self.n = n;
+        self.a.clear();
+        self.a.extend_from_slice(&a[..n * n]);
+        self.piv.resize(n, 0);
+        self.factor_in_place()
+    }
+
+    fn factor_in_place(&mut self) -> Result<(), usize> {
+        let (n, a, piv) = (self.n, &mut self.a, &mut self.piv);
         // Small sizes with the size known to the compiler (as the solve).
         let fixed = match n {
-            2 => Some(Self::factor_fixed::<2>(&mut a, &mut piv)),
-            3 => Some(Self::factor_fixed::<3>(&mut a, &mut piv)),
-            4 => Some(Self::factor_fixed::<4>(&mut a, &mut piv)),
-            5 => Some(Self::factor_fixed::<5>(&mut a, &mut piv)),
-            6 => Some(Self::factor_fixed::<6>(&mut a, &mut piv)),
-            7 => Some(Self::factor_fixed::<7>(&mut a, &mut piv)),
-            8 => Some(Self::factor_fixed::<8>(&mut a, &mut piv)),
-            9 => Some(Self::factor_fixed::<9>(&mut a, &mut piv)),
-            10 => Some(Self::factor_fixed::<10>(&mut a, &mut piv)),
+            2 => Some(Self::factor_fixed::<2>(a, piv)),
+            3 => Some(Self::factor_fixed::<3>(a, piv)),
+            4 => Some(Self::factor_fixed::<4>(a, piv)),
+            5 => Some(Self::factor_fixed::<5>(a, piv)),
+            6 => Some(Self::factor_fixed::<6>(a, piv)),
+            7 => Some(Self::factor_fixed::<7>(a, piv)),
+            8 => Some(Self::factor_fixed::<8>(a, piv)),
+            9 => Some(Self::factor_fixed::<9>(a, piv)),
+            10 => Some(Self::factor_fixed::<10>(a, piv)),
             _ => None,
         };
         if let Some(r) = fixed {
-            return r.map(|()| Self { n, a, piv });
+            return r;
         }
         for j in 0..n {
             let mut p = j;
@@ -294,7 +314,7 @@ impl DenseLu {
                 }
             }
         }
-        Ok(Self { n, a, piv })
+        Ok(())
     }
 
     /// [`DenseLu::factor`] for `n == N`, the same operations in the same order.

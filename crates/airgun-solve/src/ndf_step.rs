@@ -430,17 +430,13 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             {
                 break;
             }
-            for (((y, cr), l), &d) in self
-                .y_new
-                .iter_mut()
-                .zip(self.corr.iter_mut())
-                .zip(last.iter_mut())
-                .zip(&dy)
-            {
+            for ((y, cr), &d) in self.y_new.iter_mut().zip(self.corr.iter_mut()).zip(&dy) {
                 *y += d;
                 *cr += d;
-                *l = d;
             }
+            // Keep the increment for a backtrack; the next residual
+            // overwrites the other buffer.
+            std::mem::swap(&mut dy, &mut last);
             if rate.is_finite() {
                 self.rate_est = rate.max(0.3 * self.rate_est);
             }

@@ -73,6 +73,8 @@ pub(crate) struct PartialFactor {
     /// chain of dependent operations, divisions included, and the core is
     /// solved about thirteen times per factorisation).
     core_inv: Vec<f64>,
+    /// The core's LU factors (storage reused between factorisations).
+    lu: DenseLu,
     /// Core-row entries in block columns: (core position, global column).
     lower: Vec<(usize, usize)>,
     lower_vals: Vec<f64>,
@@ -153,6 +155,7 @@ impl PartialFactor {
             diag_idx,
             dense: vec![0.0; nc * nc],
             core_inv: vec![0.0; nc * nc],
+            lu: DenseLu::default(),
             lower_vals: vec![0.0; lower.len()],
             lower,
             scratch: std::cell::RefCell::new(vec![0.0; nc]),
@@ -195,9 +198,11 @@ impl PartialFactor {
         for d in self.diag.iter_mut() {
             *d = 1.0 / *d;
         }
-        let lu = DenseLu::factor(self.core.len(), self.dense.clone())
-            .map_err(|j| format!("zero pivot at unknown {}", self.core[j]))?;
-        lu.inverse_into(&mut self.core_inv);
+        let core = &self.core;
+        self.lu
+            .refactor(core.len(), &self.dense)
+            .map_err(|j| format!("zero pivot at unknown {}", core[j]))?;
+        self.lu.inverse_into(&mut self.core_inv);
         Ok(())
     }
 

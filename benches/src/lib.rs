@@ -40,8 +40,10 @@ pub fn diffsol_bdf_at_1e6() -> Integrator {
     adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-7)
 }
 
-/// The partitioned scheme at its 1e-6 setting (rtol = atol = 1e-6: 9.9e-7
-/// relative error at 40 elements, `paper/NUMERICS.md` section 5).
+/// The partitioned scheme at rtol = atol = 1e-6, the setting of its cost
+/// growth in `paper/NUMERICS.md` section 5 (at 40 elements its error there
+/// scatters around 1e-6: 2.3e-6 now, 9.9e-7 before the port law's series
+/// changed the last digits of the right-hand side; 5.9e-7 at 7e-7).
 pub fn partitioned_at_1e6() -> Integrator {
     Integrator::partitioned(1e-6)
 }

@@ -52,9 +52,12 @@ pub fn partitioned_at_1e6() -> Integrator {
 pub const EULER_PAPER_DT: f64 = 2.4e-8;
 
 /// The fastest adaptive run whose closure is at or below the paper's
-/// 0.0033 J: the native NDF at rtol = atol = 1e-5 (closure -9.1e-4 J).
+/// 0.0033 J: the native NDF at rtol = atol = 1e-6 (closure -4.6e-4 J, muzzle
+/// velocity 3.0e-6 from the converged value). At 1e-5 (closure -9.1e-4 J)
+/// it is slower, 423 steps against 544: its longer steps leave the range of
+/// the partial Newton matrix more often (`paper/NUMERICS.md` section 2).
 pub fn adaptive_at_paper_closure() -> Integrator {
-    Integrator::ndf(1e-5)
+    Integrator::ndf(1e-6)
 }
 
 /// diffsol's BDF at the paper's closure (rtol 1e-7, atol 1e-4: +2.9e-3 J).

@@ -95,6 +95,31 @@ impl Model {
         v * c.guide_node / (v * v + c.fric_w * c.fric_w).sqrt()
     }
 
+    /// Gas volume of the chamber ahead of the piston (seal cavity included,
+    /// channel excluded), m^3, at piston-node position `x_n`:
+    /// `(L + delta - x_p) A_p`, `x_p = x_n - x_s0`.
+    #[inline(always)]
+    fn swept_volume<S: Scalar>(&self, x_n: S) -> S {
+        let c = &self.c;
+        (-(x_n - c.x_s0) + (c.stroke + c.delta)) * c.a_p
+    }
+
+    /// Volume behind the pellet, m^3, at pellet travel `x_b`: `x_b A_b + V_dead`.
+    #[inline(always)]
+    fn breech_volume<S: Scalar>(&self, x_b: S) -> S {
+        let c = &self.c;
+        x_b * c.a_b + c.v_dead
+    }
+
+    /// Breech pressure (Pa) and temperature (K) of internal energy `u_b` (J)
+    /// and mass `m_b` (kg) in volume `vol_b` (m^3): `p = (gamma - 1) U / V`,
+    /// `T = U / (m c_v)`.
+    #[inline(always)]
+    fn breech_gas<S: Scalar>(&self, u_b: S, m_b: S, vol_b: S) -> (S, S) {
+        let c = &self.c;
+        (u_b * c.gm1 / vol_b, u_b / (m_b * c.cv))
+    }
+
     /// Chamber pressure, temperature and the internal energies of swept volume
     /// and channel (section 5.0, both approximations).
     fn chamber_state<S: Scalar>(&self, m_c: S, u_c: S, v_main: S, p_b: S, t_b: S) -> [S; 4] {
@@ -148,9 +173,9 @@ impl Model {
         let [x_prev, x_n, v_n, m_c, u_c, m_b, e_b, x_b, v_b] = *z;
         let zero = S::cst(0.0);
         let x_p = x_n - c.x_s0;
-        let v_main = (-x_p + (c.stroke + c.delta)) * c.a_p;
-        let vol_b = x_b * c.a_b + c.v_dead;
-        let breech = |u_b: S| (u_b * c.gm1 / vol_b, u_b / (m_b * c.cv));
+        let v_main = self.swept_volume(x_n);
+        let vol_b = self.breech_volume(x_b);
+        let breech = |u_b: S| self.breech_gas(u_b, m_b, vol_b);
         let flow_of = |p_b: S, t_b: S| {
             let ch = self.chamber_state(m_c, u_c, v_main, p_b, t_b);
             let flow = if c.vented {
@@ -299,9 +324,8 @@ impl Model {
             return [b.p_c, b.t_c, b.p_b, b.t_b];
         }
         let [_, x_n, _, m_c, u_c, m_b, e_b, x_b, _] = self.border_inputs(y);
-        let v_main = (-(x_n - c.x_s0) + (c.stroke + c.delta)) * c.a_p;
-        let vol_b = x_b * c.a_b + c.v_dead;
-        let (p_b, t_b) = (e_b * c.gm1 / vol_b, e_b / (m_b * c.cv));
+        let v_main = self.swept_volume(x_n);
+        let (p_b, t_b) = self.breech_gas(e_b, m_b, self.breech_volume(x_b));
         let [p_c, t_c, _, _] = self.chamber_state(m_c, u_c, v_main, p_b, t_b);
         [p_c, t_c, p_b, t_b]
     }

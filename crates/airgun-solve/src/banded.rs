@@ -241,6 +241,41 @@ impl BandLu {
     }
 }
 
+/// LU with partial pivoting of the row-major `n x n` matrix `a` in place
+/// (unit lower factor below the diagonal), the interchanges in `piv`.
+/// Returns the column of a zero pivot. Inlined, so that callers passing a
+/// constant `n` get a copy unrolled for it.
+#[inline(always)]
+fn lu_in_place(n: usize, a: &mut [f64], piv: &mut [usize]) -> Result<(), usize> {
+    let (a, piv) = (&mut a[..n * n], &mut piv[..n]);
+    for j in 0..n {
+        let mut p = j;
+        for i in j + 1..n {
+            if a[i * n + j].abs() > a[p * n + j].abs() {
+                p = i;
+            }
+        }
+        let d = a[p * n + j];
+        if d == 0.0 || !d.is_finite() {
+            return Err(j);
+        }
+        piv[j] = p;
+        if p != j {
+            for c in 0..n {
+                a.swap(j * n + c, p * n + c);
+            }
+        }
+        for i in j + 1..n {
+            let l = a[i * n + j] / d;
+            a[i * n + j] = l;
+            for c in j + 1..n {
+                a[i * n + c] -= l * a[j * n + c];
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Dense LU with partial pivoting for the small Schur complement (row-major).
 #[derive(Clone, Debug, Default)]
 pub struct DenseLu {
@@ -272,132 +307,31 @@ impl DenseLu {
     }
 
     fn factor_in_place(&mut self) -> Result<(), usize> {
-        let (n, a, piv) = (self.n, &mut self.a, &mut self.piv);
-        // Small sizes with the size known to the compiler (as the solve).
-        let fixed = match n {
-            2 => Some(Self::factor_fixed::<2>(a, piv)),
-            3 => Some(Self::factor_fixed::<3>(a, piv)),
-            4 => Some(Self::factor_fixed::<4>(a, piv)),
-            5 => Some(Self::factor_fixed::<5>(a, piv)),
-            6 => Some(Self::factor_fixed::<6>(a, piv)),
-            7 => Some(Self::factor_fixed::<7>(a, piv)),
-            8 => Some(Self::factor_fixed::<8>(a, piv)),
-            9 => Some(Self::factor_fixed::<9>(a, piv)),
-            10 => Some(Self::factor_fixed::<10>(a, piv)),
-            _ => None,
-        };
-        if let Some(r) = fixed {
-            return r;
+        let n = self.n;
+        let (a, piv) = (&mut self.a[..n * n], &mut self.piv[..n]);
+        // Small sizes (the partial Newton matrix's core, factorised every
+        // few steps) with the size a constant for the compiler: unrolled,
+        // without index checks.
+        match n {
+            2 => lu_in_place(2, a, piv),
+            3 => lu_in_place(3, a, piv),
+            4 => lu_in_place(4, a, piv),
+            5 => lu_in_place(5, a, piv),
+            6 => lu_in_place(6, a, piv),
+            7 => lu_in_place(7, a, piv),
+            8 => lu_in_place(8, a, piv),
+            9 => lu_in_place(9, a, piv),
+            10 => lu_in_place(10, a, piv),
+            _ => lu_in_place(n, a, piv),
         }
-        for j in 0..n {
-            let mut p = j;
-            for i in j + 1..n {
-                if a[i * n + j].abs() > a[p * n + j].abs() {
-                    p = i;
-                }
-            }
-            let d = a[p * n + j];
-            if d == 0.0 || !d.is_finite() {
-                return Err(j);
-            }
-            piv[j] = p;
-            if p != j {
-                for c in 0..n {
-                    a.swap(j * n + c, p * n + c);
-                }
-            }
-            for i in j + 1..n {
-                let l = a[i * n + j] / d;
-                a[i * n + j] = l;
-                for c in j + 1..n {
-                    a[i * n + c] -= l * a[j * n + c];
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// [`DenseLu::factor`] for `n == N`, the same operations in the same order.
-    #[inline(always)]
-    fn factor_fixed<const N: usize>(a: &mut [f64], piv: &mut [usize]) -> Result<(), usize> {
-        let a = &mut a[..N * N];
-        let piv = &mut piv[..N];
-        for j in 0..N {
-            let mut p = j;
-            for i in j + 1..N {
-                if a[i * N + j].abs() > a[p * N + j].abs() {
-                    p = i;
-                }
-            }
-            let d = a[p * N + j];
-            if d == 0.0 || !d.is_finite() {
-                return Err(j);
-            }
-            piv[j] = p;
-            if p != j {
-                for c in 0..N {
-                    a.swap(j * N + c, p * N + c);
-                }
-            }
-            for i in j + 1..N {
-                let l = a[i * N + j] / d;
-                a[i * N + j] = l;
-                for c in j + 1..N {
-                    a[i * N + c] -= l * a[j * N + c];
-                }
-            }
-        }
-        Ok(())
     }
 
     /// Solve `A x = b` in place.
     pub fn solve(&self, b: &mut [f64]) {
-        // Small sizes (the partial Newton matrix's core, solved thousands of
-        // times per shot) with the size known to the compiler: unrolled,
-        // without index checks.
-        match self.n {
-            0 => {}
-            1 => b[0] /= self.a[0],
-            2 => self.solve_fixed::<2>(b),
-            3 => self.solve_fixed::<3>(b),
-            4 => self.solve_fixed::<4>(b),
-            5 => self.solve_fixed::<5>(b),
-            6 => self.solve_fixed::<6>(b),
-            7 => self.solve_fixed::<7>(b),
-            8 => self.solve_fixed::<8>(b),
-            9 => self.solve_fixed::<9>(b),
-            10 => self.solve_fixed::<10>(b),
-            _ => self.solve_any(b),
-        }
-    }
-
-    /// [`DenseLu::solve`] for `n == N`, the same operations in the same order.
-    #[inline(always)]
-    fn solve_fixed<const N: usize>(&self, b: &mut [f64]) {
-        let a = &self.a[..N * N];
-        let piv = &self.piv[..N];
-        let b = &mut b[..N];
-        for j in 0..N {
-            b.swap(j, piv[j]);
-        }
-        for i in 1..N {
-            let mut s = b[i];
-            for c in 0..i {
-                s -= a[i * N + c] * b[c];
-            }
-            b[i] = s;
-        }
-        for i in (0..N).rev() {
-            let mut s = b[i];
-            for c in i + 1..N {
-                s -= a[i * N + c] * b[c];
-            }
-            b[i] = s / a[i * N + i];
-        }
-    }
-
-    fn solve_any(&self, b: &mut [f64]) {
         let n = self.n;
+        if n == 0 {
+            return;
+        }
         let b = &mut b[..n];
         for (j, &p) in self.piv.iter().enumerate() {
             b.swap(j, p);
@@ -429,14 +363,16 @@ impl DenseLu {
         let n = self.n;
         let x = &mut inv[..n * n];
         x.fill(0.0);
-        // P: row j of the permuted identity holds a 1 in the column of the
-        // unknown that ends up in row j after the interchanges.
-        let mut perm: Vec<usize> = (0..n).collect();
-        for (j, &p) in self.piv.iter().enumerate() {
-            perm.swap(j, p);
+        // P I: the identity with the factorisation's row interchanges.
+        for j in 0..n {
+            x[j * n + j] = 1.0;
         }
-        for (j, &c) in perm.iter().enumerate() {
-            x[j * n + c] = 1.0;
+        for (j, &p) in self.piv.iter().enumerate() {
+            if p != j {
+                for c in 0..n {
+                    x.swap(j * n + c, p * n + c);
+                }
+            }
         }
         // L y = P I (unit lower), then U x = y.
         for i in 1..n {

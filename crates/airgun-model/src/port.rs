@@ -128,7 +128,13 @@ impl PortLaw {
     pub fn mach_number(&self, p_1: f64, p_2: f64) -> f64 {
         let gm = self.gamma;
         let rd = (p_1.min(p_2) / p_1.max(p_2)).max(self.critical_ratio);
-        let m2 = 2.0 / (gm - 1.0) * (rd.powf(-(gm - 1.0) / gm) - 1.0);
+        self.mach_of(rd.powf((gm - 1.0) / gm))
+    }
+
+    /// Unsigned discharge Mach number from `r_d^a` (EQ 20):
+    /// `M^2 = 2 / (gamma - 1) (r_d^-a - 1)`.
+    fn mach_of(&self, rda: f64) -> f64 {
+        let m2 = 2.0 / (self.gamma - 1.0) * (1.0 / rda - 1.0);
         m2.max(0.0).sqrt()
     }
 
@@ -154,13 +160,12 @@ impl PortLaw {
         let p_d = pu * rd;
         // EQ 21 and EQ 20 with `r_d^a`.
         let t_d = tu * rda;
-        let m2 = 2.0 / (gm - 1.0) * (1.0 / rda.re() - 1.0);
         PortFlow {
             mass_flow,
             energy_flow: mass_flow * tu * cp,
             p_d,
             t_d,
-            mach: sign * m2.max(0.0).sqrt(),
+            mach: sign * self.mach_of(rda.re()),
         }
     }
 }

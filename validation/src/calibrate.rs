@@ -16,8 +16,8 @@ pub const COEFFICIENT_MAX: f64 = 4.0;
 /// zero if the pellet stops in the barrel.
 pub fn muzzle_velocity(setup: &Setup, mu: f64, length: f64) -> Result<f64> {
     let mut s = setup.clone();
-    s.set(&format!("pellet.skirt_friction={mu}"))?;
-    s.set(&format!("barrel.length_m={length}"))?;
+    s.set_number("pellet.skirt_friction", mu)?;
+    s.set_number("barrel.length_m", length)?;
     let model = s.model()?;
     let settings = ShotSettings {
         integrator: Integrator::default(),

@@ -80,14 +80,24 @@ fn num(s: &str, file: &str) -> f64 {
         .unwrap_or_else(|_| panic!("{file}: `{s}` is not a number"))
 }
 
+/// Table 2, as measured rows in the format of `airgun fit --data`.
+pub fn table2_rows() -> Vec<airgun_fit::MeasuredShot> {
+    airgun_fit::data::parse("validation/data/table2.csv", TABLE2).expect("table2.csv parses")
+}
+
 /// Table 2.
 pub fn table2() -> Vec<Measurement> {
-    rows(TABLE2)
+    table2_rows()
+        .iter()
         .map(|r| Measurement {
-            barrel_length: num(r[0], "table2.csv"),
-            pellet_mass_g: num(r[1], "table2.csv"),
-            velocity: num(r[2], "table2.csv"),
-            standard_error: num(r[3], "table2.csv"),
+            barrel_length: r.barrel_length.expect("table2.csv gives every barrel"),
+            pellet_mass_g: crate::PELLETS
+                .iter()
+                .find(|p| p.0 == r.pellet)
+                .expect("table2.csv names the four JSB presets")
+                .1,
+            velocity: r.velocity,
+            standard_error: r.standard_error,
         })
         .collect()
 }

@@ -10,11 +10,13 @@ pub mod calibrate;
 mod chart;
 pub mod data;
 mod error;
+mod fit_figure;
 pub mod plot;
 mod report;
 
 pub use chart::{chart, Axis, Chart};
 pub use error::{Result, ValidationError};
+pub use fit_figure::{fit_figure, FitPoint};
 pub use plot::{line_chart, write_figures, Series};
 pub use report::markdown;
 

@@ -1,5 +1,6 @@
 //! `airgun`: internal ballistics of spring-piston airguns from the command line.
 
+mod fit;
 mod report;
 mod sweep;
 
@@ -36,6 +37,10 @@ enum Command {
     /// Sweep input keys over a grid or list of values, in parallel, and write CSV
     /// (one row per point; a failed point reports its error in its row).
     Sweep(SweepArgs),
+    /// Fit input keys to measured muzzle velocities (weighted least squares):
+    /// fitted values with standard errors and correlations, residuals,
+    /// chi-squared and leave-one-out cross-validation.
+    Fit(FitArgs),
     /// Validate against the paper: calibrate, predict Table 2, compare Table 6,
     /// peaks and spring models; write REPORT.md and figures.
     Validate(ValidateArgs),
@@ -96,6 +101,39 @@ struct SweepArgs {
     #[arg(long, value_name = "FILE")]
     out: Option<std::path::PathBuf>,
     /// Print one JSON object (the points and their results) instead of CSV.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+struct FitArgs {
+    /// Measurement CSV (one row per configuration: gun, pellet, optional
+    /// barrel_length_m and set, velocity_m_s with se_m_s, or sd_m_s with shots,
+    /// or string_m_s; the _fps forms too). See `validation/data/table2.csv`.
+    #[arg(long, value_name = "FILE")]
+    data: std::path::PathBuf,
+    /// A key with one value for all rows, optionally bounded:
+    /// `chamber.discharge_coefficient=0.5:1` (repeatable).
+    #[arg(long = "free", value_name = "KEY[=LO:HI]")]
+    free: Vec<String>,
+    /// A key with one value per distinct value of a column (gun, pellet,
+    /// barrel_length_m, set, label): `pellet:pellet.skirt_friction` (repeatable).
+    #[arg(long = "free-by", value_name = "COLUMN:KEY[=LO:HI]")]
+    free_by: Vec<String>,
+    /// Relative tolerance of the shots (native NDF).
+    #[arg(long, default_value_t = 1e-8)]
+    rtol: f64,
+    /// Absolute tolerance of the shots, in units of each state's scale.
+    #[arg(long, default_value_t = 1e-8)]
+    atol: f64,
+    /// Skip the leave-one-out cross-validation (one refit per row).
+    #[arg(long)]
+    no_cv: bool,
+    /// Write measured against fitted velocity with error bars: SVG, or PNG
+    /// if the name ends in `.png`.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<std::path::PathBuf>,
+    /// Print one JSON object instead of the report.
     #[arg(long)]
     json: bool,
 }
@@ -227,6 +265,7 @@ fn main() {
             Ok(())
         }
         Command::Validate(args) => validate(args),
+        Command::Fit(args) => fit::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Init(args) => init(args),
         Command::Paper(args) => paper(args),

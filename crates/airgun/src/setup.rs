@@ -156,6 +156,44 @@ impl Setup {
             Ok(mut t) => t.remove("v").expect("key v"),
             Err(_) => Value::String(raw.to_string()),
         };
+        self.put(key, &origin, (raw != "none").then_some(value))
+    }
+
+    /// Set the numeric input key `key` (in the unit its name states, as in the
+    /// files) to `value`, without going through text: `set_number("pellet.skirt_friction", 0.17)`.
+    pub fn set_number(&mut self, key: &str, value: f64) -> Result<()> {
+        let origin = format!("--set {key}={value}");
+        if !value.is_finite() {
+            return Err(Error::Invalid {
+                origin,
+                message: "the value must be a finite number".into(),
+            });
+        }
+        self.put(key, &origin, Some(Value::Float(value)))
+    }
+
+    /// The value of the numeric input key `key` (in the unit its name states),
+    /// `None` if the file does not give it (an optional key left at its
+    /// default) or gives something that is not a number.
+    pub fn number(&self, key: &str) -> Option<f64> {
+        let (table, path) = match key.strip_prefix("pellet.") {
+            Some(rest) => (&self.pellet.table, rest),
+            None => (&self.gun.table, key.strip_prefix("gun.").unwrap_or(key)),
+        };
+        let mut parts = path.split('.');
+        let mut v = table.get(parts.next()?)?;
+        for p in parts {
+            v = v.as_table()?.get(p)?;
+        }
+        match v {
+            Value::Float(f) => Some(*f),
+            Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        }
+    }
+
+    /// Insert `value` at `key` (creating sections), or remove the key for `None`.
+    fn put(&mut self, key: &str, origin: &str, value: Option<Value>) -> Result<()> {
         let (table, path) = if let Some(rest) = key.strip_prefix("pellet.") {
             (&mut self.pellet.table, rest)
         } else {
@@ -164,7 +202,7 @@ impl Setup {
         let parts: Vec<&str> = path.split('.').collect();
         if parts.iter().any(|p| p.is_empty()) {
             return Err(Error::Invalid {
-                origin,
+                origin: origin.into(),
                 message: format!("malformed key `{key}`"),
             });
         }
@@ -174,16 +212,15 @@ impl Setup {
                 .entry(p.to_string())
                 .or_insert_with(|| Value::Table(Table::new()));
             t = entry.as_table_mut().ok_or_else(|| Error::Invalid {
-                origin: origin.clone(),
+                origin: origin.into(),
                 message: format!("`{p}` is a value, not a section"),
             })?;
         }
         let last = parts[parts.len() - 1].to_string();
-        if raw == "none" {
-            t.remove(&last);
-        } else {
-            t.insert(last, value);
-        }
+        match value {
+            Some(v) => t.insert(last, v),
+            None => t.remove(&last),
+        };
         Ok(())
     }
 

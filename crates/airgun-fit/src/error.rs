@@ -1,0 +1,64 @@
+//! The error type of the fit crate.
+
+use thiserror::Error;
+
+/// What can go wrong reading measurements or fitting them.
+#[derive(Debug, Error)]
+pub enum FitError {
+    /// The data file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The header of the data file is unusable.
+    #[error("{path}: header: {message}")]
+    Header {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A row of the data file is unusable.
+    #[error("{path}: line {line}, column `{column}`: {message}")]
+    Row {
+        /// The file.
+        path: String,
+        /// Line number in the file (1-based).
+        line: u64,
+        /// The column (or `row` for the row as a whole).
+        column: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The data file has no measurement rows.
+    #[error("{path}: no measurements (every line is a comment, blank or the header)")]
+    Empty {
+        /// The file.
+        path: String,
+    },
+    /// A `--free` or `--free-by` specification is malformed or names nothing.
+    #[error("{spec}: {message}")]
+    Spec {
+        /// The specification as given.
+        spec: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A shot needed by the fit failed.
+    #[error("{origin}: {source}")]
+    Shot {
+        /// Which row and parameter values.
+        origin: String,
+        /// The cause.
+        source: airgun::Error,
+    },
+    /// An input that is not tied to a row failed.
+    #[error(transparent)]
+    Airgun(#[from] airgun::Error),
+}
+
+/// Result alias of this crate.
+pub type Result<T> = std::result::Result<T, FitError>;

@@ -59,7 +59,11 @@ fn draw<DB: DrawingBackend>(
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
         (a.min(v), b.max(v))
     });
-    let (lo, hi) = if lo < hi { (lo, hi) } else { (lo - 1.0, lo + 1.0) };
+    let (lo, hi) = if lo < hi {
+        (lo, hi)
+    } else {
+        (lo - 1.0, lo + 1.0)
+    };
     let pad = 0.05 * (hi - lo);
     let range = (lo - pad)..(hi + pad);
     root.fill(&WHITE).map_err(|e| err(path, e))?;

@@ -127,19 +127,35 @@ fn json(f: &Fit, wall: f64) -> serde_json::Value {
 
 fn text(f: &Fit, wall: f64) -> String {
     let mut o = String::new();
-    let w = f.parameters.iter().map(|p| p.name.len()).max().unwrap_or(9).max(9);
+    let w = f
+        .parameters
+        .iter()
+        .map(|p| p.name.len())
+        .max()
+        .unwrap_or(9)
+        .max(9);
     let _ = writeln!(
         o,
         "fit of {} rows, {} parameters: {} ({} evaluations, {} shots, {wall:.2} s)\n",
         f.rows.len(),
         f.parameters.len(),
-        if f.solution.converged { "converged" } else { "NOT converged" },
+        if f.solution.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        },
         f.solution.evaluations,
         f.shots
     );
-    let _ = writeln!(o, "{:w$}  {:>12}  {:>12}  {:>12}", "parameter", "start", "value", "std error");
+    let _ = writeln!(
+        o,
+        "{:w$}  {:>12}  {:>12}  {:>12}",
+        "parameter", "start", "value", "std error"
+    );
     for p in &f.parameters {
-        let se = p.std_error.map_or("undetermined".into(), |s| format!("{s:.4e}"));
+        let se = p
+            .std_error
+            .map_or("undetermined".into(), |s| format!("{s:.4e}"));
         let _ = writeln!(
             o,
             "{:w$}  {:>12.6}  {:>12.6}  {:>12}{}",
@@ -167,7 +183,10 @@ fn text(f: &Fit, wall: f64) -> String {
         if dirs.is_empty() || (title.starts_with("determined") && f.undetermined.is_empty()) {
             continue;
         }
-        let _ = writeln!(o, "\n{title} (weights of relative changes dx/scale; relative std error)");
+        let _ = writeln!(
+            o,
+            "\n{title} (weights of relative changes dx/scale; relative std error)"
+        );
         for d in dirs {
             let terms: Vec<String> = d
                 .weights
@@ -175,7 +194,12 @@ fn text(f: &Fit, wall: f64) -> String {
                 .filter(|(_, w)| w.abs() > 0.05)
                 .map(|(n, w)| format!("{w:+.3} {n}"))
                 .collect();
-            let _ = writeln!(o, "  {}   +/- {:.3e}", terms.join(" "), d.relative_std_error);
+            let _ = writeln!(
+                o,
+                "  {}   +/- {:.3e}",
+                terms.join(" "),
+                d.relative_std_error
+            );
         }
     }
     let _ = writeln!(
@@ -194,7 +218,8 @@ fn text(f: &Fit, wall: f64) -> String {
             r.model,
             r.residual,
             r.residual / r.se,
-            r.cv_model.map_or("-".into(), |v| format!("{:+.2}", v - r.measured))
+            r.cv_model
+                .map_or("-".into(), |v| format!("{:+.2}", v - r.measured))
         );
     }
     let _ = write!(o, "\nrms {:.3} m/s", f.rms);

@@ -259,7 +259,11 @@ pub fn parse(origin: &str, text: &str) -> Result<Vec<MeasuredShot>> {
     Ok(out)
 }
 
-fn row<'a>(origin: &str, line: u64, cell: &dyn Fn(&str) -> Option<&'a str>) -> Result<MeasuredShot> {
+fn row<'a>(
+    origin: &str,
+    line: u64,
+    cell: &dyn Fn(&str) -> Option<&'a str>,
+) -> Result<MeasuredShot> {
     let err = |column: &str, message: String| FitError::Row {
         path: origin.into(),
         line,
@@ -338,7 +342,10 @@ fn row<'a>(origin: &str, line: u64, cell: &dyn Fn(&str) -> Option<&'a str>) -> R
                 }
             }
             let stats = StringStats::of(&vs).ok_or_else(|| {
-                err(c, "a string needs at least two shots to give a spread".into())
+                err(
+                    c,
+                    "a string needs at least two shots to give a spread".into(),
+                )
             })?;
             if stats.sd <= 0.0 {
                 return Err(err(
@@ -361,38 +368,42 @@ fn row<'a>(origin: &str, line: u64, cell: &dyn Fn(&str) -> Option<&'a str>) -> R
             if v <= 0.0 {
                 return Err(err(vc, format!("{v} m/s must be > 0")));
             }
-            let se = match (se, sd) {
-                (Some(_), Some((_, sc))) => {
-                    return Err(err(sc, "the row gives both a standard error and an SD; give one".into()))
-                }
-                (Some((s, c)), None) => {
-                    if s <= 0.0 {
-                        return Err(err(c, format!("standard error {s} m/s must be > 0")));
+            let se =
+                match (se, sd) {
+                    (Some(_), Some((_, sc))) => {
+                        return Err(err(
+                            sc,
+                            "the row gives both a standard error and an SD; give one".into(),
+                        ))
                     }
-                    s
-                }
-                (None, Some((s, c))) => {
-                    if s <= 0.0 {
-                        return Err(err(c, format!("standard deviation {s} m/s must be > 0")));
+                    (Some((s, c)), None) => {
+                        if s <= 0.0 {
+                            return Err(err(c, format!("standard error {s} m/s must be > 0")));
+                        }
+                        s
                     }
-                    let n = shots.ok_or_else(|| {
-                        err("shots", format!("`{c}` needs the number of shots it was measured over"))
-                    })?;
-                    let n: usize = n
-                        .parse()
-                        .ok()
-                        .filter(|&n: &usize| n >= 2)
-                        .ok_or_else(|| err("shots", format!("`{n}` is not a whole number >= 2")))?;
-                    s / (n as f64).sqrt()
-                }
-                (None, None) => {
-                    return Err(err(
+                    (None, Some((s, c))) => {
+                        if s <= 0.0 {
+                            return Err(err(c, format!("standard deviation {s} m/s must be > 0")));
+                        }
+                        let n = shots.ok_or_else(|| {
+                            err(
+                                "shots",
+                                format!("`{c}` needs the number of shots it was measured over"),
+                            )
+                        })?;
+                        let n: usize =
+                            n.parse().ok().filter(|&n: &usize| n >= 2).ok_or_else(|| {
+                                err("shots", format!("`{n}` is not a whole number >= 2"))
+                            })?;
+                        s / (n as f64).sqrt()
+                    }
+                    (None, None) => return Err(err(
                         "se_m_s",
                         "no uncertainty: give se_m_s (or se_fps), or sd_m_s (or sd_fps) with shots"
                             .into(),
-                    ))
-                }
-            };
+                    )),
+                };
             (v, se, None)
         }
     };
@@ -409,4 +420,119 @@ fn row<'a>(origin: &str, line: u64, cell: &dyn Fn(&str) -> Option<&'a str>) -> R
         string,
         base_dir: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn err(text: &str) -> String {
+        parse("shots.csv", text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn means_sds_strings_and_fps_are_read_in_si() {
+        let rows = parse(
+            "shots.csv",
+            "# a comment\n\
+             gun,pellet,barrel_length_in,set,label,velocity_fps,se_fps,sd_m_s,shots,string_m_s\n\
+             rs2,jsb-0.670,14,,\"long, 14 in\",807,1,,,\n\
+             rs2,jsb-0.670,,\"chamber.port_diameter_mm=3.0; model.restitution=0.2\",,800,,2.0,16,\n\
+             rs2,jsb-0.547,,,,,,,,240;242;244\n",
+        )
+        .unwrap();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(rows[0].line, 3);
+        assert_relative_eq!(rows[0].barrel_length.unwrap(), 0.3556, epsilon = 1e-12);
+        assert_relative_eq!(rows[0].velocity, 807.0 * 0.3048, epsilon = 1e-9);
+        assert_relative_eq!(rows[0].standard_error, 0.3048, epsilon = 1e-12);
+        assert_eq!(rows[0].label.as_deref(), Some("long, 14 in"));
+        assert_eq!(
+            rows[1].sets,
+            ["chamber.port_diameter_mm=3.0", "model.restitution=0.2"]
+        );
+        // A row without its own velocity column value takes the SD form.
+        assert!(err("gun,pellet,sd_m_s,shots\nrs2,jsb-0.670,2.0,16\n").contains("no velocity"));
+        let s = rows[2].string.unwrap();
+        assert_eq!(s.shots, 3);
+        assert_relative_eq!(s.mean, 242.0, epsilon = 1e-12);
+        assert_relative_eq!(s.sd, 2.0, epsilon = 1e-12);
+        assert_relative_eq!(s.se, 2.0 / 3f64.sqrt(), epsilon = 1e-12);
+        assert_relative_eq!(s.extreme_spread, 4.0, epsilon = 1e-12);
+        assert_relative_eq!(rows[2].standard_error, s.se, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn the_sd_form_divides_by_the_root_of_the_shots() {
+        let rows = parse(
+            "shots.csv",
+            "gun,pellet,velocity_m_s,sd_m_s,shots\nrs2,jsb-0.670,246,2.0,16\n",
+        )
+        .unwrap();
+        assert_relative_eq!(rows[0].standard_error, 0.5, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn bad_rows_name_file_line_and_column() {
+        let cases = [
+            (
+                "pellet,velocity_m_s,se_m_s\njsb-0.670,246,0.2\n",
+                "missing column `gun`",
+            ),
+            (
+                "gun,pellet,speed\nrs2,jsb-0.670,246\n",
+                "unknown column `speed`",
+            ),
+            (
+                "gun,pellet,velocity_m_s,se_m_s\nrs2,jsb-0.670,fast,0.2\n",
+                "line 2, column `velocity_m_s`: `fast` is not a finite number",
+            ),
+            (
+                "gun,pellet,velocity_m_s,sd_m_s,shots\nrs2,jsb-0.670,246,-1,10\n",
+                "line 2, column `sd_m_s`: standard deviation -1 m/s must be > 0",
+            ),
+            (
+                "gun,pellet,velocity_m_s,sd_m_s\nrs2,jsb-0.670,246,1\n",
+                "column `shots`",
+            ),
+            (
+                "gun,pellet,velocity_m_s,sd_m_s,shots\nrs2,jsb-0.670,246,1,1\n",
+                "not a whole number >= 2",
+            ),
+            (
+                "gun,pellet,velocity_m_s\nrs2,jsb-0.670,246\n",
+                "column `se_m_s`: no uncertainty",
+            ),
+            (
+                "gun,pellet,string_fps,se_fps\nrs2,jsb-0.670,800;805,1\n",
+                "column `se_fps`",
+            ),
+            (
+                "gun,pellet,string_fps\nrs2,jsb-0.670,800\n",
+                "at least two shots",
+            ),
+            (
+                "gun,pellet,velocity_m_s,velocity_fps,se_m_s\nrs2,jsb-0.670,246,,0.2\n",
+                "give the same quantity",
+            ),
+            (
+                "gun,pellet,velocity_m_s,se_m_s\nrs2,jsb-0.670,246,0.2,9\n",
+                "line 2",
+            ),
+            (
+                "gun,pellet,velocity_m_s,se_m_s\n# nothing\n",
+                "no measurements",
+            ),
+            (
+                "gun,pellet,velocity_m_s,se_m_s,set\nrs2,jsb-0.670,246,0.2,model.restitution\n",
+                "column `set`: `model.restitution` is not KEY=VALUE",
+            ),
+        ];
+        for (text, expected) in cases {
+            let e = err(text);
+            assert!(e.starts_with("shots.csv"), "{e}");
+            assert!(e.contains(expected), "expected `{expected}` in: {e}");
+        }
+    }
 }

@@ -4,7 +4,7 @@
 
 use crate::error::Result;
 use crate::problem::Problem;
-use crate::solve::{solve, Solution};
+use crate::solve::{solve, solve_from, Solution};
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 
@@ -12,6 +12,12 @@ use rayon::prelude::*;
 /// this (a change of the combination by more than 100% of its scale fits the
 /// data within one standard error) is reported as undetermined.
 pub const UNDETERMINED_RELATIVE_ERROR: f64 = 1.0;
+
+/// Levenberg-Marquardt's tolerances for the refits of cross-validation,
+/// which start at the full fit's solution with its sensitivities: a relative
+/// reduction of chi-squared below 1e-4 moves a prediction by a negligible
+/// fraction of the residuals cross-validation measures.
+pub const CV_TOLERANCE: f64 = 1e-4;
 
 /// A fitted parameter.
 #[derive(Clone, Debug, PartialEq)]
@@ -221,7 +227,11 @@ pub fn fit(problem: &Problem, options: FitOptions) -> Result<Fit> {
                 if !covers(problem, &rest) {
                     return Ok(None);
                 }
-                let s = solve(problem, &rest, x)?;
+                let known: Vec<f64> = rest
+                    .iter()
+                    .flat_map(|&k| s1[k * n..(k + 1) * n].iter().copied())
+                    .collect();
+                let s = solve_from(problem, &rest, x, Some(known), CV_TOLERANCE)?;
                 Ok(Some(problem.velocity(i, &s.x)?))
             })
             .collect::<Result<_>>()?

@@ -118,12 +118,14 @@ impl Parameter {
         }
     }
 
-    /// The value for the optimiser's internal coordinate `q`: `start + scale q`
+    /// The value for the optimiser's internal coordinate `q`: `scale q`
     /// without bounds, `lo + (hi - lo)(1 + sin q)/2` with them (the transformation
-    /// of MINUIT), so that every `q` is inside the bounds.
+    /// of MINUIT), so that every `q` is inside the bounds. (The internal
+    /// coordinates are of order one, which the optimiser's first trust region
+    /// is sized from.)
     pub fn value(&self, q: f64) -> f64 {
         match self.bounds {
-            None => self.start + self.scale() * q,
+            None => self.scale() * q,
             Some((lo, hi)) => lo + (hi - lo) * 0.5 * (1.0 + q.sin()),
         }
     }
@@ -139,7 +141,7 @@ impl Parameter {
     /// The internal coordinate of `value` (clamped into the bounds).
     pub fn internal(&self, value: f64) -> f64 {
         match self.bounds {
-            None => (value - self.start) / self.scale(),
+            None => value / self.scale(),
             Some((lo, hi)) => (2.0 * (value.clamp(lo, hi) - lo) / (hi - lo) - 1.0).asin(),
         }
     }
@@ -148,7 +150,8 @@ impl Parameter {
 /// The parameters `specs` make over `rows`: one per shared spec, one per
 /// distinct value (in order of first appearance) of a grouped spec's column.
 /// Starting values are the rows' own values of the key (the first row of the
-/// group), else the middle of the bounds.
+/// group; moved 1% of the bounds' width inside them if it is on or outside
+/// one), else the middle of the bounds.
 pub fn parameters(
     specs: &[FreeSpec],
     rows: &[MeasuredShot],
@@ -181,7 +184,8 @@ pub fn parameters(
                 })
                 .expect("a group has a row");
             let start = match (start_of(first, &s.key), s.bounds) {
-                (Some(v), Some((lo, hi))) => v.clamp(lo, hi),
+                // Not on a bound, where the bound transformation is flat.
+                (Some(v), Some((lo, hi))) => v.clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo)),
                 (Some(v), None) => v,
                 (None, Some((lo, hi))) => 0.5 * (lo + hi),
                 (None, None) => {
@@ -212,7 +216,10 @@ pub fn parameters(
         }
     }
     if let Some(shared) = out.iter().find(|p| p.group.is_none()) {
-        if let Some(g) = out.iter().find(|p| p.group.is_some() && p.key == shared.key) {
+        if let Some(g) = out
+            .iter()
+            .find(|p| p.group.is_some() && p.key == shared.key)
+        {
             return Err(FitError::Spec {
                 spec: g.name(),
                 message: format!("`{}` is also freed as one shared value", shared.key),

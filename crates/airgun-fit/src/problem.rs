@@ -21,7 +21,13 @@ pub struct FitSettings {
     /// about 1e-7 relative in the velocity, enters the derivative divided by the
     /// step; the fit reports the measured difference between steps h and 2h.
     pub rel_step: f64,
-    /// Most Levenberg-Marquardt residual evaluations per fit. Default 60.
+    /// Levenberg-Marquardt's relative tolerances on the reduction of
+    /// chi-squared and on the step (MINPACK's `ftol` and `xtol`). Default
+    /// 1e-6: with chi-squared of order the number of rows or more, the fit
+    /// stops within a small fraction of a standard error of its minimum.
+    pub tolerance: f64,
+    /// Most Levenberg-Marquardt residual evaluations per fit, per parameter
+    /// plus one (MINPACK's `maxfev / (n + 1)`). Default 20.
     pub patience: usize,
 }
 
@@ -38,7 +44,8 @@ impl Default for FitSettings {
                 ..ShotSettings::default()
             },
             rel_step: 1e-3,
-            patience: 60,
+            tolerance: 1e-6,
+            patience: 20,
         }
     }
 }
@@ -82,9 +89,7 @@ impl Problem {
             let s = r.setup().map_err(|e| {
                 let column = match &e {
                     airgun::Error::UnknownPreset { kind, .. } => *kind,
-                    airgun::Error::Io { .. } | airgun::Error::Parse { .. }
-                        if r.sets.is_empty() =>
-                    {
+                    airgun::Error::Io { .. } | airgun::Error::Parse { .. } if r.sets.is_empty() => {
                         "gun"
                     }
                     _ => "set",
@@ -94,7 +99,10 @@ impl Problem {
             setups.push(s);
         }
         let parameters = parameters(specs, &rows, |r, key| {
-            let i = rows.iter().position(|q| std::ptr::eq(q, r)).expect("own row");
+            let i = rows
+                .iter()
+                .position(|q| std::ptr::eq(q, r))
+                .expect("own row");
             setups[i].number(key)
         })?;
         if parameters.is_empty() {
@@ -161,7 +169,12 @@ impl Problem {
                 .join(", ")
         };
         let shot_err = |source| FitError::Shot {
-            origin: format!("line {} ({}) at {}", self.rows[i].line, self.rows[i].name(), name(x)),
+            origin: format!(
+                "line {} ({}) at {}",
+                self.rows[i].line,
+                self.rows[i].name(),
+                name(x)
+            ),
             source,
         };
         for (j, (p, v)) in self.parameters.iter().zip(x).enumerate() {
@@ -193,7 +206,11 @@ impl Problem {
         let tasks: Vec<(usize, usize)> = rows
             .iter()
             .enumerate()
-            .flat_map(|(k, &i)| (0..n).filter(move |&j| self.applies(i, j)).map(move |j| (k, j)))
+            .flat_map(|(k, &i)| {
+                (0..n)
+                    .filter(move |&j| self.applies(i, j))
+                    .map(move |j| (k, j))
+            })
             .collect();
         let values: Vec<Result<f64>> = tasks
             .par_iter()

@@ -34,6 +34,8 @@ struct Lm<'a> {
     q: DVector<f64>,
     residuals: DVector<f64>,
     error: std::sync::Mutex<Option<crate::error::FitError>>,
+    /// Sensitivities at the start, used for the first Jacobian.
+    known: std::sync::Mutex<Option<Vec<f64>>>,
 }
 
 impl Lm<'_> {
@@ -76,11 +78,15 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Lm<'_> {
     fn jacobian(&self) -> Option<DMatrix<f64>> {
         let x = self.x();
         let n = x.len();
-        match self.problem.sensitivities(&x, self.rows, 1.0) {
+        let known = self.known.lock().expect("not poisoned").take();
+        let sensitivities = match known {
+            Some(s) => Ok(s),
+            None => self.problem.sensitivities(&x, self.rows, 1.0),
+        };
+        match sensitivities {
             Ok(s) => Some(DMatrix::from_fn(self.rows.len(), n, |k, j| {
                 let r = &self.problem.rows[self.rows[k]];
-                s[k * n + j] / r.standard_error
-                    * self.problem.parameters[j].dvalue(self.q[j])
+                s[k * n + j] / r.standard_error * self.problem.parameters[j].dvalue(self.q[j])
             })),
             Err(e) => {
                 *self.error.lock().expect("not poisoned") = Some(e);
@@ -93,9 +99,26 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Lm<'_> {
 /// Minimise the weighted squared residuals of `rows` over the parameters,
 /// starting from `x0` (in the keys' units).
 pub fn solve(problem: &Problem, rows: &[usize], x0: &[f64]) -> Result<Solution> {
+    solve_from(problem, rows, x0, None, problem.settings.tolerance)
+}
+
+/// [`solve`] with the sensitivities at `x0` already known (row-major over
+/// `rows`, as [`Problem::sensitivities`] gives them) and its own tolerance:
+/// a refit from a nearby solution, as in cross-validation.
+pub fn solve_from(
+    problem: &Problem,
+    rows: &[usize],
+    x0: &[f64],
+    known: Option<Vec<f64>>,
+    tolerance: f64,
+) -> Result<Solution> {
     let q0 = DVector::from_iterator(
         x0.len(),
-        problem.parameters.iter().zip(x0).map(|(p, &v)| p.internal(v)),
+        problem
+            .parameters
+            .iter()
+            .zip(x0)
+            .map(|(p, &v)| p.internal(v)),
     );
     let mut lm = Lm {
         problem,
@@ -103,6 +126,7 @@ pub fn solve(problem: &Problem, rows: &[usize], x0: &[f64]) -> Result<Solution> 
         q: q0.clone(),
         residuals: DVector::zeros(rows.len()),
         error: std::sync::Mutex::new(None),
+        known: std::sync::Mutex::new(known),
     };
     lm.set_params(&q0);
     // The start must be computable: report its error rather than a failed fit.
@@ -110,8 +134,8 @@ pub fn solve(problem: &Problem, rows: &[usize], x0: &[f64]) -> Result<Solution> 
         problem.velocity(rows[k], x0)?;
     }
     let (lm, report) = LevenbergMarquardt::new()
-        .with_ftol(1e-7)
-        .with_xtol(1e-7)
+        .with_ftol(tolerance)
+        .with_xtol(tolerance)
         .with_gtol(1e-9)
         .with_patience(problem.settings.patience.max(1))
         .minimize(lm);

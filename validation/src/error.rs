@@ -8,6 +8,9 @@ pub enum ValidationError {
     /// A shot or an input failed.
     #[error(transparent)]
     Airgun(#[from] airgun::Error),
+    /// A fit failed.
+    #[error(transparent)]
+    Fit(#[from] airgun_fit::FitError),
     /// No coefficient in range reproduces the target velocity.
     #[error("no skirt friction coefficient in [0, {max}] gives {target} m/s (closest: {best:.2} m/s)", max = crate::calibrate::COEFFICIENT_MAX)]
     Unreachable {

@@ -11,6 +11,8 @@ mod chart;
 pub mod data;
 mod error;
 mod fit_figure;
+pub mod joint;
+mod joint_report;
 pub mod plot;
 mod report;
 
@@ -298,6 +300,8 @@ pub struct Validation {
     pub with_table4: BenchmarkShot,
     /// Model curves for the figure: (pellet mass g, [(barrel m, velocity m/s)]).
     pub curves: Vec<(f64, Vec<(f64, f64)>)>,
+    /// Comparison 6: the joint fit of Table 2 and its cross-validation.
+    pub joint: joint::Joint,
 }
 
 /// Barrel lengths of the model curves in the figure, m.
@@ -352,5 +356,6 @@ pub fn run() -> Result<Validation> {
         springs,
         with_table4,
         curves,
+        joint: joint::joint()?,
     })
 }

@@ -30,6 +30,23 @@ pub(crate) fn err(path: &Path, e: impl std::fmt::Display) -> ValidationError {
 pub fn write_figures(v: &Validation, dir: &Path) -> Result<()> {
     fonts();
     std::fs::create_dir_all(dir).map_err(|e| err(dir, e))?;
+    let points: Vec<crate::FitPoint> = v
+        .joint
+        .fit
+        .rows
+        .iter()
+        .map(|r| crate::FitPoint {
+            model: r.model,
+            measured: r.measured,
+            se: r.se,
+            cv_model: r.cv_model,
+        })
+        .collect();
+    crate::fit_figure(
+        &dir.join("joint-fit.svg"),
+        "Table 2, joint fit: measured against fitted",
+        &points,
+    )?;
     let path = dir.join("velocity-vs-barrel.svg");
     let root = SVGBackend::new(&path, (1000, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&path, e))?;

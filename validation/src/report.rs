@@ -26,6 +26,7 @@ pub fn markdown(v: &Validation) -> String {
     peaks(&mut o, v);
     springs(&mut o, v);
     options(&mut o, v);
+    crate::joint_report::joint_section(&mut o, &v.joint, v.calibrations[0].rms());
     o
 }
 

@@ -277,3 +277,9 @@ pub fn fit(problem: &Problem, options: FitOptions) -> Result<Fit> {
         shots: problem.shots(),
     })
 }
+
+/// A refit of `rows` from a nearby solution `x0` at the cross-validation
+/// tolerance ([`CV_TOLERANCE`]): for leave-group-out studies built on a fit.
+pub fn refit(problem: &Problem, rows: &[usize], x0: &[f64]) -> Result<Solution> {
+    solve_from(problem, rows, x0, None, CV_TOLERANCE)
+}

@@ -28,7 +28,7 @@ pub mod solve;
 
 pub use data::{MeasuredShot, StringStats};
 pub use error::{FitError, Result};
-pub use fit::{fit, Direction, Fit, FitOptions, FittedParameter, RowFit};
+pub use fit::{covers, fit, refit, Direction, Fit, FitOptions, FittedParameter, RowFit};
 pub use free::{FreeSpec, Parameter};
 pub use problem::{FitSettings, Problem};
 pub use solve::{solve, Solution};

@@ -118,6 +118,8 @@ pub struct Trial {
     pub worst_direction: f64,
     /// Largest |correlation| of the candidate with another parameter.
     pub max_correlation: f64,
+    /// Whether the velocity is smooth near the solution ([`Fit::smooth`]).
+    pub smooth: bool,
 }
 
 /// Cross-validation of one choice of free parameters.
@@ -303,6 +305,7 @@ fn trial(chosen: &[Candidate], c: Candidate, start: &[f64]) -> Result<Trial> {
             .filter(|(k, _)| *k != j)
             .map(|(_, c)| c.map_or(1.0, f64::abs))
             .fold(0.0, f64::max),
+        smooth: f.smooth(),
     })
 }
 
@@ -325,7 +328,10 @@ pub fn joint() -> Result<Joint> {
         let best = trials
             .iter()
             .filter(|t| {
-                t.std_error.is_some() && !t.at_bound && passes_f_test(current.chi2, t.chi2, dof)
+                t.std_error.is_some()
+                    && !t.at_bound
+                    && t.smooth
+                    && passes_f_test(current.chi2, t.chi2, dof)
             })
             .min_by(|a, b| a.chi2.total_cmp(&b.chi2))
             .map(|t| t.candidate);

@@ -37,7 +37,7 @@ fn se(v: Option<f64>) -> String {
 fn trial_row(o: &mut String, t: &Trial, current_chi2: f64) {
     let _ = writeln!(
         o,
-        "| `{}` | {} | {:.4} | {}{} | {:.1} | {:.1} | {:.2} | {:.3} | {:.2} |",
+        "| `{}` | {} | {:.4} | {}{} | {:.1} | {:.1} | {:.2} | {:.3} | {:.2} | {} |",
         t.candidate.key,
         t.candidate.why,
         t.value,
@@ -48,6 +48,7 @@ fn trial_row(o: &mut String, t: &Trial, current_chi2: f64) {
         t.rms,
         t.worst_direction,
         t.max_correlation,
+        if t.smooth { "yes" } else { "**no**" },
     );
 }
 
@@ -82,19 +83,23 @@ pub fn joint_section(o: &mut String, j: &Joint, protocol_rms: f64) {
          the larger fit's chi-squared per degree of freedom above F(1, dof), about 4.4: the cells \
          scatter far beyond their standard errors, so the misfit sets the scale), is determined \
          (every direction of the scaled sensitivities with a relative standard error below \
-         {UNDETERMINED_RELATIVE_ERROR}) and is not on a bound; at most {MAX_GUN_WIDE} are added. \
+         {UNDETERMINED_RELATIVE_ERROR}), is not on a bound, and the velocity is smooth at its \
+         solution (sensitivities from difference steps h and 2h agree within {:.0}%; where they do \
+         not, the minimum sits on a kink such as the parameters at which the piston just touches \
+         the chamber end instead of turning on the air cushion); at most {MAX_GUN_WIDE} are added. \
          Standard errors are from Table 2's errors alone; the worst direction is the largest \
          relative standard error over the singular directions of the scaled sensitivities, and \
          the correlation is the candidate's largest with another parameter.\n",
-        CANDIDATES.len()
+        CANDIDATES.len(),
+        100.0 * airgun_fit::fit::SMOOTHNESS_LIMIT
     );
     let mut chi2 = j.base.chi2;
     for (k, round) in j.rounds.iter().enumerate() {
         let _ = write!(
             o,
             "\nRound {} (current chi-squared {chi2:.1}):\n\n\
-             | candidate | what | fitted value | std error | chi-squared | drop | RMS (m/s) | worst direction | max correlation |\n\
-             |---|---|---|---|---|---|---|---|---|\n",
+             | candidate | what | fitted value | std error | chi-squared | drop | RMS (m/s) | worst direction | max correlation | smooth |\n\
+             |---|---|---|---|---|---|---|---|---|---|\n",
             k + 1
         );
         for t in round {

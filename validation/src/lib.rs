@@ -14,6 +14,8 @@ mod fit_figure;
 pub mod joint;
 mod joint_report;
 pub mod plot;
+pub mod reconcile;
+mod reconcile_report;
 mod report;
 
 pub use chart::{chart, Axis, Chart};
@@ -302,6 +304,8 @@ pub struct Validation {
     pub curves: Vec<(f64, Vec<(f64, f64)>)>,
     /// Comparison 6: the joint fit of Table 2 and its cross-validation.
     pub joint: joint::Joint,
+    /// Comparison 7: the reconciliation with the paper's own results.
+    pub reconciliation: reconcile::Reconciliation,
 }
 
 /// Barrel lengths of the model curves in the figure, m.
@@ -357,5 +361,6 @@ pub fn run() -> Result<Validation> {
         with_table4,
         curves,
         joint: joint::joint()?,
+        reconciliation: reconcile::reconcile()?,
     })
 }

@@ -117,6 +117,7 @@ fn json(f: &Fit, wall: f64) -> serde_json::Value {
         "chi2_per_dof": opt(f.chi2_per_dof()),
         "cv_rms": opt(f.cv_rms),
         "sensitivity_error": f.sensitivity_error,
+        "smooth": f.smooth(),
         "converged": f.solution.converged,
         "termination": f.solution.termination,
         "evaluations": f.solution.evaluations,
@@ -247,5 +248,15 @@ fn text(f: &Fit, wall: f64) -> String {
         "sensitivities by central differences: steps h and 2h differ by at most {:.1e} (relative)",
         f.sensitivity_error
     );
+    if !f.smooth() {
+        let _ = writeln!(
+            o,
+            "warning: the velocity is not smooth near this solution (the two difference steps \
+             disagree by more than {:.0}%): the minimum sits on a kink, such as the parameters at \
+             which the piston just touches the chamber end; standard errors and cross-validated \
+             predictions near it are unreliable",
+            100.0 * airgun_fit::fit::SMOOTHNESS_LIMIT
+        );
+    }
     o
 }

@@ -14,10 +14,16 @@ use rayon::prelude::*;
 pub const UNDETERMINED_RELATIVE_ERROR: f64 = 1.0;
 
 /// Levenberg-Marquardt's tolerances for the refits of cross-validation,
-/// which start at the full fit's solution with its sensitivities: a relative
-/// reduction of chi-squared below 1e-4 moves a prediction by a negligible
-/// fraction of the residuals cross-validation measures.
-pub const CV_TOLERANCE: f64 = 1e-4;
+/// which start at the full fit's solution with its sensitivities. As tight as
+/// the fit's own default: at 1e-4 a refit along a weakly determined direction
+/// could stop where it started (its trust region shrinks below the tolerance
+/// before a step is accepted), which would report the fit's own residual as
+/// a prediction.
+pub const CV_TOLERANCE: f64 = 1e-6;
+
+/// Sensitivities from difference steps h and 2h that differ by more than
+/// this (relative) mark the velocity as not smooth near the solution.
+pub const SMOOTHNESS_LIMIT: f64 = 1e-2;
 
 /// A fitted parameter.
 #[derive(Clone, Debug, PartialEq)]
@@ -103,6 +109,16 @@ pub struct Fit {
 }
 
 impl Fit {
+    /// Whether the velocity is smooth near the solution: the sensitivities
+    /// from steps h and 2h agree within [`SMOOTHNESS_LIMIT`]. Where they do
+    /// not, the minimum sits on a kink (for example the parameters at which
+    /// the piston just touches the chamber end instead of turning on the air
+    /// cushion), the optimiser stops on its step tolerance, and the standard
+    /// errors and refits near it are unreliable.
+    pub fn smooth(&self) -> bool {
+        self.sensitivity_error <= SMOOTHNESS_LIMIT
+    }
+
     /// Chi-squared per degree of freedom (`None` with no degree of freedom).
     pub fn chi2_per_dof(&self) -> Option<f64> {
         (self.dof > 0).then(|| self.chi2 / self.dof as f64)

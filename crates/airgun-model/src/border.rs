@@ -130,7 +130,8 @@ impl Model {
             return [p, S::cst(c.t_a), u_c * 0.0, u_c * 0.0];
         }
         match c.channel {
-            ChannelApprox::Lumped => {
+            // The neglected channel is the lumped one with no volume.
+            ChannelApprox::Lumped | ChannelApprox::Neglected => {
                 let vol = v_main + c.v_ch;
                 let p = u_c * c.gm1 / vol;
                 let t = u_c / (m_c * c.cv);

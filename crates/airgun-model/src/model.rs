@@ -115,7 +115,11 @@ impl Model {
             a_p: ch.area(),
             stroke: ch.stroke,
             delta: ch.seal_cavity_depth,
-            v_ch: ch.channel_volume(),
+            v_ch: if options.channel == ChannelApprox::Neglected {
+                0.0
+            } else {
+                ch.channel_volume()
+            },
             d_p: ch.diameter,
             mu_h: ch.heat_transfer,
             port: PortLaw::new(

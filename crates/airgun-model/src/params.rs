@@ -85,6 +85,10 @@ pub enum ChannelApprox {
     /// Approximation 2: the channel gas is at the port-discharge state
     /// (EQ 19-21), so it holds less mass and energy than lumped chamber gas.
     Discharge,
+    /// The channel's volume neglected: a flow path only, the dead volume at
+    /// the end of the stroke is the seal cavity alone (a reading of section
+    /// 5.0 that the reconciliation with Table 4 singles out; `MODEL.md`).
+    Neglected,
 }
 
 /// Compression chamber, seal cavity and transfer port (section 5.0).

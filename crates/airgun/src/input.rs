@@ -465,7 +465,14 @@ impl ModelIn {
         let channel = match self.channel.as_str() {
             "lumped" => ChannelApprox::Lumped,
             "discharge" => ChannelApprox::Discharge,
-            v => return Err(choice("channel", v, "\"lumped\", \"discharge\"")),
+            "neglected" => ChannelApprox::Neglected,
+            v => {
+                return Err(choice(
+                    "channel",
+                    v,
+                    "\"lumped\", \"discharge\", \"neglected\"",
+                ))
+            }
         };
         let skirt_pressure = match self.skirt_pressure.as_str() {
             "absolute" => SkirtPressure::Absolute,

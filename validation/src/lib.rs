@@ -50,8 +50,9 @@ pub struct Variant {
     pub sets: &'static [&'static str],
 }
 
-/// The reference model and the options of comparison 5.
-pub const VARIANTS: [Variant; 5] = [
+/// The reference model and the options of comparison 5 (the last is the
+/// reading comparison 7 finds closest to the paper's code).
+pub const VARIANTS: [Variant; 6] = [
     Variant {
         name: "reference",
         description: "MODEL-NOTES reference choices",
@@ -77,7 +78,19 @@ pub const VARIANTS: [Variant; 5] = [
         description: "piston restitution coefficient 0.5 instead of 0",
         sets: &["model.restitution=0.5"],
     },
+    Variant {
+        name: PAPER_READING,
+        description:
+            "channel volume neglected and precompression without the spacer (comparison 7)",
+        sets: &[
+            "model.channel=\"neglected\"",
+            "spring.precompression_mm=45.215",
+        ],
+    },
 ];
+
+/// Name of the variant that comparison 7 finds closest to the paper's code.
+pub const PAPER_READING: &str = "paper-reading";
 
 /// Model against measurement at one barrel length.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -2,6 +2,7 @@
 
 use crate::data::{stated, table6};
 use crate::reconcile::{Distance, Reconciliation, TRIPLES_AMONG};
+use crate::Calibration;
 use std::fmt::Write;
 
 /// A reading reproduces Table 2 if its RMS with Table 4's coefficients is
@@ -64,7 +65,10 @@ fn peaks_agree(d: &Distance) -> bool {
 }
 
 /// Write section 7.
-pub fn reconcile_section(o: &mut String, r: &Reconciliation) {
+pub fn reconcile_section(o: &mut String, r: &Reconciliation, calibrations: &[Calibration]) {
+    let paper_reading = calibrations
+        .iter()
+        .find(|c| c.variant.name == crate::PAPER_READING);
     let s = stated();
     let _ = write!(
         o,
@@ -204,6 +208,32 @@ pub fn reconcile_section(o: &mut String, r: &Reconciliation) {
             "No reading or combination tried brings Table 2 with Table 4's coefficients within \
              {TABLE2_AGREEMENT} m/s (the closest: **{}**, {:.2} m/s). ",
             best.name, best.table2_rms
+        );
+    }
+    if let Some(c) = paper_reading {
+        let rows: Vec<String> = c
+            .fits
+            .iter()
+            .map(|f| {
+                format!(
+                    "{:.4} for {:.3} g (Table 4: {:.3}, {:+.1}%)",
+                    f.coefficient,
+                    f.mass_g,
+                    f.paper_coefficient,
+                    100.0 * (f.coefficient / f.paper_coefficient - 1.0)
+                )
+            })
+            .collect();
+        let _ = write!(
+            o,
+            "Calibrated by the paper's own protocol (section 5, variant `{}`: {}), the skirt \
+             friction coefficients come out as {}, and the other barrels are predicted with an \
+             RMS of {:.2} m/s (reference: {:.2}). ",
+            c.variant.name,
+            c.variant.description,
+            rows.join("; "),
+            c.rms(),
+            calibrations[0].rms(),
         );
     }
     if peaks_agree(best) && best.table6_rms < 1.0 {

@@ -27,7 +27,7 @@ pub fn markdown(v: &Validation) -> String {
     springs(&mut o, v);
     options(&mut o, v);
     crate::joint_report::joint_section(&mut o, &v.joint, v.calibrations[0].rms());
-    crate::reconcile_report::reconcile_section(&mut o, &v.reconciliation);
+    crate::reconcile_report::reconcile_section(&mut o, &v.reconciliation, &v.calibrations);
     o
 }
 

@@ -464,6 +464,21 @@ mod tests {
     }
 
     #[test]
+    fn the_readme_example_parses() {
+        let readme = include_str!("../../../README.md");
+        let block = readme
+            .split("```csv\n")
+            .nth(1)
+            .and_then(|b| b.split("```").next())
+            .expect("README has a csv block");
+        let rows = parse("README.md", block).unwrap();
+        assert_eq!(rows.len(), 3);
+        assert_relative_eq!(rows[1].barrel_length.unwrap(), 0.2032, epsilon = 1e-12);
+        assert_eq!(rows[1].sets.len(), 2);
+        assert_eq!(rows[2].string.unwrap().shots, 4);
+    }
+
+    #[test]
     fn the_sd_form_divides_by_the_root_of_the_shots() {
         let rows = parse(
             "shots.csv",

@@ -7,9 +7,9 @@
 //!   (`--free-by pellet:pellet.skirt_friction`), with bounds;
 //! * [`problem`]: the rows' shots and their sensitivities by central
 //!   differences, fired in parallel;
-//! * [`solve`]: weighted Levenberg-Marquardt (the `levenberg-marquardt`
+//! * [`mod@solve`]: weighted Levenberg-Marquardt (the `levenberg-marquardt`
 //!   crate, MINPACK's algorithm) in bound-respecting coordinates;
-//! * [`fit`]: standard errors and correlations from the sensitivities at
+//! * [`mod@fit`]: standard errors and correlations from the sensitivities at
 //!   the solution, the combinations the data cannot determine (from the
 //!   singular values), residuals, and leave-one-out cross-validation.
 //!

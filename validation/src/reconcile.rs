@@ -21,7 +21,7 @@ pub struct Reading {
 }
 
 /// The readings tried, the reference first.
-pub const READINGS: [Reading; 16] = [
+pub const READINGS: [Reading; 17] = [
     Reading {
         name: "reference",
         description: "MODEL-NOTES reference choices",
@@ -42,6 +42,12 @@ pub const READINGS: [Reading; 16] = [
         name: "no-cavity-volume",
         description: "seal cavity not counted as dead volume (V_c = A_p (L - x_p) + V_channel)",
         sets: &["chamber.seal_cavity_depth_mm=0"],
+    },
+    Reading {
+        name: "skirt-on-bore-area",
+        description: "skirt friction on the bore's cross-section (pi D^2/4) instead of the \
+                      skirt's lateral area (pi D delta_s, EQ 47): delta_s = D/4 = 1.125 mm",
+        sets: &["pellet.skirt_depth_mm=1.125"],
     },
     Reading {
         name: "skirt-gauge",

@@ -166,9 +166,15 @@ pub fn fit(problem: &Problem, options: FitOptions) -> Result<Fit> {
         .zip(x)
         .map(|(p, v)| v.abs().max(p.scale()))
         .collect();
-    // Weighted sensitivities with columns in units of the scales.
-    let js = DMatrix::from_fn(m, n, |i, j| {
-        s1[i * n + j] / problem.rows[i].standard_error * scales[j]
+    // Weighted sensitivities with columns in units of the scales, padded
+    // with zero rows to at least n rows so that the SVD has n directions
+    // (with fewer rows than parameters the rest are undetermined).
+    let js = DMatrix::from_fn(m.max(n), n, |i, j| {
+        if i < m {
+            s1[i * n + j] / problem.rows[i].standard_error * scales[j]
+        } else {
+            0.0
+        }
     });
     let svd = js.clone().svd(false, true);
     let vt = svd.v_t.expect("v_t computed");

@@ -157,6 +157,22 @@ fn a_combination_the_data_cannot_see_is_reported_undetermined() {
 }
 
 #[test]
+fn fewer_rows_than_parameters_leave_a_combination_undetermined() {
+    let text = "gun,pellet,velocity_m_s,se_m_s\nrs2,jsb-0.670,240,0.5\n";
+    let specs = [
+        FreeSpec::shared("pellet.skirt_friction=0:1").unwrap(),
+        FreeSpec::shared("pellet.breaking_force_kgf=0:10").unwrap(),
+    ];
+    let p = Problem::new(rows(text), &specs, FitSettings::default()).unwrap();
+    let f = fit(&p, FitOptions::default()).unwrap();
+    assert_eq!(f.singular_values.len(), 2);
+    assert_eq!(f.undetermined.len(), 1);
+    assert!(f.parameters.iter().all(|q| q.std_error.is_none()));
+    assert!(f.cv_rms.is_none(), "one row cannot be left out");
+    assert!((f.rows[0].model - 240.0).abs() < 1e-3);
+}
+
+#[test]
 fn bad_keys_presets_and_values_name_their_row() {
     let cases = [
         ("rs2,jsb-9.999,,246,0.2", "line 2, column `pellet`"),

@@ -156,6 +156,10 @@ pub struct Joint {
     /// The joint fit's parameters' preset values (Table 4 for the
     /// coefficients, the first row's pellet file for a shared pellet key).
     pub presets: Vec<f64>,
+    /// The joint fit weighted with a model-error term equal to its extra
+    /// scatter (`sigma_i = sqrt(se_i^2 + s^2)`): (s m/s, the fit, its
+    /// cross-validation).
+    pub weighted: (f64, Fit, CrossValidation),
     /// The measured rows, in the fits' order.
     pub problem_rows: Vec<airgun_fit::MeasuredShot>,
     /// Wall time of the joint fit alone (with its leave-one-out refits), s.
@@ -171,7 +175,15 @@ fn specs(chosen: &[Candidate]) -> Result<Vec<FreeSpec>> {
 }
 
 fn problem(chosen: &[Candidate], start: Option<&[f64]>) -> Result<Problem> {
-    let mut p = Problem::new(table2_rows(), &specs(chosen)?, FitSettings::default())?;
+    problem_with(chosen, start, 0.0)
+}
+
+fn problem_with(chosen: &[Candidate], start: Option<&[f64]>, model_sd: f64) -> Result<Problem> {
+    let settings = FitSettings {
+        model_sd,
+        ..FitSettings::default()
+    };
+    let mut p = Problem::new(table2_rows(), &specs(chosen)?, settings)?;
     if let Some(x) = start {
         for (q, &v) in p.parameters.iter_mut().zip(x) {
             q.start = match q.bounds {
@@ -309,6 +321,32 @@ fn trial(chosen: &[Candidate], c: Candidate, start: &[f64]) -> Result<Trial> {
     })
 }
 
+/// The extra scatter `s` (m/s) with `sum r^2 / (se^2 + s^2) = dof`: how far
+/// the cells scatter about the fit beyond their standard errors (0 if chi2
+/// is already at most dof).
+pub fn extra_scatter(f: &Fit) -> f64 {
+    let dof = f.dof as f64;
+    let chi = |s: f64| -> f64 {
+        f.rows
+            .iter()
+            .map(|r| r.residual.powi(2) / (r.se.powi(2) + s * s))
+            .sum()
+    };
+    if chi(0.0) <= dof {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (0.0, 100.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if chi(mid) > dof {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Run comparison 6.
 pub fn joint() -> Result<Joint> {
     let p0 = problem(&[], None)?;
@@ -362,7 +400,12 @@ pub fn joint() -> Result<Joint> {
     let f = fit(&p, FitOptions::default())?;
     let fit_seconds = t.elapsed().as_secs_f64();
     let cv = cross_validate(&p, &f)?;
+    let sd = extra_scatter(&f);
+    let pw = problem_with(&chosen, Some(&start), sd)?;
+    let fw = fit(&pw, FitOptions::default())?;
+    let cvw = cross_validate(&pw, &fw)?;
     Ok(Joint {
+        weighted: (sd, fw, cvw),
         problem_rows: p.rows.clone(),
         presets,
         base,

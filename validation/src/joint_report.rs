@@ -1,34 +1,8 @@
 //! Section 6 of `REPORT.md`: the joint fit and its cross-validation.
 
-use crate::joint::{Joint, Trial, CANDIDATES, MAX_GUN_WIDE};
+use crate::joint::{extra_scatter, Joint, Trial, CANDIDATES, MAX_GUN_WIDE};
 use airgun_fit::fit::{Fit, UNDETERMINED_RELATIVE_ERROR};
 use std::fmt::Write;
-
-/// The extra scatter `s` (m/s) with `sum r^2 / (se^2 + s^2) = dof`: how far
-/// the cells scatter about the fit beyond their standard errors (0 if chi2
-/// is already at most dof).
-pub fn extra_scatter(f: &Fit) -> f64 {
-    let dof = f.dof as f64;
-    let chi = |s: f64| -> f64 {
-        f.rows
-            .iter()
-            .map(|r| r.residual.powi(2) / (r.se.powi(2) + s * s))
-            .sum()
-    };
-    if chi(0.0) <= dof {
-        return 0.0;
-    }
-    let (mut lo, mut hi) = (0.0, 100.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if chi(mid) > dof {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
 
 fn se(v: Option<f64>) -> String {
     v.map_or("undetermined".into(), |s| format!("{s:.2e}"))
@@ -179,9 +153,20 @@ pub fn joint_section(o: &mut String, j: &Joint, protocol_rms: f64) {
          |---|---|---|---|---|---|---|---|\n"
     );
     cv_rows(o, "friction coefficients only", &j.base, &j.base_cv);
-    if !j.chosen.is_empty() {
-        cv_rows(o, &format!("with {}", chosen.join(", ")), &j.fit, &j.cv);
-    }
+    let with = if j.chosen.is_empty() {
+        "friction coefficients only".to_string()
+    } else {
+        let name = format!("with {}", chosen.join(", "));
+        cv_rows(o, &name, &j.fit, &j.cv);
+        name
+    };
+    let (sd, fw, cvw) = &j.weighted;
+    cv_rows(
+        o,
+        &format!("{with}, weights with a {sd:.2} m/s model-error term"),
+        fw,
+        cvw,
+    );
     let sb = extra_scatter(&j.base);
     let sj = extra_scatter(&j.fit);
     let _ = writeln!(
@@ -192,7 +177,9 @@ pub fn joint_section(o: &mut String, j: &Joint, protocol_rms: f64) {
          (joint fit) added in quadrature to each standard error, chi-squared equals its degrees \
          of freedom: the cells differ from any of these fits by systematic amounts of that size \
          (the standard errors count only the shot-to-shot spread within a cell), which sets the \
-         floor a cross-validated prediction can reach with these parameters. The paper's protocol \
+         floor a cross-validated prediction can reach with these parameters. Weighting the rows \
+         by that scatter (`airgun fit --model-sd`, the last row of the table) stops the fit from \
+         trusting the cells with the smallest standard errors most. The paper's protocol \
          (section 1) predicted its 20 cells with an RMS of {:.2} m/s without cross-validation.",
         j.fit.chi2_per_dof().unwrap_or(f64::NAN),
         protocol_rms,

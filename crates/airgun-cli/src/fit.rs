@@ -24,6 +24,12 @@ pub fn run(a: FitArgs) -> Result<()> {
             bail!("{name} = {v} is out of range: must be in (0, 1)");
         }
     }
+    if !(a.model_sd.is_finite() && a.model_sd >= 0.0) {
+        bail!(
+            "--model-sd = {} is out of range: must be >= 0 m/s",
+            a.model_sd
+        );
+    }
     let rows = data::read(&a.data)?;
     let settings = FitSettings {
         shot: ShotSettings {
@@ -35,6 +41,7 @@ pub fn run(a: FitArgs) -> Result<()> {
             },
             ..ShotSettings::default()
         },
+        model_sd: a.model_sd,
         ..FitSettings::default()
     };
     let problem = Problem::new(rows, &specs, settings)?;
@@ -106,6 +113,7 @@ fn json(f: &Fit, wall: f64) -> serde_json::Value {
             "name": r.name,
             "measured": r.measured,
             "se": r.se,
+            "sigma": r.sigma,
             "model": r.model,
             "residual": r.residual,
             "cv_model": opt(r.cv_model),
@@ -224,6 +232,12 @@ fn text(f: &Fit, wall: f64) -> String {
         );
     }
     let _ = write!(o, "\nrms {:.3} m/s", f.rms);
+    if f.rows.iter().any(|r| r.sigma > r.se) {
+        let _ = write!(
+            o,
+            " (weights with the model-error term: sigma = sqrt(se^2 + model_sd^2))"
+        );
+    }
     if let Some(c) = f.chi2_per_dof() {
         let _ = write!(o, ", chi2/dof {c:.3} ({} dof)", f.dof);
         if c > 1.0 {

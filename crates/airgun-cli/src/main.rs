@@ -126,6 +126,10 @@ struct FitArgs {
     /// Absolute tolerance of the shots, in units of each state's scale.
     #[arg(long, default_value_t = 1e-8)]
     atol: f64,
+    /// A model-error term, m/s, added in quadrature to every row's standard
+    /// error in the weights (0: weights from the measurements alone).
+    #[arg(long, default_value_t = 0.0, value_name = "M_S")]
+    model_sd: f64,
     /// Skip the leave-one-out cross-validation (one refit per row).
     #[arg(long)]
     no_cv: bool,

@@ -38,8 +38,9 @@ pub struct FittedParameter {
     pub start: f64,
     /// Fitted value, in the key's unit.
     pub value: f64,
-    /// Standard error from the measurements' standard errors alone
-    /// (`(J^T W J)^-1`); `None` when the data cannot determine the parameter.
+    /// Standard error from the weights (`(J^T W J)^-1`, `W` the inverse
+    /// squares of the rows' standard errors, with the model-error term if
+    /// one is set); `None` when the data cannot determine the parameter.
     pub std_error: Option<f64>,
     /// Within 1e-6 of the bound's width of a bound.
     pub at_bound: bool,
@@ -65,6 +66,9 @@ pub struct RowFit {
     pub measured: f64,
     /// Its standard error, m/s.
     pub se: f64,
+    /// The standard deviation it is weighted with (the standard error and
+    /// the model-error term in quadrature), m/s.
+    pub sigma: f64,
     /// Model velocity at the fit, m/s.
     pub model: f64,
     /// Model minus measured, m/s.
@@ -171,7 +175,7 @@ pub fn fit(problem: &Problem, options: FitOptions) -> Result<Fit> {
     // (with fewer rows than parameters the rest are undetermined).
     let js = DMatrix::from_fn(m.max(n), n, |i, j| {
         if i < m {
-            s1[i * n + j] / problem.rows[i].standard_error * scales[j]
+            s1[i * n + j] / problem.sigma(i) * scales[j]
         } else {
             0.0
         }
@@ -269,6 +273,7 @@ pub fn fit(problem: &Problem, options: FitOptions) -> Result<Fit> {
                 name: r.name(),
                 measured: r.velocity,
                 se: r.standard_error,
+                sigma: problem.sigma(i),
                 model: model[i],
                 residual: model[i] - r.velocity,
                 cv_model: cv[i],
@@ -276,7 +281,7 @@ pub fn fit(problem: &Problem, options: FitOptions) -> Result<Fit> {
         })
         .collect();
     let rms = (rows.iter().map(|r| r.residual.powi(2)).sum::<f64>() / m as f64).sqrt();
-    let chi2 = rows.iter().map(|r| (r.residual / r.se).powi(2)).sum();
+    let chi2 = rows.iter().map(|r| (r.residual / r.sigma).powi(2)).sum();
     let cv_res: Vec<f64> = rows
         .iter()
         .filter_map(|r| r.cv_model.map(|v| v - r.measured))

@@ -26,6 +26,13 @@ pub struct FitSettings {
     /// 1e-6: with chi-squared of order the number of rows or more, the fit
     /// stops within a small fraction of a standard error of its minimum.
     pub tolerance: f64,
+    /// A model-error term, m/s, added in quadrature to every row's standard
+    /// error in the weights: `sigma_i = sqrt(se_i^2 + model_sd^2)`. Default 0
+    /// (weights from the measurements alone). When the rows scatter about the
+    /// model by more than their standard errors (systematic differences
+    /// between configurations), a value that brings chi-squared per degree
+    /// of freedom to one weights the rows by what they really scatter.
+    pub model_sd: f64,
     /// Most Levenberg-Marquardt residual evaluations per fit, per parameter
     /// plus one (MINPACK's `maxfev / (n + 1)`). Default 20.
     pub patience: usize,
@@ -45,6 +52,7 @@ impl Default for FitSettings {
             },
             rel_step: 1e-3,
             tolerance: 1e-6,
+            model_sd: 0.0,
             patience: 20,
         }
     }
@@ -148,6 +156,12 @@ impl Problem {
     /// The parameters' starting values.
     pub fn start(&self) -> Vec<f64> {
         self.parameters.iter().map(|p| p.start).collect()
+    }
+
+    /// The weight's standard deviation of row `i`, m/s: its standard error
+    /// with [`FitSettings::model_sd`] added in quadrature.
+    pub fn sigma(&self, i: usize) -> f64 {
+        self.rows[i].standard_error.hypot(self.settings.model_sd)
     }
 
     /// Whether parameter `j` applies to row `i`.

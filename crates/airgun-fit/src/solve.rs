@@ -61,7 +61,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Lm<'_> {
         for (k, (&i, v)) in self.rows.iter().zip(v).enumerate() {
             let r = &self.problem.rows[i];
             self.residuals[k] = match v {
-                Ok(v) => (v - r.velocity) / r.standard_error,
+                Ok(v) => (v - r.velocity) / self.problem.sigma(i),
                 Err(_) => FAILED_RESIDUAL,
             };
         }
@@ -85,8 +85,8 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Lm<'_> {
         };
         match sensitivities {
             Ok(s) => Some(DMatrix::from_fn(self.rows.len(), n, |k, j| {
-                let r = &self.problem.rows[self.rows[k]];
-                s[k * n + j] / r.standard_error * self.problem.parameters[j].dvalue(self.q[j])
+                s[k * n + j] / self.problem.sigma(self.rows[k])
+                    * self.problem.parameters[j].dvalue(self.q[j])
             })),
             Err(e) => {
                 *self.error.lock().expect("not poisoned") = Some(e);

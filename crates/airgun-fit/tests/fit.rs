@@ -173,6 +173,44 @@ fn fewer_rows_than_parameters_leave_a_combination_undetermined() {
 }
 
 #[test]
+fn a_model_error_term_enters_the_weights_in_quadrature() {
+    let text = "gun,pellet,barrel_length_m,velocity_m_s,se_m_s\n\
+        rs2,jsb-0.670,0.2032,236,0.3\n\
+        rs2,jsb-0.670,0.3556,244,0.4\n";
+    let specs = [FreeSpec::shared("pellet.skirt_friction=0:1").unwrap()];
+    let plain = Problem::new(rows(text), &specs, FitSettings::default()).unwrap();
+    let settings = FitSettings {
+        model_sd: 2.0,
+        ..FitSettings::default()
+    };
+    let weighted = Problem::new(rows(text), &specs, settings).unwrap();
+    let (a, b) = (
+        fit(
+            &plain,
+            FitOptions {
+                cross_validate: false,
+            },
+        )
+        .unwrap(),
+        fit(
+            &weighted,
+            FitOptions {
+                cross_validate: false,
+            },
+        )
+        .unwrap(),
+    );
+    for (r, se) in b.rows.iter().zip([0.3f64, 0.4]) {
+        assert!((r.sigma - se.hypot(2.0)).abs() < 1e-12);
+    }
+    let chi2: f64 = b.rows.iter().map(|r| (r.residual / r.sigma).powi(2)).sum();
+    assert!((b.chi2 - chi2).abs() < 1e-9 * chi2.max(1.0));
+    // Nearly equal weights move the fit towards the noisier row's side, and
+    // the larger sigma widens the standard error.
+    assert!(b.parameters[0].std_error.unwrap() > 3.0 * a.parameters[0].std_error.unwrap());
+}
+
+#[test]
 fn bad_keys_presets_and_values_name_their_row() {
     let cases = [
         ("rs2,jsb-9.999,,246,0.2", "line 2, column `pellet`"),

@@ -8,7 +8,8 @@ shot *ARGS:
 test:
     cargo test --workspace
 
-# Regenerate validation/REPORT.md and validation/figures/ from the data and the model.
+# Regenerate validation/REPORT.md and validation/figures/ from the data and the model
+# (the paper's protocol, the joint fit with cross-validation, the reconciliation; about 40 s).
 validate:
     cargo run --release -p airgun-cli -- validate --out validation
 
@@ -16,7 +17,12 @@ validate:
 paper:
     cargo run --release -p airgun-cli -- paper --out paper
 
-# Criterion benchmarks of the integrators and of the validation.
+# Fit Table 2 from the command line: per-pellet skirt friction and one breaking force,
+# with leave-one-out cross-validation and a plot (extra arguments go to `airgun fit`).
+fit-table2 *ARGS:
+    cargo run --release -p airgun-cli -- fit --data validation/data/table2.csv --free-by pellet:pellet.skirt_friction --free pellet.breaking_force_kgf=0:20 {{ARGS}}
+
+# Criterion benchmarks of the integrators, the validation and the fits.
 bench:
     cargo bench -p airgun-benches
 

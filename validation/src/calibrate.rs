@@ -2,7 +2,8 @@
 //! reproduces a measured muzzle velocity, by a bracketed Brent root find.
 
 use crate::error::{Result, ValidationError};
-use airgun::{fire, Integrator, Outcome, Setup, ShotSettings};
+use airgun::{Integrator, Setup, ShotSettings};
+use airgun_fit::chronograph_velocity;
 
 /// Stop when the velocity matches to this, m/s (the smallest standard error
 /// of Table 2 is 0.2 m/s; the default integrator is accurate to about 2e-4 m/s).
@@ -18,16 +19,11 @@ pub fn muzzle_velocity(setup: &Setup, mu: f64, length: f64) -> Result<f64> {
     let mut s = setup.clone();
     s.set_number("pellet.skirt_friction", mu)?;
     s.set_number("barrel.length_m", length)?;
-    let model = s.model()?;
     let settings = ShotSettings {
         integrator: Integrator::default(),
         ..ShotSettings::default()
     };
-    let shot = fire(&model, &settings)?;
-    Ok(match shot.outcome {
-        Outcome::MuzzleExit => shot.muzzle_velocity,
-        _ => 0.0,
-    })
+    Ok(chronograph_velocity(&s, &settings)?)
 }
 
 /// Result of one calibration.

@@ -195,6 +195,18 @@ fn problem_with(chosen: &[Candidate], start: Option<&[f64]>, model_sd: f64) -> R
     Ok(p)
 }
 
+/// The parameters' starting values from the presets (Table 4 for the
+/// coefficients, the first row's files for a shared key), without firing.
+fn presets(chosen: &[Candidate]) -> Result<Vec<f64>> {
+    let rows = table2_rows();
+    let setups = rows
+        .iter()
+        .map(|r| r.setup())
+        .collect::<airgun::Result<Vec<_>>>()?;
+    let params = airgun_fit::free::parameters(&specs(chosen)?, &rows, |i, k| setups[i].number(k))?;
+    Ok(params.into_iter().map(|p| p.start).collect())
+}
+
 fn rms(v: &[f64]) -> f64 {
     (v.iter().map(|r| r * r).sum::<f64>() / v.len().max(1) as f64).sqrt()
 }
@@ -285,11 +297,8 @@ fn trial(chosen: &[Candidate], c: Candidate, start: &[f64]) -> Result<Trial> {
     let mut set = chosen.to_vec();
     set.push(c);
     let mut x = start.to_vec();
-    x.push(f64::NAN);
-    let mut p = problem(&set, None)?;
-    let preset = p.parameters.last().expect("the candidate").start;
-    *x.last_mut().expect("one") = preset;
-    p = problem(&set, Some(&x))?;
+    x.push(*presets(&set)?.last().expect("the candidate"));
+    let p = problem(&set, Some(&x))?;
     let f = fit(
         &p,
         FitOptions {
@@ -394,7 +403,7 @@ pub fn joint() -> Result<Joint> {
         )?;
     }
     let start: Vec<f64> = current.parameters.iter().map(|q| q.value).collect();
-    let presets = problem(&chosen, None)?.start();
+    let presets = presets(&chosen)?;
     let p = problem(&chosen, Some(&start))?;
     let t = std::time::Instant::now();
     let f = fit(&p, FitOptions::default())?;

@@ -6,8 +6,8 @@
 
 use crate::data::{table2_rows, table6};
 use crate::error::Result;
-use airgun::{fire, Integrator, Outcome, Setup, ShotSettings};
-use airgun_fit::{fit, FitOptions, FitSettings, FreeSpec, Problem};
+use airgun::{fire, Integrator, Setup, ShotSettings};
+use airgun_fit::{chronograph_velocity, fit, FitOptions, FitSettings, FreeSpec, Problem};
 
 /// A reading: a name, what it changes, and its `--set` assignments.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -220,14 +220,6 @@ fn settings() -> ShotSettings {
     }
 }
 
-fn velocity(s: &Setup) -> Result<f64> {
-    let shot = fire(&s.model()?, &settings())?;
-    Ok(match shot.outcome {
-        Outcome::MuzzleExit => shot.muzzle_velocity,
-        _ => 0.0,
-    })
-}
-
 fn distance(readings: &[&Reading]) -> Result<Distance> {
     let sets: Vec<&str> = readings
         .iter()
@@ -243,7 +235,7 @@ fn distance(readings: &[&Reading]) -> Result<Distance> {
     for r in table2_rows() {
         // The presets carry Table 4's coefficients.
         let s = apply(r.setup()?)?;
-        residuals.push(velocity(&s)? - r.velocity);
+        residuals.push(chronograph_velocity(&s, &settings())? - r.velocity);
     }
     let n = residuals.len() as f64;
     let bench = apply(Setup::benchmark())?;

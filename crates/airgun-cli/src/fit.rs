@@ -185,13 +185,17 @@ fn text(f: &Fit, wall: f64) -> String {
             let _ = writeln!(o, "  {:w$}  {}", p.name, cells.join(" "));
         }
     }
-    for (title, dirs) in [
-        ("undetermined combinations", &f.undetermined),
-        ("determined combinations", &f.determined),
-    ] {
-        if dirs.is_empty() || (title.starts_with("determined") && f.undetermined.is_empty()) {
-            continue;
-        }
+    // The combinations matter only when some are undetermined: then both
+    // lists say what the data do and do not fix.
+    let sections = if f.undetermined.is_empty() {
+        vec![]
+    } else {
+        vec![
+            ("undetermined combinations", &f.undetermined),
+            ("determined combinations", &f.determined),
+        ]
+    };
+    for (title, dirs) in sections {
         let _ = writeln!(
             o,
             "\n{title} (weights of relative changes dx/scale; relative std error)"

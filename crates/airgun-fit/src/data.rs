@@ -282,12 +282,13 @@ fn row<'a>(
             .transpose()
     };
     // The first of a pair of columns (SI, then the other unit) that has a value.
-    let either = |si: &str, other: &str, scale: f64| -> Result<Option<(f64, &'static str)>> {
-        let si_name: &'static str = COLUMNS.iter().find(|c| **c == si).expect("known column");
-        let other_name: &'static str = COLUMNS.iter().find(|c| **c == other).expect("known");
+    let either = |si: &'static str,
+                  other: &'static str,
+                  scale: f64|
+     -> Result<Option<(f64, &'static str)>> {
         Ok(match number(si, 1.0)? {
-            Some(v) => Some((v, si_name)),
-            None => number(other, scale)?.map(|v| (v, other_name)),
+            Some(v) => Some((v, si)),
+            None => number(other, scale)?.map(|v| (v, other)),
         })
     };
     let gun = cell("gun").ok_or_else(|| err("gun", "empty: name a gun preset or file".into()))?;

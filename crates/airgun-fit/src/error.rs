@@ -55,9 +55,6 @@ pub enum FitError {
         /// The cause.
         source: airgun::Error,
     },
-    /// An input that is not tied to a row failed.
-    #[error(transparent)]
-    Airgun(#[from] airgun::Error),
 }
 
 /// Result alias of this crate.

@@ -180,7 +180,7 @@ pub fn fit(problem: &Problem, options: FitOptions) -> Result<Fit> {
             0.0
         }
     });
-    let svd = js.clone().svd(false, true);
+    let svd = js.svd(false, true);
     let vt = svd.v_t.expect("v_t computed");
     let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
     order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));

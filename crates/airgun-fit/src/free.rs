@@ -149,13 +149,14 @@ impl Parameter {
 
 /// The parameters `specs` make over `rows`: one per shared spec, one per
 /// distinct value (in order of first appearance) of a grouped spec's column.
-/// Starting values are the rows' own values of the key (the first row of the
+/// Starting values are the rows' own values of the key (`start_of(row
+/// index, key)` for the first row of the
 /// group; moved 1% of the bounds' width inside them if it is on or outside
 /// one), else the middle of the bounds.
 pub fn parameters(
     specs: &[FreeSpec],
     rows: &[MeasuredShot],
-    start_of: impl Fn(&MeasuredShot, &str) -> Option<f64>,
+    start_of: impl Fn(usize, &str) -> Option<f64>,
 ) -> Result<Vec<Parameter>> {
     let mut out: Vec<Parameter> = Vec::new();
     for s in specs {
@@ -176,14 +177,17 @@ pub fn parameters(
             }
         };
         for group in groups {
+            let mut p = Parameter {
+                key: s.key.clone(),
+                group,
+                bounds: s.bounds,
+                start: f64::NAN,
+            };
             let first = rows
                 .iter()
-                .find(|r| match &group {
-                    None => true,
-                    Some((c, v)) => r.group_value(c).as_deref() == Some(v.as_str()),
-                })
+                .position(|r| p.applies(r))
                 .expect("a group has a row");
-            let start = match (start_of(first, &s.key), s.bounds) {
+            p.start = match (start_of(first, &s.key), s.bounds) {
                 // Not on a bound, where the bound transformation is flat.
                 (Some(v), Some((lo, hi))) => v.clamp(lo + 0.01 * (hi - lo), hi - 0.01 * (hi - lo)),
                 (Some(v), None) => v,
@@ -195,16 +199,10 @@ pub fn parameters(
                             "the gun and pellet of line {} do not give `{}`, so there is no \
                              value to start from: set it in the row's `set` column or give \
                              bounds as {}=LO:HI",
-                            first.line, s.key, s.key
+                            rows[first].line, s.key, s.key
                         ),
                     })
                 }
-            };
-            let p = Parameter {
-                key: s.key.clone(),
-                group,
-                bounds: s.bounds,
-                start,
             };
             if out.iter().any(|q| q.name() == p.name()) {
                 return Err(FitError::Spec {

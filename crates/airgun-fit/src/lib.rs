@@ -30,5 +30,5 @@ pub use data::{MeasuredShot, StringStats};
 pub use error::{FitError, Result};
 pub use fit::{covers, fit, refit, Direction, Fit, FitOptions, FittedParameter, RowFit};
 pub use free::{FreeSpec, Parameter};
-pub use problem::{FitSettings, Problem};
+pub use problem::{chronograph_velocity, FitSettings, Problem};
 pub use solve::{solve, Solution};

@@ -68,12 +68,15 @@ pub struct Problem {
     /// Settings.
     pub settings: FitSettings,
     setups: Vec<Setup>,
+    /// `applies[i][j]`: parameter `j` acts on row `i` (derived once from the
+    /// groups; the fit asks for every shot).
+    applies: Vec<Vec<bool>>,
     shots: AtomicUsize,
 }
 
-/// Velocity a row's shot gives: the muzzle velocity, or 0 when the pellet
-/// stays in the barrel (a chronograph reads nothing).
-fn velocity_of(setup: &Setup, settings: &ShotSettings) -> airgun::Result<f64> {
+/// The velocity a chronograph reads for `setup`: the muzzle velocity, or 0
+/// when the pellet stays in the barrel.
+pub fn chronograph_velocity(setup: &Setup, settings: &ShotSettings) -> airgun::Result<f64> {
     let shot = fire(&setup.model()?, settings)?;
     Ok(match shot.outcome {
         Outcome::MuzzleExit => shot.muzzle_velocity,
@@ -106,21 +109,19 @@ impl Problem {
             })?;
             setups.push(s);
         }
-        let parameters = parameters(specs, &rows, |r, key| {
-            let i = rows
-                .iter()
-                .position(|q| std::ptr::eq(q, r))
-                .expect("own row");
-            setups[i].number(key)
-        })?;
+        let parameters = parameters(specs, &rows, |i, key| setups[i].number(key))?;
         if parameters.is_empty() {
             return Err(FitError::Spec {
                 spec: "--free".into(),
                 message: "no free parameter: name at least one with --free or --free-by".into(),
             });
         }
-        for p in &parameters {
-            if !rows.iter().any(|r| p.applies(r)) {
+        let applies: Vec<Vec<bool>> = rows
+            .iter()
+            .map(|r| parameters.iter().map(|p| p.applies(r)).collect())
+            .collect();
+        for (j, p) in parameters.iter().enumerate() {
+            if !applies.iter().any(|a| a[j]) {
                 return Err(FitError::Spec {
                     spec: p.name(),
                     message: "applies to no row".into(),
@@ -132,9 +133,10 @@ impl Problem {
             parameters,
             settings,
             setups,
+            applies,
             shots: AtomicUsize::new(0),
         };
-        let x0: Vec<f64> = problem.parameters.iter().map(|p| p.start).collect();
+        let x0 = problem.start();
         let all: Vec<usize> = (0..problem.rows.len()).collect();
         for (i, v) in all.iter().zip(problem.velocities(&x0, &all)) {
             v.map_err(|e| match e {
@@ -166,7 +168,7 @@ impl Problem {
 
     /// Whether parameter `j` applies to row `i`.
     pub fn applies(&self, i: usize, j: usize) -> bool {
-        self.parameters[j].applies(&self.rows[i])
+        self.applies[i][j]
     }
 
     /// Model velocity of row `i` at parameter values `x`, m/s.
@@ -197,7 +199,7 @@ impl Problem {
             }
         }
         self.shots.fetch_add(1, Ordering::Relaxed);
-        velocity_of(&s, &self.settings.shot).map_err(shot_err)
+        chronograph_velocity(&s, &self.settings.shot).map_err(shot_err)
     }
 
     /// Shots fired so far.

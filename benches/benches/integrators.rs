@@ -24,17 +24,26 @@ fn shot40(c: &mut Criterion) {
     let cases = [
         ("ndf", best_at_1e6()),
         ("bdf_bordered", diffsol_bdf_at_1e6()),
-        ("bdf_sparse", adaptive(M::Bdf, L::Sparse, 1e-8, 1e-6)),
-        ("bdf_dense", adaptive(M::Bdf, L::Dense, 1e-8, 1e-6)),
+        (
+            "bdf_sparse",
+            Integrator::adaptive(M::Bdf, L::Sparse, 1e-8, 1e-6),
+        ),
+        (
+            "bdf_dense",
+            Integrator::adaptive(M::Bdf, L::Dense, 1e-8, 1e-6),
+        ),
         (
             "esdirk34_bordered",
-            adaptive(M::Esdirk34, L::Bordered, 1e-9, 1e-7),
+            Integrator::adaptive(M::Esdirk34, L::Bordered, 1e-9, 1e-7),
         ),
         (
             "trbdf2_bordered",
-            adaptive(M::TrBdf2, L::Bordered, 1e-10, 1e-9),
+            Integrator::adaptive(M::TrBdf2, L::Bordered, 1e-10, 1e-9),
         ),
-        ("tsit45", adaptive(M::Tsit45, L::Dense, 1e-7, 1e-6)),
+        (
+            "tsit45",
+            Integrator::adaptive(M::Tsit45, L::Dense, 1e-7, 1e-6),
+        ),
     ];
     for (name, integ) in cases {
         g.bench_function(name, |b| {
@@ -76,18 +85,27 @@ fn elements(c: &mut Criterion) {
             ("partitioned", partitioned_at_1e6()),
         ];
         if n <= 640 {
-            cases.push(("bdf_sparse", adaptive(M::Bdf, L::Sparse, 1e-8, 1e-6)));
+            cases.push((
+                "bdf_sparse",
+                Integrator::adaptive(M::Bdf, L::Sparse, 1e-8, 1e-6),
+            ));
             cases.push((
                 "esdirk34_bordered",
-                adaptive(M::Esdirk34, L::Bordered, 1e-8, 1e-6),
+                Integrator::adaptive(M::Esdirk34, L::Bordered, 1e-8, 1e-6),
             ));
-            cases.push(("tsit45", adaptive(M::Tsit45, L::Dense, 1e-8, 1e-6)));
+            cases.push((
+                "tsit45",
+                Integrator::adaptive(M::Tsit45, L::Dense, 1e-8, 1e-6),
+            ));
         }
         if n <= 160 {
-            cases.push(("bdf_dense", adaptive(M::Bdf, L::Dense, 1e-8, 1e-6)));
+            cases.push((
+                "bdf_dense",
+                Integrator::adaptive(M::Bdf, L::Dense, 1e-8, 1e-6),
+            ));
             cases.push((
                 "trbdf2_bordered",
-                adaptive(M::TrBdf2, L::Bordered, 1e-8, 1e-6),
+                Integrator::adaptive(M::TrBdf2, L::Bordered, 1e-8, 1e-6),
             ));
         }
         if n <= 40 {

@@ -20,16 +20,22 @@ use std::time::Duration;
 
 fn cases() -> Vec<(&'static str, Integrator)> {
     vec![
-        ("bdf_bordered", adaptive(M::Bdf, L::Bordered, 1e-7, 1e-7)),
+        (
+            "bdf_bordered",
+            Integrator::adaptive(M::Bdf, L::Bordered, 1e-7, 1e-7),
+        ),
         (
             "trbdf2_bordered",
-            adaptive(M::TrBdf2, L::Bordered, 1e-6, 1e-6),
+            Integrator::adaptive(M::TrBdf2, L::Bordered, 1e-6, 1e-6),
         ),
         (
             "esdirk34_bordered",
-            adaptive(M::Esdirk34, L::Bordered, 1e-7, 1e-7),
+            Integrator::adaptive(M::Esdirk34, L::Bordered, 1e-7, 1e-7),
         ),
-        ("tsit45", adaptive(M::Tsit45, L::Dense, 1e-7, 1e-7)),
+        (
+            "tsit45",
+            Integrator::adaptive(M::Tsit45, L::Dense, 1e-7, 1e-7),
+        ),
         ("partitioned", Integrator::partitioned(1e-6)),
         ("ndf", Integrator::ndf(1e-7)),
     ]

@@ -1,10 +1,11 @@
 //! Fire the 40-element benchmark shot repeatedly in one process, for
 //! profilers: `cargo run --release -p airgun-benches --example profile_shot
-//! -- [runs] [rtol] [bdf|ndf|partitioned] [atol]` (defaults 500 runs, rtol =
-//! 1e-5, atol = rtol, diffsol's BDF) prints the median integration wall time
+//! -- [runs] [rtol] [integrator] [atol]` (defaults 500 runs, rtol = 1e-5,
+//! atol = rtol, diffsol's BDF; any `--integrator` name of the catalogue)
+//! prints the median integration wall time
 //! and that of the whole shot (`fire`, as the criterion benches time it).
 
-use airgun::Integrator;
+use airgun::integrator::{self, Options};
 use airgun_benches::{benchmark_model, shoot};
 
 fn main() {
@@ -14,17 +15,14 @@ fn main() {
     let m = benchmark_model(40);
     let which = args.next();
     let atol: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(tol);
-    let mut integ = match which.as_deref() {
-        Some("ndf") => Integrator::ndf(tol),
-        Some("partitioned") => Integrator::partitioned(tol),
-        _ => Integrator::bdf(tol),
+    let options = Options {
+        rtol: tol,
+        atol,
+        ..Options::default()
     };
-    match &mut integ {
-        Integrator::Ndf { atol: a, .. }
-        | Integrator::Partitioned { atol: a, .. }
-        | Integrator::Adaptive { atol: a, .. } => *a = atol,
-        Integrator::Euler { .. } => {}
-    }
+    let name = which.as_deref().unwrap_or("bdf");
+    let entry = integrator::entry(name).unwrap_or_else(|| panic!("unknown integrator {name}"));
+    let integ = (entry.build)(&options);
     let mut whole = Vec::with_capacity(runs);
     let mut t: Vec<f64> = (0..runs)
         .map(|_| {

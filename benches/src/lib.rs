@@ -12,21 +12,6 @@ pub fn benchmark_model(n: usize) -> Model {
     s.model().expect("valid model")
 }
 
-/// An adaptive integrator.
-pub fn adaptive(
-    method: Method,
-    linear_solver: LinearSolverKind,
-    rtol: f64,
-    atol: f64,
-) -> Integrator {
-    Integrator::Adaptive {
-        method,
-        linear_solver,
-        rtol,
-        atol,
-    }
-}
-
 /// The best integrator at 1e-6 relative accuracy in muzzle velocity (40
 /// elements): the native NDF at rtol = atol = 1e-7 (2.7e-7 relative error;
 /// the loosest decade that reaches 1e-6, `paper/NUMERICS.md` section 2).
@@ -37,7 +22,7 @@ pub fn best_at_1e6() -> Integrator {
 /// diffsol's BDF with the bordered solver at its loosest decade reaching
 /// 1e-6 (rtol = atol = 1e-7, 3.9e-7 relative error).
 pub fn diffsol_bdf_at_1e6() -> Integrator {
-    adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-7)
+    Integrator::adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-7)
 }
 
 /// The partitioned scheme at rtol = atol = 1e-6, the setting of its cost
@@ -62,7 +47,7 @@ pub fn adaptive_at_paper_closure() -> Integrator {
 
 /// diffsol's BDF at the paper's closure (rtol 1e-7, atol 1e-4: +2.9e-3 J).
 pub fn diffsol_bdf_at_paper_closure() -> Integrator {
-    adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-4)
+    Integrator::adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-4)
 }
 
 /// Fire one shot.

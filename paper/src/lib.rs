@@ -7,6 +7,7 @@
 
 pub mod study;
 
+use airgun::model::EventKind;
 use airgun::sweep::{sweep, Axis, Point};
 use airgun::{fire, Sample, Setup, Shot, ShotSettings};
 use airgun_validation::{calibrate_all, line_chart, Result, Series, VARIANTS};
@@ -52,18 +53,18 @@ pub enum Regime {
 
 impl Regime {
     /// Classify a shot from its event kinds (up to the muzzle exit).
-    pub fn of(events: &[String], exited: bool) -> Self {
+    pub fn of(events: &[EventKind], exited: bool) -> Self {
         if !exited {
             return Regime::NoShot;
         }
         let hit = events
             .iter()
-            .position(|e| e == "piston_impact" || e == "piston_bounce");
+            .position(|e| matches!(e, EventKind::PistonImpact | EventKind::PistonBounce));
         match hit {
             None => Regime::SmoothBounce,
             Some(i) => {
-                let left = events[i] == "piston_bounce"
-                    || events[i + 1..].iter().any(|e| e == "piston_release");
+                let left = events[i] == EventKind::PistonBounce
+                    || events[i + 1..].contains(&EventKind::PistonRelease);
                 if left {
                     Regime::BounceAfterCollision
                 } else {
@@ -226,7 +227,7 @@ fn series(trace: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
 fn markers(shot: &Shot) -> Vec<(f64, String)> {
     shot.events
         .iter()
-        .map(|e| (e.time * 1e3, e.kind.replace('_', " ")))
+        .map(|e| (e.time * 1e3, e.kind.as_str().replace('_', " ")))
         .collect()
 }
 

@@ -29,7 +29,11 @@ fn the_committed_report_is_what_the_code_generates() {
 #[test]
 fn regimes_are_read_off_the_events() {
     use airgun_paper::Regime;
-    let ev = |k: &[&str]| k.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let ev = |k: &[&str]| {
+        k.iter()
+            .map(|s| airgun::model::EventKind::from_name(s).expect("a known event"))
+            .collect::<Vec<_>>()
+    };
     assert_eq!(
         Regime::of(
             &ev(&["pellet_start", "piston_reversal", "muzzle_exit"]),

@@ -237,7 +237,7 @@ pub struct BenchmarkShot {
     /// Energy budget.
     pub budget: Budget,
     /// Events as (kind, time s, pellet travel m, pellet velocity m/s).
-    pub events: Vec<(String, f64, f64, f64)>,
+    pub events: Vec<(airgun::model::EventKind, f64, f64, f64)>,
 }
 
 impl BenchmarkShot {
@@ -287,7 +287,7 @@ pub fn benchmark_shot(mu: f64, spring: &'static str) -> Result<BenchmarkShot> {
                 .find(|s| s.t <= e.time)
                 .expect("the trace starts at t = 0");
             debug_assert!(s.t == e.time, "the trace has a sample at every event");
-            (e.kind.clone(), e.time, s.pellet_travel, s.pellet_velocity)
+            (e.kind, e.time, s.pellet_travel, s.pellet_velocity)
         })
         .collect();
     Ok(BenchmarkShot {

@@ -3,6 +3,7 @@
 use crate::calibrate::{COEFFICIENT_TOL, VELOCITY_TOL};
 use crate::data::{stated, table6};
 use crate::{Validation, CALIBRATION_BARREL};
+use airgun::model::EventKind;
 use std::fmt::Write;
 
 const HEADER: &str = "\
@@ -255,7 +256,7 @@ fn peaks(o: &mut String, v: &Validation) {
     if let Some(b) = s
         .events
         .iter()
-        .find(|e| e.0.starts_with("piston_impact") || e.0.starts_with("piston_bounce"))
+        .find(|e| matches!(e.0, EventKind::PistonImpact | EventKind::PistonBounce))
     {
         let _ = writeln!(
             o,
@@ -275,7 +276,7 @@ fn peaks(o: &mut String, v: &Validation) {
         let _ = writeln!(
             o,
             "| {} | {:.4} | {:.2} | {:.2} |",
-            kind.replace('_', " "),
+            kind.as_str().replace('_', " "),
             t * 1e3,
             x * 1e3,
             vel

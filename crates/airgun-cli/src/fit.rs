@@ -33,12 +33,7 @@ pub fn run(a: FitArgs) -> Result<()> {
     let rows = data::read(&a.data)?;
     let settings = FitSettings {
         shot: ShotSettings {
-            integrator: Integrator::Ndf {
-                formula: Formula::Ndf,
-                rtol: a.rtol,
-                atol: a.atol,
-                partial_newton: true,
-            },
+            integrator: Integrator::native(Formula::Ndf, a.rtol, a.atol),
             ..ShotSettings::default()
         },
         model_sd: a.model_sd,

@@ -4,9 +4,10 @@ mod fit;
 mod report;
 mod sweep;
 
-use airgun::solve::{LinearSolverKind, Method};
+use airgun::solve::LinearSolverKind;
 use airgun::{fire, Integrator, Setup, ShotSettings};
 use anyhow::{Context, Result};
+use clap::builder::{PossibleValue, PossibleValuesParser};
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
@@ -162,25 +163,13 @@ enum SpringArg {
     Massless,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum IntegratorArg {
-    /// The paper's explicit Euler with a fixed step (--dt).
-    Euler,
-    /// Variable-order BDF (diffsol), implicit.
-    Bdf,
-    /// TR-BDF2 (diffsol), implicit, 2nd order.
-    Trbdf2,
-    /// ESDIRK34 (diffsol), implicit, 3rd order.
-    Esdirk34,
-    /// Tsitouras 5(4) (diffsol), explicit.
-    Tsit45,
-    /// Partitioned: velocity Verlet for spring, piston and pellet, L-stable
-    /// SDIRK2 for the gas; error control blind to the spring's interior.
-    Partitioned,
-    /// Native NDF (ode15s formulas, orders 1-5) on the bordered solver, implicit.
-    Ndf,
-    /// Native BDF (orders 1-5) on the bordered solver, implicit.
-    NativeBdf,
+/// `--integrator`'s values: the names and summaries of the catalogue.
+fn integrator_names() -> PossibleValuesParser {
+    PossibleValuesParser::new(
+        airgun::integrator::CATALOGUE
+            .iter()
+            .map(|e| PossibleValue::new(e.name).help(e.summary)),
+    )
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -212,8 +201,8 @@ struct Common {
     #[arg(long, value_enum)]
     spring: Option<SpringArg>,
     /// Integrator.
-    #[arg(long, value_enum, default_value = "ndf")]
-    integrator: IntegratorArg,
+    #[arg(long, default_value = "ndf", value_parser = integrator_names())]
+    integrator: String,
     /// Euler step, s.
     #[arg(long, default_value_t = airgun::DEFAULT_EULER_DT)]
     dt: f64,
@@ -414,40 +403,19 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
     for s in &a.set {
         setup.set(s)?;
     }
-    let integrator = match a.integrator {
-        IntegratorArg::Euler => Integrator::Euler { dt: a.dt },
-        IntegratorArg::Ndf | IntegratorArg::NativeBdf => Integrator::Ndf {
-            formula: if matches!(a.integrator, IntegratorArg::Ndf) {
-                airgun::solve::Formula::Ndf
-            } else {
-                airgun::solve::Formula::Bdf
-            },
-            rtol: a.rtol,
-            atol: a.atol,
-            partial_newton: !a.full_newton,
+    let entry = airgun::integrator::entry(&a.integrator).expect("clap checked the name");
+    let options = airgun::integrator::Options {
+        rtol: a.rtol,
+        atol: a.atol,
+        dt: a.dt,
+        linear_solver: match a.linear_solver {
+            LinearArg::Dense => LinearSolverKind::Dense,
+            LinearArg::Sparse => LinearSolverKind::Sparse,
+            LinearArg::Bordered => LinearSolverKind::Bordered,
         },
-        IntegratorArg::Partitioned => Integrator::Partitioned {
-            rtol: a.rtol,
-            atol: a.atol,
-            monitor_spring: false,
-            stability_safety: airgun::solve::PartitionedSettings::default().stability_safety,
-        },
-        other => Integrator::Adaptive {
-            method: match other {
-                IntegratorArg::Bdf => Method::Bdf,
-                IntegratorArg::Trbdf2 => Method::TrBdf2,
-                IntegratorArg::Esdirk34 => Method::Esdirk34,
-                _ => Method::Tsit45,
-            },
-            linear_solver: match a.linear_solver {
-                LinearArg::Dense => LinearSolverKind::Dense,
-                LinearArg::Sparse => LinearSolverKind::Sparse,
-                LinearArg::Bordered => LinearSolverKind::Bordered,
-            },
-            rtol: a.rtol,
-            atol: a.atol,
-        },
+        partial_newton: !a.full_newton,
     };
+    let integrator = (entry.build)(&options);
     let settings = ShotSettings {
         integrator,
         t_end: a.t_end,
@@ -481,18 +449,7 @@ fn shot(a: ShotArgs) -> Result<()> {
     })?;
     if let Some(path) = &a.trace {
         let text = if path.extension().is_some_and(|e| e == "json") {
-            let (header, data) = airgun::trace_table(&model, &shot.trace, a.trace_state);
-            let rows: Vec<serde_json::Map<String, serde_json::Value>> = data
-                .iter()
-                .map(|r| {
-                    header
-                        .iter()
-                        .cloned()
-                        .zip(r.iter().map(|&v| serde_json::json!(v)))
-                        .collect()
-                })
-                .collect();
-            serde_json::to_string_pretty(&rows)? + "\n"
+            airgun::trace_json(&model, &shot.trace, a.trace_state)
         } else {
             airgun::trace_csv(&model, &shot.trace, a.trace_state)
         };

@@ -76,7 +76,12 @@ pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) 
     }
     let _ = writeln!(o, "\nevents");
     for e in &shot.events {
-        let _ = writeln!(o, "  {:9.4} ms  {}", e.time * 1e3, e.kind.replace('_', " "));
+        let _ = writeln!(
+            o,
+            "  {:9.4} ms  {}",
+            e.time * 1e3,
+            e.kind.as_str().replace('_', " ")
+        );
     }
     let p = &shot.peaks;
     let _ = writeln!(o, "\npeaks                 pressure           temperature");

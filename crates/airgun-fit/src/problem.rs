@@ -42,12 +42,7 @@ impl Default for FitSettings {
     fn default() -> Self {
         Self {
             shot: ShotSettings {
-                integrator: Integrator::Ndf {
-                    formula: airgun::solve::Formula::Ndf,
-                    rtol: 1e-8,
-                    atol: 1e-8,
-                    partial_newton: true,
-                },
+                integrator: Integrator::ndf(1e-8),
                 ..ShotSettings::default()
             },
             rel_step: 1e-3,

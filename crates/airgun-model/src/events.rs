@@ -78,6 +78,23 @@ pub enum EventKind {
 }
 
 impl EventKind {
+    /// Every kind of event.
+    pub const ALL: [EventKind; 8] = [
+        EventKind::PelletStart,
+        EventKind::PelletStop,
+        EventKind::MuzzleExit,
+        EventKind::PistonImpact,
+        EventKind::PistonBounce,
+        EventKind::PistonReversal,
+        EventKind::PistonStick,
+        EventKind::PistonRelease,
+    ];
+
+    /// The kind whose [`EventKind::as_str`] is `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+
     /// Stable snake_case name (used in JSON output).
     pub fn as_str(self) -> &'static str {
         match self {
@@ -90,6 +107,13 @@ impl EventKind {
             EventKind::PistonStick => "piston_stick",
             EventKind::PistonRelease => "piston_release",
         }
+    }
+}
+
+impl std::fmt::Display for EventKind {
+    /// The name of [`EventKind::as_str`].
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 

@@ -1,76 +1,83 @@
-//! Integrators and the hybrid event driver.
+//! Integrators and the hybrid event loop.
 //!
 //! This crate knows nothing about airguns: it integrates any [`HybridSystem`],
 //! a set of ODEs `dy/dt = f(mode, t, y)` whose discrete `mode` changes when a
-//! root function crosses zero. The physics crate implements the trait through
+//! root function crosses zero, with the system's own event type
+//! ([`HybridSystem::Event`]). The physics crate implements the trait through
 //! a thin adapter one layer up.
 //!
-//! * [`euler`]: fixed-step explicit Euler with events located by linear
-//!   interpolation inside the step (the paper's integrator).
-//! * [`adaptive`]: diffsol's BDF, TR-BDF2, ESDIRK34 and Tsit45 behind one
-//!   [`Method`] choice. The system supplies its Jacobian in full through a
-//!   fixed sparsity pattern ([`HybridSystem::jacobian_pattern`]), never probed,
-//!   because entries that appear only in some modes would be missed. Storage
-//!   and linear solver are chosen by [`LinearSolverKind`]: nalgebra dense LU,
-//!   faer sparse LU, or [`BorderedLu`] (banded LU of a leading block plus a
-//!   dense Schur complement of the border, found from the sparsity alone).
+//! The source follows the architecture:
 //!
-//! * [`ndf`]: a native variable-order NDF/BDF (orders 1-5, `ode15s`-style)
-//!   on plain slices with [`BorderedFactor`] for the Newton matrix, the
-//!   same method as diffsol's BDF without the generic layers around it; while
-//!   its steps are short against a [`NonStiffBlock`]'s period, the Newton
-//!   matrix leaves that block's couplings out. Where the CPU has AVX2 its
-//!   step runs a second compilation of the same code with 4-lane vector
-//!   loops (chosen at run time; the same operations, the same results).
+//! * `hybrid/`: the trait ([`HybridSystem`], [`Jump`]), what a system may say
+//!   about its structure ([`Partition`], [`NonStiffBlock`]), the solution
+//!   types ([`Solution`], [`Event`], [`StopReason`], [`Stats`]), root
+//!   location ([`crossing`], [`locate_root`]) and the one event loop,
+//!   [`integrate`], that runs every method (a [`Stepper`]) within
+//!   [`Limits`]: time and step limits, the root test after every step,
+//!   events, the [`ChatterGuard`], the state check, the observer.
+//! * `methods/`: the workspace's own steppers. [`EulerStepper`] (the
+//!   paper's fixed-step explicit Euler; events by linear interpolation inside
+//!   the step); [`NdfStepper`] (a variable-order NDF/BDF, orders 1-5,
+//!   `ode15s`-style, on plain slices with [`BorderedFactor`] for the Newton
+//!   matrix; while its steps are short against a [`NonStiffBlock`]'s period
+//!   the Newton matrix leaves that block's couplings out; where the CPU has
+//!   AVX2 its step runs a second compilation of the same code with 4-lane
+//!   vector loops, the same operations and results); [`PartitionedStepper`]
+//!   (velocity Verlet for a mechanical chain, an L-stable SDIRK2 for the
+//!   small stiff remainder, error control that can leave the chain's
+//!   interior out).
+//! * `linalg/`: banded and dense LU, the banded-plus-border factorisation
+//!   ([`BorderedFactor`]), the same after eliminating two-entry rows
+//!   ([`ReducedFactor`]), the partial Newton matrix.
+//! * `diffsol/`: diffsol's BDF, TR-BDF2, ESDIRK34 and Tsit45 behind one
+//!   [`Method`] choice ([`adaptive`]), as a stepper of the same loop. The
+//!   system supplies its Jacobian in full through a fixed sparsity pattern
+//!   ([`HybridSystem::jacobian_pattern`]), never probed, because entries that
+//!   appear only in some modes would be missed; storage and linear solver by
+//!   [`LinearSolverKind`]: nalgebra dense LU, faer sparse LU, or
+//!   [`BorderedLu`].
 //!
-//! * [`partitioned`]: velocity Verlet for a mechanical chain, an L-stable
-//!   SDIRK2 for the small stiff remainder, error control that can leave the
-//!   chain's interior out (for systems that provide a [`Partition`]).
-//!
-//! All return the same [`Solution`] with an event list and [`Stats`].
+//! Every method returns the same [`Solution`] with its typed event list and
+//! [`Stats`]; [`euler`], [`ndf`], [`partitioned`] and [`adaptive`] are the
+//! entry points with their settings.
 //!
 //! # Adding an integrator
 //!
-//! Write a function with the signature of [`euler`] (system, initial time,
-//! state and mode, settings, observer) that steps the system, checks the
-//! root functions after each step (events fire when a root goes from positive
-//! to zero or below), calls [`HybridSystem::on_root`] at the located root time,
-//! continues in the returned mode and stops on a terminal jump; then add a
-//! variant to `airgun::Integrator` and to the CLI's `--integrator`. The
-//! integrator tests in `crates/airgun/tests/integrators.rs` show the checks a
-//! new method should pass.
+//! Write one file under `methods/` with the method's settings and a type
+//! that implements [`Stepper`]: `restart` (from a state, at the start and
+//! after every event), `step` (one accepted step, with the method's own
+//! retries), `y_new`, `locate` (the first root inside the last step: dense
+//! output or re-stepping with [`locate_root`], or the method's own
+//! interpolation), optionally `accept` (step-size and order selection) and
+//! `checks_states`. The entry point is then
+//! `integrate(sys, &mut stepper, (t0, y0, mode0), &limits, observe)`; the
+//! executor does everything else. Re-export it here and add one entry to
+//! the airgun layer's catalogue (`airgun::integrator`: a variant of
+//! `Integrator`, its arm of `Integrator::run`, and its `CATALOGUE` row,
+//! which gives it its `--integrator` name on the command line and in the
+//! study). The tests in `crates/airgun/tests/integrators.rs` show the
+//! checks a new method should pass.
 
 #![warn(missing_docs)]
 
-mod adaptive;
-mod banded;
-mod bordered;
-mod bordered_factor;
-mod diffsol_eqn;
-mod driver;
+mod diffsol;
 mod error;
-mod euler;
-mod jac_matrix;
-mod ndf;
-mod ndf_kernels;
-mod ndf_step;
-mod partial;
-mod partitioned;
-mod partitioned_step;
-mod reduced;
-mod system;
+mod hybrid;
+mod linalg;
+mod methods;
 #[cfg(test)]
 mod test_util;
 
-pub use adaptive::{adaptive, AdaptiveSettings, LinearSolverKind, Method};
-pub use bordered::BorderedLu;
-pub use bordered_factor::BorderedFactor;
-pub use diffsol_eqn::HybridEqn;
+pub use crate::diffsol::{
+    adaptive, AdaptiveSettings, BorderedLu, HybridEqn, JacMatrix, LinearSolverKind, Method,
+};
 pub use error::{SolveError, SolveResult};
-pub use euler::{euler, EulerSettings};
-pub use jac_matrix::JacMatrix;
-pub use ndf::{ndf, Formula, NdfSettings};
-pub use partial::NonStiffBlock;
-pub use partitioned::{partitioned, Partition, PartitionedSettings};
-pub use reduced::ReducedFactor;
-pub use system::{Event, HybridSystem, Jump, Solution, Stats, StopReason};
+pub use hybrid::{
+    crossing, integrate, locate_root, ChatterGuard, Event, HybridSystem, Jump, Limits,
+    NonStiffBlock, Partition, Solution, SolutionOf, Stats, Stepper, StopReason,
+};
+pub use linalg::bordered_factor::BorderedFactor;
+pub use linalg::reduced::ReducedFactor;
+pub use methods::euler::{euler, EulerSettings, EulerStepper};
+pub use methods::ndf::{ndf, Formula, NdfSettings, NdfStepper};
+pub use methods::partitioned::{partitioned, PartitionedSettings, PartitionedStepper};

@@ -60,6 +60,7 @@ const E: f64 = 0.6;
 
 impl HybridSystem for Ball {
     type Mode = u8;
+    type Event = &'static str;
     fn dim(&self) -> usize {
         2
     }
@@ -73,12 +74,18 @@ impl HybridSystem for Ball {
     fn roots(&self, _: &u8, _t: f64, y: &[f64], g: &mut [f64]) {
         g[0] = y[0];
     }
-    fn on_root(&self, bounces: &u8, _: usize, _t: f64, y: &mut [f64]) -> Result<Jump<u8>, String> {
+    fn on_root(
+        &self,
+        bounces: &u8,
+        _: usize,
+        _t: f64,
+        y: &mut [f64],
+    ) -> Result<Jump<u8, &'static str>, String> {
         y[0] = 0.0;
         y[1] *= -E;
         Ok(Jump {
             mode: bounces + 1,
-            label: "impact",
+            event: "impact",
             terminal: *bounces == 2,
         })
     }
@@ -99,7 +106,7 @@ fn a_bouncing_ball_restarts_after_each_impact_at_the_closed_form_times() {
     let v1 = G * t1;
     let exact = [t1, t1 + 2.0 * E * v1 / G, t1 + 2.0 * E * v1 / G * (1.0 + E)];
     let s = settings(Formula::Ndf, 1e-9, 10.0);
-    let sol: Solution<u8> = ndf(&Ball, 0.0, &[H, 0.0], 0, &s, |_, _, _| {}).unwrap();
+    let sol: Solution<u8, &'static str> = ndf(&Ball, 0.0, &[H, 0.0], 0, &s, |_, _, _| {}).unwrap();
     assert_eq!(sol.stop, StopReason::Terminal("impact"));
     assert_eq!(sol.events.len(), 3);
     for (e, t) in sol.events.iter().zip(exact) {
@@ -179,6 +186,7 @@ struct Sticky;
 
 impl HybridSystem for Sticky {
     type Mode = ();
+    type Event = &'static str;
     fn dim(&self) -> usize {
         2
     }
@@ -192,12 +200,18 @@ impl HybridSystem for Sticky {
     fn roots(&self, _: &(), _t: f64, y: &[f64], g: &mut [f64]) {
         g[0] = y[0];
     }
-    fn on_root(&self, _: &(), _: usize, _t: f64, y: &mut [f64]) -> Result<Jump<()>, String> {
+    fn on_root(
+        &self,
+        _: &(),
+        _: usize,
+        _t: f64,
+        y: &mut [f64],
+    ) -> Result<Jump<(), &'static str>, String> {
         y[0] = 1e-300;
         y[1] = 0.0;
         Ok(Jump {
             mode: (),
-            label: "impact",
+            event: "impact",
             terminal: false,
         })
     }

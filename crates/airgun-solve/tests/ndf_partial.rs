@@ -19,6 +19,7 @@ struct Chain {
 
 impl HybridSystem for Chain {
     type Mode = ();
+    type Event = &'static str;
     fn dim(&self) -> usize {
         7
     }
@@ -37,7 +38,13 @@ impl HybridSystem for Chain {
         dy[6] = -LAMBDA * (p - 10.0 * x3);
     }
     fn roots(&self, _: &(), _t: f64, _y: &[f64], _g: &mut [f64]) {}
-    fn on_root(&self, _: &(), _: usize, _t: f64, _y: &mut [f64]) -> Result<Jump<()>, String> {
+    fn on_root(
+        &self,
+        _: &(),
+        _: usize,
+        _t: f64,
+        _y: &mut [f64],
+    ) -> Result<Jump<(), &'static str>, String> {
         Err("no roots".into())
     }
     fn check(&self, _: &(), _t: f64, _y: &[f64]) -> Result<(), String> {

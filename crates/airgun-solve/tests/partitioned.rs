@@ -9,7 +9,7 @@ mod common;
 
 use common::{Osc, LAMBDA, W};
 
-fn run(tol: f64) -> airgun_solve::Solution<()> {
+fn run(tol: f64) -> airgun_solve::Solution<(), &'static str> {
     let s = PartitionedSettings {
         rtol: tol,
         atol: tol,
@@ -48,6 +48,7 @@ fn a_system_without_a_partition_is_refused_with_a_message() {
     struct NoPart;
     impl HybridSystem for NoPart {
         type Mode = ();
+        type Event = &'static str;
         fn dim(&self) -> usize {
             1
         }
@@ -58,7 +59,13 @@ fn a_system_without_a_partition_is_refused_with_a_message() {
             dy[0] = 0.0;
         }
         fn roots(&self, _: &(), _: f64, _: &[f64], _: &mut [f64]) {}
-        fn on_root(&self, _: &(), _: usize, _: f64, _: &mut [f64]) -> Result<Jump<()>, String> {
+        fn on_root(
+            &self,
+            _: &(),
+            _: usize,
+            _: f64,
+            _: &mut [f64],
+        ) -> Result<Jump<(), &'static str>, String> {
             Err("no roots".into())
         }
         fn check(&self, _: &(), _: f64, _: &[f64]) -> Result<(), String> {

@@ -6,18 +6,22 @@
 #![warn(missing_docs)]
 
 mod error;
+mod fire;
+mod hybrid;
 pub mod input;
+pub mod integrator;
 mod setup;
 mod shot;
 pub mod sweep;
+mod trace;
 pub mod units;
 
 pub use airgun_model as model;
 pub use airgun_solve as solve;
 pub use error::{Error, Result};
+pub use fire::{fire, ShotSettings};
+pub use hybrid::Hybrid;
+pub use integrator::{Integrator, DEFAULT_ATOL, DEFAULT_EULER_DT, DEFAULT_RTOL};
 pub use setup::{Setup, GUN_PRESETS, GUN_TEMPLATE, PELLET_PRESETS, PELLET_TEMPLATE};
-pub use shot::{
-    fire, trace_csv, trace_table, Budget, EnergyRow, EventRecord, Hybrid, Integrator, Outcome,
-    Peak, Peaks, Sample, Shot, ShotSettings, ShotStats, DEFAULT_ATOL, DEFAULT_EULER_DT,
-    DEFAULT_RTOL,
-};
+pub use shot::{Budget, EnergyRow, EventRecord, Outcome, Peak, Peaks, Shot, ShotStats};
+pub use trace::{trace_csv, trace_json, trace_table, Sample};

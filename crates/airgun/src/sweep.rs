@@ -3,8 +3,9 @@
 //! aborts the sweep.
 
 use crate::error::{Error, Result};
+use crate::fire::{fire, ShotSettings};
 use crate::setup::Setup;
-use crate::shot::{fire, Outcome, ShotSettings};
+use crate::shot::Outcome;
 use rayon::prelude::*;
 
 /// One swept input key and its values (TOML literals, as for `--set`).
@@ -95,7 +96,7 @@ pub struct PointResult {
     /// Integrator steps.
     pub steps: u64,
     /// Event kinds in order.
-    pub events: Vec<String>,
+    pub events: Vec<airgun_model::EventKind>,
 }
 
 /// One point: its values (one per axis) and its result or error message.
@@ -148,7 +149,7 @@ fn one(
         peak_chamber_temperature: shot.peaks.chamber_temperature.value,
         closure: shot.energy.closure,
         steps: shot.stats.steps,
-        events: shot.events.iter().map(|e| e.kind.clone()).collect(),
+        events: shot.events.iter().map(|e| e.kind).collect(),
     })
 }
 

@@ -2,7 +2,7 @@
 
 mod common;
 
-use airgun::model::{Mode, PelletMode};
+use airgun::model::{EventKind, Mode, PelletMode};
 use approx::assert_relative_eq;
 use common::{model_with, run};
 
@@ -43,7 +43,7 @@ fn harmonic(spring: &str, friction_kgf: f64) {
     let impact = sol
         .events
         .iter()
-        .find(|e| e.label == "piston_impact")
+        .find(|e| e.kind == EventKind::PistonImpact)
         .expect("impact");
     assert_relative_eq!(impact.t, t_star, max_relative = 1e-5);
     assert_relative_eq!(v_before, v_star, max_relative = 1e-4);
@@ -137,7 +137,7 @@ fn single_volume_drives_pellet_as_adiabatic_expansion() {
             worst = worst.max((v / exact - 1.0).abs());
         }
     });
-    assert!(sol.events.iter().any(|e| e.label == "muzzle_exit"));
+    assert!(sol.events.iter().any(|e| e.kind == EventKind::MuzzleExit));
     assert!(
         worst < 1e-4,
         "velocity deviates from the closed form by {worst}"

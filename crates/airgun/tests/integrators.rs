@@ -20,17 +20,12 @@ fn shot(m: &Model, integrator: Integrator) -> Shot {
 }
 
 fn adaptive(method: Method, tol: f64) -> Integrator {
-    Integrator::Adaptive {
-        method,
-        linear_solver: LinearSolverKind::Bordered,
-        rtol: tol,
-        atol: tol,
-    }
+    Integrator::adaptive(method, LinearSolverKind::Bordered, tol, tol)
 }
 
 /// The same events in the same order, at times within `tol` s.
 fn assert_same_events(a: &Shot, b: &Shot, tol: f64) {
-    let kinds = |s: &Shot| s.events.iter().map(|e| e.kind.clone()).collect::<Vec<_>>();
+    let kinds = |s: &Shot| s.events.iter().map(|e| e.kind).collect::<Vec<_>>();
     assert_eq!(kinds(a), kinds(b));
     for (x, y) in a.events.iter().zip(&b.events) {
         assert!(
@@ -123,13 +118,10 @@ fn the_bordered_solver_gives_the_same_answers_as_dense_and_sparse_lu() {
     // controller slightly differently, so whole shots agree to the integration
     // error; at tight tolerance that is 1e-9 (measured: about 5e-11).
     let run = |linear_solver| {
-        let i = Integrator::Adaptive {
-            method: Method::Bdf,
-            linear_solver,
-            rtol: 1e-10,
-            atol: 1e-10,
-        };
-        shot(&m, i)
+        shot(
+            &m,
+            Integrator::adaptive(Method::Bdf, linear_solver, 1e-10, 1e-10),
+        )
     };
     let dense = run(LinearSolverKind::Dense);
     for ls in [LinearSolverKind::Sparse, LinearSolverKind::Bordered] {
@@ -142,7 +134,7 @@ fn the_bordered_solver_gives_the_same_answers_as_dense_and_sparse_lu() {
             (s.energy.closure - dense.energy.closure).abs() < 1e-7,
             "{ls:?}"
         );
-        let kinds = |s: &Shot| s.events.iter().map(|e| e.kind.clone()).collect::<Vec<_>>();
+        let kinds = |s: &Shot| s.events.iter().map(|e| e.kind).collect::<Vec<_>>();
         assert_eq!(kinds(&s), kinds(&dense));
     }
 }
@@ -186,12 +178,7 @@ fn the_native_ndf_and_bdf_match_diffsol_close_the_budget_and_survive_loose_toler
     let m = model_with(&[]);
     let reference = shot(&m, adaptive(Method::Bdf, 1e-10));
     for formula in [Formula::Ndf, Formula::Bdf] {
-        let native = |tol: f64| Integrator::Ndf {
-            formula,
-            rtol: tol,
-            atol: tol,
-            partial_newton: true,
-        };
+        let native = |tol: f64| Integrator::native(formula, tol, tol);
         let tight = shot(&m, native(1e-10));
         // Measured (NDF): 2.6e-11 relative, closure -1.8e-7 J.
         let r = rel(tight.muzzle_velocity, reference.muzzle_velocity);

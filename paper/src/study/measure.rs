@@ -2,67 +2,52 @@
 //! runs with medians, least-squares order fits, Richardson extrapolation and
 //! the grid convergence index.
 
-use airgun::solve::{LinearSolverKind, Method};
+use airgun::integrator::{self, Options};
+use airgun::solve::LinearSolverKind;
 use airgun::{fire, Integrator, Setup, Shot, ShotSettings};
 use airgun_validation::Result;
 
-/// An integrator of the study: a name and how to build it from a tolerance
-/// (`rtol = atol = tol`; for Euler the tolerance is the step in seconds).
+/// An integrator of the study: a catalogue entry
+/// ([`airgun::integrator::CATALOGUE`]) with a linear solver, built from a
+/// tolerance (`rtol = atol = tol`; for Euler the tolerance is the step in
+/// seconds).
 #[derive(Clone, Copy, Debug)]
 pub struct Scheme {
     /// Short name (`bdf/bordered`, `tsit45`, `partitioned`, `euler`, ...).
     pub name: &'static str,
-    /// The integrator at tolerance (or step) `tol`.
-    pub make: fn(f64) -> Integrator,
+    /// The catalogue entry's name.
+    pub method: &'static str,
+    /// Linear solver (read by diffsol's implicit methods only).
+    pub linear_solver: LinearSolverKind,
 }
 
-fn diffsol(method: Method, linear_solver: LinearSolverKind, tol: f64) -> Integrator {
-    Integrator::Adaptive {
-        method,
-        linear_solver,
-        rtol: tol,
-        atol: tol,
+impl Scheme {
+    /// The integrator at tolerance (or step) `tol`.
+    pub fn make(&self, tol: f64) -> Integrator {
+        let entry = integrator::entry(self.method).expect("a catalogue entry");
+        (entry.build)(&Options::at(tol).with_linear_solver(self.linear_solver))
     }
 }
 
-/// Every integrator and linear solver of the workspace.
+const fn s(name: &'static str, method: &'static str, linear_solver: LinearSolverKind) -> Scheme {
+    Scheme {
+        name,
+        method,
+        linear_solver,
+    }
+}
+
+/// Every integrator and linear solver of the study.
 pub const SCHEMES: [Scheme; 9] = [
-    Scheme {
-        name: "bdf/bordered",
-        make: |t| diffsol(Method::Bdf, LinearSolverKind::Bordered, t),
-    },
-    Scheme {
-        name: "bdf/sparse",
-        make: |t| diffsol(Method::Bdf, LinearSolverKind::Sparse, t),
-    },
-    Scheme {
-        name: "bdf/dense",
-        make: |t| diffsol(Method::Bdf, LinearSolverKind::Dense, t),
-    },
-    Scheme {
-        name: "trbdf2/bordered",
-        make: |t| diffsol(Method::TrBdf2, LinearSolverKind::Bordered, t),
-    },
-    Scheme {
-        name: "esdirk34/bordered",
-        make: |t| diffsol(Method::Esdirk34, LinearSolverKind::Bordered, t),
-    },
-    Scheme {
-        name: "tsit45",
-        make: |t| diffsol(Method::Tsit45, LinearSolverKind::Dense, t),
-    },
-    Scheme {
-        name: "partitioned",
-        make: Integrator::partitioned,
-    },
-    Scheme {
-        name: "ndf",
-        make: Integrator::ndf,
-    },
-    Scheme {
-        name: "euler",
-        make: |dt| Integrator::Euler { dt },
-    },
+    s("bdf/bordered", "bdf", LinearSolverKind::Bordered),
+    s("bdf/sparse", "bdf", LinearSolverKind::Sparse),
+    s("bdf/dense", "bdf", LinearSolverKind::Dense),
+    s("trbdf2/bordered", "trbdf2", LinearSolverKind::Bordered),
+    s("esdirk34/bordered", "esdirk34", LinearSolverKind::Bordered),
+    s("tsit45", "tsit45", LinearSolverKind::Dense),
+    s("partitioned", "partitioned", LinearSolverKind::Bordered),
+    s("ndf", "ndf", LinearSolverKind::Bordered),
+    s("euler", "euler", LinearSolverKind::Bordered),
 ];
 
 /// Whether scheme `name` is one of diffsol's methods.
@@ -134,7 +119,7 @@ pub fn measure(
 ) -> Result<Run> {
     let model = setup.model()?;
     let settings = ShotSettings {
-        integrator: (scheme.make)(tol),
+        integrator: scheme.make(tol),
         sample_interval,
         ..ShotSettings::default()
     };

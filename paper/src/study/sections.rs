@@ -62,8 +62,8 @@ pub struct Drift {
 pub struct Restart {
     /// Scheme name.
     pub scheme: &'static str,
-    /// Event label.
-    pub event: String,
+    /// The event.
+    pub event: airgun::model::EventKind,
     /// Event time, s.
     pub t: f64,
     /// Last step before the event, s.
@@ -214,7 +214,7 @@ fn shot_at(n: usize, integrator: Integrator, sample: Option<f64>) -> Result<Shot
 
 fn reference(n: usize, tightest: f64) -> Result<(usize, &'static str, f64, Shot)> {
     let tol = (tightest * 0.1).max(1e-11);
-    let s = shot_at(n, (scheme("bdf/bordered").make)(tol), None)?;
+    let s = shot_at(n, scheme("bdf/bordered").make(tol), None)?;
     Ok((n, "bdf/bordered", tol, s))
 }
 
@@ -282,7 +282,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
     let mut shots = Vec::new();
     for &n in &c.element_counts {
         progress(&format!("   n = {n}"));
-        shots.push((n, shot_at(n, (scheme(ename).make)(etol), Some(1e-6))?));
+        shots.push((n, shot_at(n, scheme(ename).make(etol), Some(1e-6))?));
     }
     let finest = &shots.last().expect("element counts").1;
     let grid: Vec<f64> = (0..)
@@ -332,7 +332,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         let mut s = benchmark(1)?;
         s.set(&format!("model.spring_model=\"{model}\""))?;
         let settings = ShotSettings {
-            integrator: (scheme("bdf/bordered").make)(1e-10),
+            integrator: scheme("bdf/bordered").make(1e-10),
             ..ShotSettings::default()
         };
         lumped.push((name, fire(&s.model()?, &settings)?.muzzle_velocity));
@@ -409,7 +409,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
     ] {
         for &tol in dry_tols {
             let settings = ShotSettings {
-                integrator: (scheme(name).make)(tol),
+                integrator: scheme(name).make(tol),
                 t_end: DRY_END,
                 ..ShotSettings::default()
             };
@@ -444,7 +444,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
     let model = benchmark(c.base_n)?.model()?;
     for (name, tol) in drift_schemes {
         // A sample at every accepted step: the step sizes around events.
-        let s = shot_at(c.base_n, (scheme(name).make)(tol), Some(1e-15))?;
+        let s = shot_at(c.base_n, scheme(name).make(tol), Some(1e-15))?;
         let (header, rows) = trace_table(&model, &s.trace, false);
         let e0 = header
             .iter()
@@ -480,7 +480,7 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
             let h_after = j.map_or(f64::NAN, |j| times[j] - times[j - 1]);
             study.restarts.push(Restart {
                 scheme: name,
-                event: e.kind.clone(),
+                event: e.kind,
                 t: e.time,
                 h_before,
                 h_after,

@@ -13,6 +13,7 @@ pub struct Osc;
 
 impl HybridSystem for Osc {
     type Mode = ();
+    type Event = &'static str;
     fn dim(&self) -> usize {
         3
     }
@@ -27,10 +28,16 @@ impl HybridSystem for Osc {
     fn roots(&self, _: &(), _t: f64, y: &[f64], g: &mut [f64]) {
         g[0] = y[0];
     }
-    fn on_root(&self, _: &(), _: usize, _t: f64, _y: &mut [f64]) -> Result<Jump<()>, String> {
+    fn on_root(
+        &self,
+        _: &(),
+        _: usize,
+        _t: f64,
+        _y: &mut [f64],
+    ) -> Result<Jump<(), &'static str>, String> {
         Ok(Jump {
             mode: (),
-            label: "zero",
+            event: "zero",
             terminal: true,
         })
     }

@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use airgun::model::{Mode, Model};
+use airgun::model::{EventKind, Mode, Model};
 use airgun::solve::{euler, EulerSettings, Solution};
 use airgun::{Hybrid, Setup};
 
@@ -27,7 +27,7 @@ pub fn run(
     dt: f64,
     t_end: f64,
     mut each: impl FnMut(f64, &[f64], &Mode),
-) -> Solution<Mode> {
+) -> Solution<Mode, EventKind> {
     let s = EulerSettings {
         dt,
         t_end,

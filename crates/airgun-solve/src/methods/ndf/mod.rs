@@ -7,7 +7,7 @@
 //! `ode15s`/SciPy `BDF`: fixed-leading-coefficient form on backward
 //! differences, Newton with at most 4 iterations, order chosen among
 //! `k - 1, k, k + 1` after `k + 1` steps at order `k` (see
-//! `ndf_step`). What differs from the diffsol driver is the cost around
+//! `step`). What differs from the diffsol driver is the cost around
 //! it: no generic vector layer, no sparse-matrix assembly, one pattern-ordered
 //! value array per factorisation.
 //!
@@ -17,11 +17,12 @@
 //! to a bracket of a few ulps of `t`; the state there (on the far side of the
 //! root) goes to [`HybridSystem::on_root`] and the method restarts at order 1.
 
-use crate::driver::{apply_event, check_state, locate_root, ChatterGuard};
+mod kernels;
+mod step;
+
+use self::step::{NdfCore, MAX_ORDER};
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
-use crate::ndf_step::{NdfCore, MAX_ORDER};
-use crate::system::{HybridSystem, Solution, StopReason};
-use std::time::Instant;
+use crate::hybrid::{integrate, locate_root, HybridSystem, Limits, SolutionOf, Stats, Stepper};
 
 /// Which multistep formulas.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -119,107 +120,100 @@ pub fn ndf<S: HybridSystem>(
     y0: &[f64],
     mode0: S::Mode,
     settings: &NdfSettings,
-    mut observe: impl FnMut(f64, &[f64], &S::Mode),
-) -> SolveResult<Solution<S::Mode>> {
+    observe: impl FnMut(f64, &[f64], &S::Mode),
+) -> SolveResult<SolutionOf<S>> {
     settings.validate()?;
-    let start = Instant::now();
-    let atol: Vec<f64> = sys.scales().iter().map(|s| s * settings.atol).collect();
-    let ndf = settings.formula == Formula::Ndf;
-    let mut core = NdfCore::new(
-        sys,
-        settings.rtol,
-        atol,
-        settings.max_order,
-        ndf,
-        settings.newton_tol,
-        sys.non_stiff_block(),
-        settings.non_stiff_rate,
-    );
-    let nr = sys.num_roots();
-    let (mut t, mut y, mut mode) = (t0, y0.to_vec(), mode0);
-    let mut g0 = vec![0.0; nr];
-    let mut g1 = vec![0.0; nr];
-    let mut events = Vec::new();
-    let mut chatter = ChatterGuard::new(settings.t_end);
-    core.start(&mode, t, &y, settings.h0.min(settings.t_end - t));
-    sys.roots(&mode, t, &y, &mut g0);
-    core.stats.root_evals += 1;
-    observe(t, &y, &mode);
-    let stop = loop {
-        if t >= settings.t_end * (1.0 - 1e-15) {
-            break StopReason::TimeLimit;
-        }
-        if core.stats.steps >= settings.max_steps {
-            return Err(SolveError::StepLimit {
-                max_steps: settings.max_steps,
-                t,
-            });
-        }
-        let t_new = core
-            .step(&mode, t, settings.t_end)
-            .map_err(|what| SolveError::Integrator {
-                t,
-                steps: core.stats.steps,
-                what,
-                context: sys.describe(&mode, t, &y),
-            })?;
-        sys.roots(&mode, t_new, core.y(), &mut g1);
-        core.stats.root_evals += 1;
-        if (0..nr).any(|i| g0[i] > 0.0 && g1[i] <= 0.0) {
-            let (which, t_root) = locate(&mut core, &mode, t, t_new, &g0, &g1, &mut y);
-            chatter.record(t, t_root, which)?;
-            t = t_root;
-            if let Some(label) = apply_event(sys, &mut mode, which, t, &mut y, &mut events)? {
-                observe(t, &y, &mode);
-                break StopReason::Terminal(label);
-            }
-            // The step only returns states the system accepts (`NdfCore::step`);
-            // an edited one is checked here.
-            check_state(sys, &mode, t, &y, core.stats.steps)?;
-            core.start(&mode, t, &y, core.last.1.min(settings.t_end - t));
-            sys.roots(&mode, t, &y, &mut g0);
-            core.stats.root_evals += 1;
-        } else {
-            t = t_new;
-            y.copy_from_slice(core.y());
-            std::mem::swap(&mut g0, &mut g1);
-            core.adapt();
-        }
-        observe(t, &y, &mode);
+    let limits = Limits {
+        t_end: settings.t_end,
+        max_steps: settings.max_steps,
     };
-    let mut stats = core.stats.clone();
-    stats.wall_time_s = start.elapsed().as_secs_f64();
-    Ok(Solution {
-        t,
-        y,
-        mode,
-        events,
-        stop,
-        stats,
-    })
+    let mut stepper = NdfStepper::new(sys, settings);
+    integrate(sys, &mut stepper, (t0, y0, mode0), &limits, observe)
 }
 
-/// The first root crossing in `(t_a, t_b]` on the last step's interpolant
-/// ([`locate_root`], to a bracket of 4 ulps). Returns the root and the time
-/// on its far side, with the state there in `out`.
-fn locate<S: HybridSystem>(
-    core: &mut NdfCore<'_, S>,
-    mode: &S::Mode,
-    t_a: f64,
-    t_b: f64,
-    g_a: &[f64],
-    g_b: &[f64],
-    out: &mut [f64],
-) -> (usize, f64) {
-    let sys = core.sys();
-    let tol = 4.0 * f64::EPSILON * t_b.abs().max(t_a.abs()).max(f64::MIN_POSITIVE);
-    let found = locate_root(g_a, g_b, (t_a, t_b), tol, 200, |t, g| {
-        core.interpolate(t_b, t, out);
-        sys.roots(mode, t, out, g);
-        core.stats.root_evals += 1;
-        Ok::<(), ()>(())
-    });
-    let (which, t) = found.unwrap_or_else(|()| unreachable!("interpolation cannot fail"));
-    core.interpolate(t_b, t, out);
-    (which, t)
+/// The NDF/BDF method as a [`Stepper`]: the NDF core (`step.rs`) with the
+/// first step's bound and the root search on its interpolant.
+pub struct NdfStepper<'a, S: HybridSystem> {
+    core: NdfCore<'a, S>,
+    h0: f64,
+    started: bool,
+}
+
+impl<'a, S: HybridSystem> NdfStepper<'a, S> {
+    /// A stepper for `sys` with `settings` (checked by [`NdfSettings::validate`]).
+    pub fn new(sys: &'a S, settings: &NdfSettings) -> Self {
+        Self {
+            core: NdfCore::new(sys, settings),
+            h0: settings.h0,
+            started: false,
+        }
+    }
+}
+
+impl<S: HybridSystem> Stepper<S> for NdfStepper<'_, S> {
+    /// Order 1 from `(t, y)`; the first step at most `h0` at the start, at
+    /// most the last one before an event.
+    fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<()> {
+        let h_max = if self.started {
+            self.core.last.1
+        } else {
+            self.h0
+        };
+        self.started = true;
+        self.core.start(mode, t, y, h_max.min(t_end - t));
+        Ok(())
+    }
+
+    fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
+        self.core
+            .step(mode, t, t_end)
+            .map_err(|what| SolveError::Integrator {
+                t,
+                steps: self.core.stats.steps,
+                what,
+                context: sys.describe(mode, t, y),
+            })
+    }
+
+    fn y_new(&self) -> &[f64] {
+        self.core.y()
+    }
+
+    /// The first root crossing in `(t, t_new]` on the last step's
+    /// interpolant ([`locate_root`], to a bracket of 4 ulps).
+    fn locate(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        _: &[f64],
+        t_new: f64,
+        g_a: &[f64],
+        g_b: &[f64],
+        out: &mut [f64],
+    ) -> SolveResult<(usize, f64)> {
+        let core = &mut self.core;
+        let tol = 4.0 * f64::EPSILON * t_new.abs().max(t.abs()).max(f64::MIN_POSITIVE);
+        let found = locate_root(g_a, g_b, (t, t_new), tol, 200, |s, g| {
+            core.interpolate(t_new, s, out);
+            sys.roots(mode, s, out, g);
+            core.stats.root_evals += 1;
+            Ok::<(), ()>(())
+        });
+        let (which, t_root) = found.unwrap_or_else(|()| unreachable!("interpolation cannot fail"));
+        core.interpolate(t_new, t_root, out);
+        Ok((which, t_root))
+    }
+
+    fn accept(&mut self, _: &S, _: &S::Mode, _: f64, _: &[f64]) {
+        self.core.adapt();
+    }
+
+    fn checks_states(&self) -> bool {
+        true
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.core.stats
+    }
 }

@@ -1,5 +1,5 @@
 //! An approximate Newton matrix that leaves out the couplings of a
-//! non-stiff block ([`NonStiffBlock`]) and of the sinks.
+//! non-stiff block ([`crate::NonStiffBlock`]) and of the sinks.
 //!
 //! With the state split into the block `c` and the rest `r`,
 //! `A = I - c J = [A_cc A_cr; A_rc A_rr]` is replaced by the block lower
@@ -19,24 +19,8 @@
 //! multiplication per block or sink unknown plus a dense solve of the small
 //! core.
 
-use crate::banded::DenseLu;
+use super::banded::DenseLu;
 use std::ops::Range;
-
-/// State components whose couplings are not stiff at the steps an
-/// integrator takes: apart from each component's own diagonal entry, the
-/// Jacobian rows of the block have spectral radius at most `omega_max` (the
-/// interior of a mass-spring chain, `omega_max` its highest natural angular
-/// frequency; friction acting on each node's own velocity is diagonal and
-/// allowed to be stiff). The bound is trusted: [`crate::ndf`] takes it as a
-/// floor of Newton's contraction rate, and a bound far too low would let its
-/// convergence test accept unconverged correctors.
-#[derive(Clone, Debug, PartialEq)]
-pub struct NonStiffBlock {
-    /// Indices of the block's components.
-    pub components: Vec<usize>,
-    /// Bound on the spectral radius of the block's Jacobian, 1/s.
-    pub omega_max: f64,
-}
 
 /// Where a value of `A` goes.
 #[derive(Clone, Copy, Debug)]

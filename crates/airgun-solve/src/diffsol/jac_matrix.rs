@@ -1,7 +1,7 @@
 //! Writing a Jacobian given as (pattern, values) into diffsol's matrix types.
 
-use diffsol::matrix::sparsity::MatrixSparsity;
-use diffsol::{FaerSparseMat, Matrix, MatrixCommon, NalgebraMat};
+use ::diffsol::matrix::sparsity::MatrixSparsity;
+use ::diffsol::{FaerSparseMat, Matrix, MatrixCommon, NalgebraMat};
 
 /// A diffsol matrix that can be filled from a fixed sparsity pattern.
 pub trait JacMatrix: Matrix<T = f64> {

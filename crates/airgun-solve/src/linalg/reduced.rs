@@ -16,7 +16,7 @@
 //! in time units for `x' = v`); otherwise the factorisation falls back to
 //! the full matrix. Both paths are [`BorderedFactor`]s planned once.
 
-use crate::bordered_factor::{by_row, BorderedFactor};
+use super::bordered_factor::{by_row, BorderedFactor};
 
 /// Where a value of `A` goes in the reduced matrix.
 #[derive(Clone, Copy, Debug)]

@@ -17,7 +17,7 @@
 //! Per solve the work is one banded solve, the border terms and one dense
 //! solve of the core border's size.
 
-use crate::banded::{BandLu, DenseLu};
+use super::banded::{BandLu, DenseLu};
 
 /// Largest distance from the diagonal of an entry of the banded block.
 pub const MAX_BAND: usize = 8;

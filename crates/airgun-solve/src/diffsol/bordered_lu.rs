@@ -10,8 +10,8 @@
 //! banded solve per rank of the coupling `C`, per solve `O(k (kl + ku))` plus
 //! the dense core border.
 
-use crate::reduced::ReducedFactor;
-use diffsol::{FaerContext, FaerSparseMat, FaerVec, LaError, Matrix, MatrixCommon, Vector};
+use crate::linalg::reduced::ReducedFactor;
+use ::diffsol::{FaerContext, FaerSparseMat, FaerVec, LaError, Matrix, MatrixCommon, Vector};
 use diffsol_la::{LinearOp, LinearSolver};
 
 /// Banded-plus-border LU solver for [`FaerSparseMat`].

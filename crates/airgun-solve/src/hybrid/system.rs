@@ -1,14 +1,15 @@
-//! The problem interface and the solution type shared by all integrators.
+//! The problem interface every integrator works on.
 
+use super::structure::{NonStiffBlock, Partition};
 use std::fmt::Debug;
 
 /// What a system does when one of its roots fires.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Jump<M> {
+pub struct Jump<M, E> {
     /// The mode after the event.
     pub mode: M,
-    /// A short, stable label of what happened (for logs and JSON).
-    pub label: &'static str,
+    /// What happened (the system's own event type).
+    pub event: E,
     /// The integration stops here.
     pub terminal: bool,
 }
@@ -21,6 +22,9 @@ pub struct Jump<M> {
 pub trait HybridSystem {
     /// The discrete mode.
     type Mode: Copy + Debug + PartialEq;
+    /// What an event is (returned by [`HybridSystem::on_root`], recorded in
+    /// [`crate::Solution::events`] and [`crate::StopReason::Terminal`]).
+    type Event: Copy + Debug + PartialEq;
 
     /// Length of the state vector.
     fn dim(&self) -> usize;
@@ -37,7 +41,7 @@ pub trait HybridSystem {
         which: usize,
         t: f64,
         y: &mut [f64],
-    ) -> Result<Jump<Self::Mode>, String>;
+    ) -> Result<Jump<Self::Mode, Self::Event>, String>;
     /// Reject states the system cannot represent (checked after every step).
     fn check(&self, mode: &Self::Mode, t: f64, y: &[f64]) -> Result<(), String>;
     /// Sparsity pattern of `df/dy` as `(row, col)` pairs, valid in every mode.
@@ -66,75 +70,13 @@ pub trait HybridSystem {
     }
     /// How the state splits for [`crate::partitioned`]; `None` (the default)
     /// if the system does not support it.
-    fn partition(&self) -> Option<crate::Partition> {
+    fn partition(&self) -> Option<Partition> {
         None
     }
     /// Components whose mutual couplings are not stiff, with a bound on their
     /// frequency: [`crate::ndf`] leaves their couplings out of its Newton
     /// matrices while `c omega_max` is small. `None` (the default): none.
-    fn non_stiff_block(&self) -> Option<crate::NonStiffBlock> {
+    fn non_stiff_block(&self) -> Option<NonStiffBlock> {
         None
     }
-}
-
-/// One event on the timeline.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Event {
-    /// Label given by the system.
-    pub label: &'static str,
-    /// Index of the root function that fired.
-    pub root: usize,
-    /// Time, s.
-    pub t: f64,
-}
-
-/// Why the integration ended.
-#[derive(Clone, Debug, PartialEq)]
-pub enum StopReason {
-    /// A terminal event fired (label of the event).
-    Terminal(&'static str),
-    /// The final time was reached.
-    TimeLimit,
-}
-
-/// Work counters of one integration.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Stats {
-    /// Accepted steps.
-    pub steps: u64,
-    /// Rejected steps (always 0 for fixed-step methods).
-    pub rejected_steps: u64,
-    /// Right-hand-side evaluations (for [`crate::partitioned`] including
-    /// the partial ones of its Newton iterations,
-    /// [`HybridSystem::rhs_implicit_part`]).
-    pub rhs_evals: u64,
-    /// Jacobian evaluations.
-    pub jacobian_evals: u64,
-    /// Matrix factorisations.
-    pub factorisations: u64,
-    /// Newton iterations.
-    pub newton_iterations: u64,
-    /// Failed Newton iterations.
-    pub newton_failures: u64,
-    /// Root-function evaluations.
-    pub root_evals: u64,
-    /// Wall-clock time of the integration, s.
-    pub wall_time_s: f64,
-}
-
-/// The end of an integration.
-#[derive(Clone, Debug)]
-pub struct Solution<M> {
-    /// Final time, s.
-    pub t: f64,
-    /// Final state.
-    pub y: Vec<f64>,
-    /// Final mode.
-    pub mode: M,
-    /// Events in the order they happened.
-    pub events: Vec<Event>,
-    /// Why the integration stopped.
-    pub stop: StopReason,
-    /// Work counters.
-    pub stats: Stats,
 }

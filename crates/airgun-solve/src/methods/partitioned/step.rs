@@ -1,9 +1,9 @@
 //! One step of the partitioned Verlet / SDIRK2 scheme (see
 //! [`crate::partitioned`]) with its modified-Newton solver.
 
-use crate::banded::DenseLu;
-use crate::partitioned::{Partition, PartitionedSettings};
-use crate::system::{HybridSystem, Stats};
+use super::PartitionedSettings;
+use crate::hybrid::{HybridSystem, Partition, Stats};
+use crate::linalg::banded::DenseLu;
 
 /// Diagonal coefficient of the L-stable two-stage SDIRK of order 2.
 const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
@@ -23,7 +23,7 @@ enum Guess {
 }
 
 /// Work arrays and counters of the stepper.
-pub(crate) struct Stepper<'a, S: HybridSystem> {
+pub(crate) struct VerletSdirk<'a, S: HybridSystem> {
     pub sys: &'a S,
     pub stats: Stats,
     pos: Vec<usize>,
@@ -51,7 +51,7 @@ pub(crate) struct Stepper<'a, S: HybridSystem> {
     vh: Vec<f64>,
 }
 
-impl<'a, S: HybridSystem> Stepper<'a, S> {
+impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
     pub fn new(sys: &'a S, part: &Partition, settings: &PartitionedSettings) -> Self {
         let dim = sys.dim();
         let (pos, vel): (Vec<usize>, Vec<usize>) = part.pairs.iter().copied().unzip();
@@ -145,7 +145,7 @@ impl<'a, S: HybridSystem> Stepper<'a, S> {
         }
     }
 
-    /// Take one step of size `h` from `(t, y)` (after [`Stepper::start_step`]
+    /// Take one step of size `h` from `(t, y)` (after [`VerletSdirk::start_step`]
     /// at that point) into `out`. Returns the weighted error estimate, or
     /// `None` if Newton failed.
     pub fn step(

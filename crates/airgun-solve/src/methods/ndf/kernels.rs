@@ -1,8 +1,8 @@
-//! Vector kernels of the NDF step ([`crate::ndf_step`]), written so that the
+//! Vector kernels of the NDF step (`step`), written so that the
 //! compiler vectorises them (one pass over the components, independent
 //! partial sums) while doing the same operations as the textbook loops.
 
-use crate::ndf_step::MAX_ORDER;
+use super::step::MAX_ORDER;
 
 /// The predictor `y = sum_{j <= K} D_j` and `psi = sum_{1 <= j <= K} g_j D_j`
 /// (row-major differences `d`, `n = y.len()` components) in one pass: each

@@ -4,9 +4,9 @@
 //! The mode lives in a `Cell` so the driver can switch it between steps while
 //! the solver keeps borrowing the equations.
 
-use crate::jac_matrix::JacMatrix;
-use crate::system::HybridSystem;
-use diffsol::{
+use super::jac_matrix::JacMatrix;
+use crate::hybrid::HybridSystem;
+use ::diffsol::{
     ConstantOp, NonLinearOp, NonLinearOpJacobian, OdeEquations, OdeEquationsRef, Op,
     ParameterisedOp, UnitCallable, Vector,
 };

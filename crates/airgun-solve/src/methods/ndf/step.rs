@@ -14,10 +14,11 @@
 
 #![allow(clippy::needless_range_loop)] // the formulas index their coefficient tables
 
-use crate::ndf_kernels::{predict, wrms};
-use crate::partial::{NonStiffBlock, PartialFactor};
-use crate::reduced::ReducedFactor;
-use crate::system::{HybridSystem, Stats};
+use super::kernels::{predict, wrms};
+use super::{Formula, NdfSettings};
+use crate::hybrid::{HybridSystem, Stats};
+use crate::linalg::partial::PartialFactor;
+use crate::linalg::reduced::ReducedFactor;
 
 /// Highest order.
 pub(crate) const MAX_ORDER: usize = 5;
@@ -119,22 +120,15 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
 }
 
 impl<'a, S: HybridSystem> NdfCore<'a, S> {
-    /// A stepper with tolerances `rtol` and absolute tolerances `atol` per
-    /// component, orders up to `max_order`, NDF (`ndf`) or BDF coefficients,
-    /// Newton stopped once its estimated remaining error is below
-    /// `newton_tol` in the weighted RMS norm; Newton matrices leave out the
-    /// couplings of `block` while `c omega_max <= partial_rate`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        sys: &'a S,
-        rtol: f64,
-        atol: Vec<f64>,
-        max_order: usize,
-        ndf: bool,
-        newton_tol: f64,
-        block: Option<NonStiffBlock>,
-        partial_rate: f64,
-    ) -> Self {
+    /// A stepper for `sys` with `settings`: absolute tolerances `atol` times
+    /// [`HybridSystem::scales`], Newton matrices that leave out the
+    /// couplings of [`HybridSystem::non_stiff_block`] while
+    /// `c omega_max <= non_stiff_rate`.
+    pub fn new(sys: &'a S, settings: &NdfSettings) -> Self {
+        let rtol = settings.rtol;
+        let atol: Vec<f64> = sys.scales().iter().map(|s| s * settings.atol).collect();
+        let (max_order, newton_tol) = (settings.max_order, settings.newton_tol);
+        let (block, partial_rate) = (sys.non_stiff_block(), settings.non_stiff_rate);
         let n = sys.dim();
         let mut pattern = sys.jacobian_pattern();
         let np = pattern.len();
@@ -146,7 +140,10 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         for k in 1..=MAX_ORDER {
             gamma[k] = gamma[k - 1] + 1.0 / k as f64;
         }
-        let kappa = if ndf { KAPPA_NDF } else { [0.0; 6] };
+        let kappa = match settings.formula {
+            Formula::Ndf => KAPPA_NDF,
+            Formula::Bdf => [0.0; 6],
+        };
         let mut alpha = [0.0; 6];
         let mut error_const = [0.0; 6];
         for k in 0..=MAX_ORDER {
@@ -196,11 +193,6 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             error_norm: 0.0,
             stats: Stats::default(),
         }
-    }
-
-    /// The system.
-    pub fn sys(&self) -> &'a S {
-        self.sys
     }
 
     /// The state at the end of the last accepted step.

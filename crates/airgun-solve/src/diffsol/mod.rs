@@ -1,0 +1,332 @@
+//! Adaptive integrators from diffsol (BDF, TR-BDF2, ESDIRK34, Tsit45) in the
+//! same hybrid event loop as every other method ([`crate::integrate`]).
+//!
+//! diffsol finds roots itself; on one the stepper moves the state back to the
+//! root time, and after the event it hands the edited state and its
+//! derivative to the same solver object (diffsol restarts its history because
+//! the state was modified). Only crossings from positive to non-positive
+//! count.
+
+mod bordered_lu;
+mod eqn;
+mod jac_matrix;
+
+pub use self::bordered_lu::BorderedLu;
+pub use self::eqn::HybridEqn;
+pub use self::jac_matrix::JacMatrix;
+
+use crate::error::{require_adaptive, SolveError, SolveResult};
+use crate::hybrid::{integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper};
+use ::diffsol::{
+    FaerSparseLU, FaerSparseMat, LinearSolver, NalgebraLU, NalgebraMat, OdeBuilder,
+    OdeSolverMethod, OdeSolverProblem, OdeSolverStopReason, Vector,
+};
+
+/// An adaptive integration method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Variable-order BDF (orders 1-5), implicit.
+    Bdf,
+    /// TR-BDF2, a 2nd-order L-stable ESDIRK.
+    TrBdf2,
+    /// ESDIRK34, a 3rd-order L-stable ESDIRK with 4 stages.
+    Esdirk34,
+    /// Tsitouras 5(4), explicit.
+    Tsit45,
+}
+
+impl Method {
+    /// Whether the method solves linear systems.
+    pub fn is_implicit(self) -> bool {
+        !matches!(self, Method::Tsit45)
+    }
+}
+
+/// Linear solver and Jacobian storage of the implicit methods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LinearSolverKind {
+    /// nalgebra dense matrix and LU (diffsol's default for dense problems).
+    Dense,
+    /// faer sparse matrix and sparse LU (diffsol's default for sparse problems).
+    Sparse,
+    /// faer sparse matrix, banded LU of the leading block plus a dense Schur
+    /// complement for the border ([`BorderedLu`]).
+    Bordered,
+}
+
+/// Settings of the adaptive integrators.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AdaptiveSettings {
+    /// Method. Default BDF.
+    pub method: Method,
+    /// Linear solver for implicit methods. Default bordered.
+    pub linear_solver: LinearSolverKind,
+    /// Relative tolerance. Default 1e-6.
+    pub rtol: f64,
+    /// Absolute tolerance in units of the system's component scales
+    /// ([`HybridSystem::scales`]). Default 1e-6.
+    pub atol: f64,
+    /// Final time, s. Default 0.05.
+    pub t_end: f64,
+    /// Initial step, s. Default 1e-7.
+    pub h0: f64,
+    /// Step-count cap (diffsol's default of 5000 is far too low). Default 10 million.
+    pub max_steps: u64,
+}
+
+impl Default for AdaptiveSettings {
+    fn default() -> Self {
+        Self {
+            method: Method::Bdf,
+            linear_solver: LinearSolverKind::Bordered,
+            rtol: 1e-6,
+            atol: 1e-6,
+            t_end: 0.05,
+            h0: 1e-7,
+            max_steps: 10_000_000,
+        }
+    }
+}
+
+impl AdaptiveSettings {
+    /// Check the settings.
+    pub fn validate(&self) -> SolveResult<()> {
+        require_adaptive(self.rtol, self.atol, self.t_end, self.h0)
+    }
+}
+
+fn diffsol_err(t: f64, steps: u64, e: impl std::fmt::Display) -> SolveError {
+    SolveError::Integrator {
+        t,
+        steps,
+        what: e.to_string(),
+        context: "at the start".into(),
+    }
+}
+
+/// Integrate `sys` with an adaptive method.
+pub fn adaptive<S: HybridSystem>(
+    sys: &S,
+    t0: f64,
+    y0: &[f64],
+    mode0: S::Mode,
+    settings: &AdaptiveSettings,
+    observe: impl FnMut(f64, &[f64], &S::Mode),
+) -> SolveResult<SolutionOf<S>> {
+    settings.validate()?;
+    use LinearSolverKind as K;
+    if !settings.method.is_implicit() {
+        // No linear solver: run on nalgebra vectors (diffsol's explicit RK fails
+        // at t = 0 on faer vectors in 0.19; see the README's notes).
+        return run_dense::<S, NalgebraLU<f64>>(sys, t0, y0, mode0, settings, observe);
+    }
+    match settings.linear_solver {
+        K::Dense => run_dense::<S, NalgebraLU<f64>>(sys, t0, y0, mode0, settings, observe),
+        K::Sparse => run_sparse::<S, FaerSparseLU<f64>>(sys, t0, y0, mode0, settings, observe),
+        K::Bordered => run_sparse::<S, BorderedLu>(sys, t0, y0, mode0, settings, observe),
+    }
+}
+
+macro_rules! runner {
+    ($name:ident, $mat:ty) => {
+        fn $name<S, LS>(
+            sys: &S,
+            t0: f64,
+            y0: &[f64],
+            mode0: S::Mode,
+            settings: &AdaptiveSettings,
+            observe: impl FnMut(f64, &[f64], &S::Mode),
+        ) -> SolveResult<SolutionOf<S>>
+        where
+            S: HybridSystem,
+            LS: LinearSolver<$mat>,
+        {
+            let eqn = HybridEqn::<S, $mat>::new(sys, y0, mode0);
+            let atol: Vec<f64> = sys.scales().iter().map(|s| s * settings.atol).collect();
+            let mut problem = OdeBuilder::<$mat>::new()
+                .rtol(settings.rtol)
+                .atol(atol)
+                .t0(t0)
+                .h0(settings.h0)
+                .build_from_eqn(eqn)
+                .map_err(|e| diffsol_err(t0, 0, e))?;
+            problem.ode_options.max_number_timesteps = settings.max_steps as usize;
+            let limits = Limits {
+                t_end: settings.t_end,
+                max_steps: settings.max_steps,
+            };
+            let start = (t0, y0, mode0);
+            let p = &problem;
+            let err = |e| diffsol_err(t0, 0, e);
+            match settings.method {
+                Method::Bdf => {
+                    let mut st = DiffsolStepper::new(p, p.bdf::<LS>().map_err(err)?);
+                    integrate(sys, &mut st, start, &limits, observe)
+                }
+                Method::TrBdf2 => {
+                    let mut st = DiffsolStepper::new(p, p.tr_bdf2::<LS>().map_err(err)?);
+                    integrate(sys, &mut st, start, &limits, observe)
+                }
+                Method::Esdirk34 => {
+                    let mut st = DiffsolStepper::new(p, p.esdirk34::<LS>().map_err(err)?);
+                    integrate(sys, &mut st, start, &limits, observe)
+                }
+                Method::Tsit45 => {
+                    let mut st = DiffsolStepper::new(p, p.tsit45().map_err(err)?);
+                    integrate(sys, &mut st, start, &limits, observe)
+                }
+            }
+        }
+    };
+}
+
+runner!(run_dense, NalgebraMat<f64>);
+runner!(run_sparse, FaerSparseMat<f64>);
+
+/// A diffsol solver as a [`Stepper`].
+struct DiffsolStepper<'a, S: HybridSystem, M: JacMatrix, Solver> {
+    problem: &'a OdeSolverProblem<HybridEqn<'a, S, M>>,
+    solver: Solver,
+    started: bool,
+    y_new: Vec<f64>,
+    dy: Vec<f64>,
+    /// The root diffsol reported in the last step: (time, index).
+    root: Option<(f64, usize)>,
+    stats: Stats,
+}
+
+impl<'a, S, M, Solver> DiffsolStepper<'a, S, M, Solver>
+where
+    S: HybridSystem,
+    M: JacMatrix,
+    Solver: OdeSolverMethod<'a, HybridEqn<'a, S, M>>,
+{
+    fn new(problem: &'a OdeSolverProblem<HybridEqn<'a, S, M>>, solver: Solver) -> Self {
+        let n = problem.eqn.sys.dim();
+        Self {
+            problem,
+            solver,
+            started: false,
+            y_new: vec![0.0; n],
+            dy: vec![0.0; n],
+            root: None,
+            stats: Stats::default(),
+        }
+    }
+
+    fn steps(&self) -> u64 {
+        self.solver.get_statistics().number_of_steps as u64
+    }
+}
+
+impl<'a, S, M, Solver> Stepper<S> for DiffsolStepper<'a, S, M, Solver>
+where
+    S: HybridSystem,
+    M: JacMatrix,
+    Solver: OdeSolverMethod<'a, HybridEqn<'a, S, M>>,
+{
+    /// At the start: the stop time. After an event: the new mode, and the
+    /// edited state with its derivative in the solver.
+    fn restart(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        t_end: f64,
+    ) -> SolveResult<()> {
+        if !self.started {
+            self.started = true;
+            let steps = self.steps();
+            return self
+                .solver
+                .set_stop_time(t_end)
+                .map_err(|e| diffsol_err(t, steps, e));
+        }
+        self.problem.eqn.mode.set(*mode);
+        sys.rhs(mode, t, y, &mut self.dy);
+        let st = self.solver.state_mut();
+        let ctx = st.y.context().clone();
+        st.y.copy_from(&M::V::from_slice(y, ctx.clone()));
+        st.dy.copy_from(&M::V::from_slice(&self.dy, ctx));
+        Ok(())
+    }
+
+    fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], _: f64) -> SolveResult<f64> {
+        let reason = self.solver.step().map_err(|e| SolveError::Integrator {
+            t: self.solver.state().t,
+            steps: self.steps(),
+            what: e.to_string(),
+            context: format!("last accepted state: {}", sys.describe(mode, t, y)),
+        })?;
+        self.root = match reason {
+            OdeSolverStopReason::RootFound(t_root, which) => Some((t_root, which)),
+            _ => None,
+        };
+        let state = self.solver.state();
+        self.y_new.copy_from_slice(&state.y.clone_as_vec());
+        let t_new = state.t;
+        let st = self.solver.get_statistics();
+        let eqn = &self.problem.eqn;
+        self.stats = Stats {
+            steps: st.number_of_steps as u64,
+            rejected_steps: st.number_of_error_test_failures as u64,
+            rhs_evals: eqn.rhs_evals.get(),
+            jacobian_evals: eqn.jac_evals.get(),
+            factorisations: st.number_of_linear_solver_setups as u64,
+            newton_iterations: st.number_of_nonlinear_solver_iterations as u64,
+            newton_failures: st.number_of_nonlinear_solver_fails as u64,
+            root_evals: 0,
+            wall_time_s: 0.0,
+        };
+        Ok(t_new)
+    }
+
+    fn y_new(&self) -> &[f64] {
+        &self.y_new
+    }
+
+    fn locate(
+        &mut self,
+        _: &S,
+        _: &S::Mode,
+        _: f64,
+        _: &[f64],
+        _: f64,
+        _: &[f64],
+        _: &[f64],
+        _: &mut [f64],
+    ) -> SolveResult<(usize, f64)> {
+        unreachable!("diffsol locates its own roots (DiffsolStepper::own_root)")
+    }
+
+    /// The root diffsol found in the last step, if it crosses from positive
+    /// (`g_a`, at the step's start): the state moved back to it. A crossing
+    /// from below is no event of this mode, and the step stands.
+    fn own_root(
+        &mut self,
+        _: &S,
+        _: &S::Mode,
+        g_a: &[f64],
+        out: &mut [f64],
+    ) -> Option<SolveResult<Option<(usize, f64)>>> {
+        let found = match self.root.take() {
+            Some((t_root, which)) if g_a[which] > 0.0 => {
+                let steps = self.steps();
+                match self.solver.state_mut_back(t_root) {
+                    Ok(()) => {
+                        out.copy_from_slice(&self.solver.state().y.clone_as_vec());
+                        Ok(Some((which, t_root)))
+                    }
+                    Err(e) => Err(diffsol_err(t_root, steps, e)),
+                }
+            }
+            _ => Ok(None),
+        };
+        Some(found)
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+}

@@ -1,0 +1,277 @@
+//! The one hybrid event loop every method runs in.
+//!
+//! A method is a [`Stepper`]: it restarts from a state, takes one accepted
+//! step, locates a root inside its last step and accepts a step without
+//! event. [`integrate`] owns everything else, once for all methods: the time
+//! and step limits, the root test after every step ([`crossing`]), applying
+//! events through [`HybridSystem::on_root`], the guard against events that
+//! fire without time passing ([`ChatterGuard`]), the state check
+//! ([`HybridSystem::check`]), the observer and the [`Solution`].
+
+use super::roots::crossing;
+use super::solution::{Event, SolutionOf, Stats, StopReason};
+use super::system::HybridSystem;
+use crate::error::{require, SolveError, SolveResult};
+use std::time::Instant;
+
+/// Where and how long an integration may run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Final time, s (the run ends there if no terminal event fired).
+    pub t_end: f64,
+    /// Upper bound on accepted steps; reaching it is an error
+    /// ([`SolveError::StepLimit`]).
+    pub max_steps: u64,
+}
+
+impl Limits {
+    /// Check the limits for a run starting at `t0`.
+    pub fn validate(&self, t0: f64) -> SolveResult<()> {
+        require("t_end", self.t_end, "> the initial time", self.t_end > t0)
+    }
+}
+
+/// One integration method, as [`integrate`] drives it.
+///
+/// The executor calls [`Stepper::restart`] at the start and after every
+/// event, then repeatedly [`Stepper::step`]; after each step it evaluates the
+/// root functions at [`Stepper::y_new`] and, on a crossing, asks
+/// [`Stepper::locate`] for the first root, else calls [`Stepper::accept`].
+pub trait Stepper<S: HybridSystem> {
+    /// Prepare to step from the accepted state `(t, y)` in `mode`: at the
+    /// start of the run and after every event (the state may have been
+    /// edited and the mode changed; multistep history is void).
+    fn restart(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        t_end: f64,
+    ) -> SolveResult<()>;
+
+    /// Take one step from the accepted state `(t, y)`, no further than
+    /// `t_end`, retrying internally as the method's error control demands.
+    /// Returns the new time; the new state is [`Stepper::y_new`].
+    fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64>;
+
+    /// The state at the end of the last step.
+    fn y_new(&self) -> &[f64];
+
+    /// The last step, from `(t, y)` to `t_new`, has a root crossing (`g_a`
+    /// at its start, `g_b` at its end, see [`crossing`]): the first root to
+    /// cross, and the time on its far side (where it is <= 0), with the
+    /// state there in `out`. [`crate::locate_root`] does the search given a
+    /// way to evaluate the state inside the step (dense output or
+    /// re-stepping).
+    #[allow(clippy::too_many_arguments)]
+    fn locate(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        t_new: f64,
+        g_a: &[f64],
+        g_b: &[f64],
+        out: &mut [f64],
+    ) -> SolveResult<(usize, f64)>;
+
+    /// The step ending at `(t, y)` has been accepted without event (the
+    /// place for step-size and order selection, or for the derivative the
+    /// next step starts from). Default: nothing.
+    fn accept(&mut self, _sys: &S, _mode: &S::Mode, _t: f64, _y: &[f64]) {}
+
+    /// For methods that find roots themselves (diffsol): replaces the
+    /// executor's test [`crossing`] and [`Stepper::locate`] for the last
+    /// step. `None` (the default): the executor tests. `Some(found)`: the
+    /// first root and its time, with the state there in `out`, or no event.
+    fn own_root(
+        &mut self,
+        _sys: &S,
+        _mode: &S::Mode,
+        _g_a: &[f64],
+        _out: &mut [f64],
+    ) -> Option<SolveResult<Option<(usize, f64)>>> {
+        None
+    }
+
+    /// Whether [`Stepper::step`] returns only states the system accepts
+    /// ([`HybridSystem::check`], a refused state being a rejected step);
+    /// otherwise the executor checks every accepted state. Default false.
+    fn checks_states(&self) -> bool {
+        false
+    }
+
+    /// Work counters so far (the executor adds its own root evaluations and
+    /// the wall time).
+    fn stats(&self) -> &Stats;
+}
+
+/// Run `stepper` on `sys` from `(t0, y0, mode0)` within `limits`. `observe`
+/// is called with every accepted state (after events are applied).
+pub fn integrate<S: HybridSystem, St: Stepper<S>>(
+    sys: &S,
+    stepper: &mut St,
+    (t0, y0, mode0): (f64, &[f64], S::Mode),
+    limits: &Limits,
+    mut observe: impl FnMut(f64, &[f64], &S::Mode),
+) -> SolveResult<SolutionOf<S>> {
+    limits.validate(t0)?;
+    let start = Instant::now();
+    let t_end = limits.t_end;
+    let nr = sys.num_roots();
+    let (mut t, mut y, mut mode) = (t0, y0.to_vec(), mode0);
+    let mut g_a = vec![0.0; nr];
+    let mut g_b = vec![0.0; nr];
+    let mut y_root = vec![0.0; y0.len()];
+    let mut events = Vec::new();
+    let mut chatter = ChatterGuard::new(t_end);
+    let mut root_evals = 0;
+    stepper.restart(sys, &mode, t, &y, t_end)?;
+    sys.roots(&mode, t, &y, &mut g_a);
+    root_evals += 1;
+    observe(t, &y, &mode);
+    let stop = loop {
+        if t >= t_end * (1.0 - 1e-15) {
+            break StopReason::TimeLimit;
+        }
+        let steps = stepper.stats().steps;
+        if steps >= limits.max_steps {
+            return Err(SolveError::StepLimit {
+                max_steps: limits.max_steps,
+                t,
+            });
+        }
+        let t_new = stepper.step(sys, &mode, t, &y, t_end)?;
+        sys.roots(&mode, t_new, stepper.y_new(), &mut g_b);
+        root_evals += 1;
+        let root = match stepper.own_root(sys, &mode, &g_a, &mut y_root) {
+            Some(found) => found?,
+            None if crossing(&g_a, &g_b) => {
+                Some(stepper.locate(sys, &mode, t, &y, t_new, &g_a, &g_b, &mut y_root)?)
+            }
+            None => None,
+        };
+        let Some((which, t_root)) = root else {
+            t = t_new;
+            y.copy_from_slice(stepper.y_new());
+            std::mem::swap(&mut g_a, &mut g_b);
+            if !stepper.checks_states() {
+                check_state(sys, &mode, t, &y, stepper.stats().steps)?;
+            }
+            stepper.accept(sys, &mode, t, &y);
+            observe(t, &y, &mode);
+            continue;
+        };
+        std::mem::swap(&mut y, &mut y_root);
+        chatter.record(t, t_root, which)?;
+        t = t_root;
+        if let Some(kind) = apply_event(sys, &mut mode, which, t, &mut y, &mut events)? {
+            observe(t, &y, &mode);
+            break StopReason::Terminal(kind);
+        }
+        check_state(sys, &mode, t, &y, stepper.stats().steps)?;
+        stepper.restart(sys, &mode, t, &y, t_end)?;
+        sys.roots(&mode, t, &y, &mut g_a);
+        root_evals += 1;
+        observe(t, &y, &mode);
+    };
+    let mut stats = stepper.stats().clone();
+    stats.root_evals += root_evals;
+    stats.wall_time_s = start.elapsed().as_secs_f64();
+    Ok(SolutionOf::<S> {
+        t,
+        y,
+        mode,
+        events,
+        stop,
+        stats,
+    })
+}
+
+/// Apply root `which` at `t`: the system edits `y` and returns the new mode,
+/// the event is recorded and `mode` switched. Returns the event if it is
+/// terminal (the integration stops there), `None` otherwise.
+fn apply_event<S: HybridSystem>(
+    sys: &S,
+    mode: &mut S::Mode,
+    which: usize,
+    t: f64,
+    y: &mut [f64],
+    events: &mut Vec<Event<S::Event>>,
+) -> SolveResult<Option<S::Event>> {
+    let jump = sys
+        .on_root(mode, which, t, y)
+        .map_err(|what| SolveError::Event { t, what })?;
+    events.push(Event {
+        kind: jump.event,
+        root: which,
+        t,
+    });
+    *mode = jump.mode;
+    Ok(jump.terminal.then_some(jump.event))
+}
+
+/// Reject a state the system cannot represent, with its description.
+fn check_state<S: HybridSystem>(
+    sys: &S,
+    mode: &S::Mode,
+    t: f64,
+    y: &[f64],
+    steps: u64,
+) -> SolveResult<()> {
+    sys.check(mode, t, y)
+        .map_err(|what| SolveError::InvalidState {
+            t,
+            steps,
+            what,
+            context: sys.describe(mode, t, y),
+        })
+}
+
+/// Ends a run whose events keep firing without time passing (a Zeno
+/// sequence, or a state edit that does not clear its root): more than
+/// [`ChatterGuard::MAX`] events in a row, each within
+/// [`ChatterGuard::SPAN`] of the final time of the one before.
+pub struct ChatterGuard {
+    span: f64,
+    count: usize,
+}
+
+impl ChatterGuard {
+    /// Consecutive close events allowed.
+    pub const MAX: usize = 100;
+    /// Events closer than this fraction of the final time count as close.
+    pub const SPAN: f64 = 1e-9;
+
+    /// A guard for a run ending at `t_end`.
+    pub fn new(t_end: f64) -> Self {
+        Self {
+            span: Self::SPAN * t_end.abs(),
+            count: 0,
+        }
+    }
+
+    /// Record an event of root `which` at `t_event`, the step having started
+    /// at `t_prev`; an error once the events chatter.
+    pub fn record(&mut self, t_prev: f64, t_event: f64, which: usize) -> SolveResult<()> {
+        if t_event - t_prev > self.span {
+            self.count = 0;
+            return Ok(());
+        }
+        self.count += 1;
+        if self.count < Self::MAX {
+            return Ok(());
+        }
+        Err(SolveError::Event {
+            t: t_event,
+            what: format!(
+                "{} events in a row, each within {:.1e} s of the last (root {which}): \
+                 the events chatter",
+                Self::MAX,
+                self.span
+            ),
+        })
+    }
+}

@@ -1,0 +1,15 @@
+//! The hybrid-system layer: the problem trait, what a system may say about
+//! its structure, the solution types, root location and the one event loop
+//! ([`integrate`]) that every method runs in.
+
+mod executor;
+mod roots;
+mod solution;
+mod structure;
+mod system;
+
+pub use executor::{integrate, ChatterGuard, Limits, Stepper};
+pub use roots::{crossing, locate_root};
+pub use solution::{Event, Solution, SolutionOf, Stats, StopReason};
+pub use structure::{NonStiffBlock, Partition};
+pub use system::{HybridSystem, Jump};

@@ -1,0 +1,73 @@
+//! Finding where a root function crosses zero inside a step.
+
+/// Whether any root goes from positive (`g_a`, at the step's start) to zero
+/// or below (`g_b`, at its end): the event test of every method.
+pub fn crossing(g_a: &[f64], g_b: &[f64]) -> bool {
+    g_a.iter().zip(g_b).any(|(&a, &b)| a > 0.0 && b <= 0.0)
+}
+
+/// The first root crossing from positive to non-positive on `(lo, hi]`, by
+/// Illinois iteration (regula falsi with the stale end's value halved) on
+/// the root functions `eval(s, g)` of the parameter `s` (a time or a step
+/// fraction), until the bracket is at most `tol` wide or after
+/// `max_iter` evaluations. `g_lo` and `g_hi` are the root functions at the
+/// ends. If another root is found to cross first, the search follows it
+/// (the bracket's left end is kept: every root was still positive there).
+/// Returns the root and the parameter on its far side (where it is <= 0).
+pub fn locate_root<E>(
+    g_lo: &[f64],
+    g_hi: &[f64],
+    (lo, hi): (f64, f64),
+    tol: f64,
+    max_iter: usize,
+    mut eval: impl FnMut(f64, &mut [f64]) -> Result<(), E>,
+) -> Result<(usize, f64), E> {
+    let nr = g_lo.len();
+    let first = |ga: &[f64], gb: &[f64]| {
+        (0..nr)
+            .filter(|&i| ga[i] > 0.0 && gb[i] <= 0.0)
+            .min_by(|&a, &b| {
+                let fa = ga[a] / (ga[a] - gb[a]);
+                let fb = ga[b] / (ga[b] - gb[b]);
+                fa.total_cmp(&fb)
+            })
+    };
+    let mut which = first(g_lo, g_hi).expect("a crossing exists");
+    let (mut lo, mut hi) = (lo, hi);
+    let mut ga = g_lo.to_vec();
+    let (mut f_lo, mut f_hi) = (g_lo[which], g_hi[which]);
+    let mut g = vec![0.0; nr];
+    let mut side = 0i8;
+    for _ in 0..max_iter {
+        if hi - lo <= tol {
+            break;
+        }
+        let mut s = hi - f_hi * (hi - lo) / (f_hi - f_lo);
+        if !(s > lo && s < hi) {
+            s = 0.5 * (lo + hi);
+        }
+        eval(s, &mut g)?;
+        if let Some(j) = first(&ga, &g).filter(|&j| j != which) {
+            // Another root crosses before this one: bracket it on [lo, s].
+            which = j;
+            (hi, f_hi, f_lo) = (s, g[j], ga[j]);
+            side = 0;
+            continue;
+        }
+        if g[which] <= 0.0 {
+            (hi, f_hi) = (s, g[which]);
+            if side == -1 {
+                f_lo *= 0.5;
+            }
+            side = -1;
+        } else {
+            (lo, f_lo) = (s, g[which]);
+            ga.copy_from_slice(&g);
+            if side == 1 {
+                f_hi *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    Ok((which, hi))
+}

@@ -1,0 +1,68 @@
+//! What an integration returns: the events, why it stopped, the final state
+//! and the work counters.
+
+/// One event on the timeline.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Event<E> {
+    /// What happened ([`crate::HybridSystem::Event`]).
+    pub kind: E,
+    /// Index of the root function that fired.
+    pub root: usize,
+    /// Time, s.
+    pub t: f64,
+}
+
+/// Why the integration ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StopReason<E> {
+    /// A terminal event fired (which one).
+    Terminal(E),
+    /// The final time was reached.
+    TimeLimit,
+}
+
+/// Work counters of one integration.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (always 0 for fixed-step methods).
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations (for [`crate::partitioned`] including
+    /// the partial ones of its Newton iterations,
+    /// [`crate::HybridSystem::rhs_implicit_part`]).
+    pub rhs_evals: u64,
+    /// Jacobian evaluations.
+    pub jacobian_evals: u64,
+    /// Matrix factorisations.
+    pub factorisations: u64,
+    /// Newton iterations.
+    pub newton_iterations: u64,
+    /// Failed Newton iterations.
+    pub newton_failures: u64,
+    /// Root-function evaluations.
+    pub root_evals: u64,
+    /// Wall-clock time of the integration, s.
+    pub wall_time_s: f64,
+}
+
+/// The end of an integration.
+#[derive(Clone, Debug)]
+pub struct Solution<M, E> {
+    /// Final time, s.
+    pub t: f64,
+    /// Final state.
+    pub y: Vec<f64>,
+    /// Final mode.
+    pub mode: M,
+    /// Events in the order they happened.
+    pub events: Vec<Event<E>>,
+    /// Why the integration stopped.
+    pub stop: StopReason<E>,
+    /// Work counters.
+    pub stats: Stats,
+}
+
+/// The [`Solution`] of a system `S`.
+pub type SolutionOf<S> =
+    Solution<<S as crate::HybridSystem>::Mode, <S as crate::HybridSystem>::Event>;

@@ -1,0 +1,10 @@
+//! The linear algebra of the Newton matrices, on plain slices: banded and
+//! dense LU ([`banded`]), the banded-plus-border factorisation of a spring
+//! coupled to a few other states ([`bordered_factor`]), the same after the
+//! elimination of two-entry rows ([`reduced`]), and the approximate matrix
+//! that leaves a non-stiff block's couplings out ([`partial`]).
+
+pub(crate) mod banded;
+pub(crate) mod bordered_factor;
+pub(crate) mod partial;
+pub(crate) mod reduced;

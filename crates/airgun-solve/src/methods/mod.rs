@@ -1,0 +1,6 @@
+//! The workspace's own methods, each a [`crate::Stepper`] with its settings
+//! and an entry point that runs it in [`crate::integrate`].
+
+pub(crate) mod euler;
+pub(crate) mod ndf;
+pub(crate) mod partitioned;

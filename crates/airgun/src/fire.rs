@@ -1,0 +1,105 @@
+//! Firing a shot: the model through the chosen integrator, with the
+//! observer that collects peaks and the trace.
+
+use crate::error::Result;
+use crate::hybrid::Hybrid;
+use crate::integrator::Integrator;
+use crate::shot::{Budget, EventRecord, Outcome, Peaks, Shot, ShotStats};
+use crate::trace::Sample;
+use airgun_model::{EventKind, Mode, Model, PelletMode};
+use airgun_solve::StopReason;
+
+/// Shot settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShotSettings {
+    /// Integrator.
+    pub integrator: Integrator,
+    /// Time limit, s. Default 0.05 (the firing cycle lasts about 10 ms).
+    pub t_end: f64,
+    /// Record a [`Sample`] at most this often, s (and at every mode change);
+    /// `None` records nothing. Default `None`.
+    pub sample_interval: Option<f64>,
+}
+
+impl Default for ShotSettings {
+    fn default() -> Self {
+        Self {
+            integrator: Integrator::default(),
+            t_end: 0.05,
+            sample_interval: None,
+        }
+    }
+}
+
+/// Fire one shot.
+pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
+    let y0 = model.initial_state();
+    let mode0 = model.initial_mode(&y0);
+    let start_ledger = model.energies(&mode0, &y0);
+    let mut peaks = Peaks::default();
+    let mut trace = Vec::new();
+    let mut next_sample = 0.0;
+    let mut last_mode = mode0;
+    // Largest pressure ratio across the port so far.
+    let mut port_ratio = 0.0;
+    let observe = |t: f64, y: &[f64], m: &Mode| {
+        if let Some(dt) = settings.sample_interval {
+            if t >= next_sample || *m != last_mode {
+                next_sample = t + dt;
+                last_mode = *m;
+                trace.push(Sample::of(model, t, y, m, &model.border_at(m, y)));
+            }
+        }
+        let [p_c, t_c, p_b, t_b] = model.gas_state_at(m, y);
+        peaks.chamber_pressure.update(p_c, t);
+        peaks.chamber_temperature.update(t_c, t);
+        peaks.breech_pressure.update(p_b, t);
+        peaks.breech_temperature.update(t_b, t);
+        // The port Mach number rises with the pressure ratio alone: it can
+        // only peak where the ratio does.
+        let ratio = p_c.max(p_b) / p_c.min(p_b);
+        if ratio > port_ratio {
+            port_ratio = ratio;
+            peaks.port_mach.update(model.port_mach(p_c, p_b), t);
+        }
+    };
+    let sol = settings
+        .integrator
+        .run(&Hybrid(model), (&y0, mode0), settings.t_end, observe)?;
+    let outcome = match sol.stop {
+        StopReason::Terminal(EventKind::MuzzleExit) => Outcome::MuzzleExit,
+        StopReason::Terminal(_) => Outcome::PelletStopped,
+        StopReason::TimeLimit if sol.mode.pellet == PelletMode::Seated => {
+            Outcome::PelletNeverStarted
+        }
+        StopReason::TimeLimit => Outcome::TimeLimit,
+    };
+    if settings.sample_interval.is_some() && trace.last().is_none_or(|s| s.t < sol.t) {
+        let b = model.border_at(&sol.mode, &sol.y);
+        trace.push(Sample::of(model, sol.t, &sol.y, &sol.mode, &b));
+    }
+    let l = model.layout;
+    let end_ledger = model.energies(&sol.mode, &sol.y);
+    let v = sol.y[l.v_b()];
+    Ok(Shot {
+        outcome,
+        muzzle_velocity: v,
+        muzzle_energy: 0.5 * model.pellet.mass * v * v,
+        exit_time: sol.t,
+        pellet_travel: sol.y[l.x_b()],
+        piston_travel: model.piston_travel(sol.y[l.x(l.n)]),
+        events: sol
+            .events
+            .iter()
+            .map(|e| EventRecord {
+                kind: e.kind,
+                time: e.t,
+            })
+            .collect(),
+        peaks,
+        energy: Budget::new(&start_ledger, &end_ledger),
+        stats: ShotStats::from(&sol.stats),
+        trace,
+        final_state: sol.y,
+    })
+}

@@ -1,0 +1,391 @@
+//! The integrator catalogue: every method the workspace offers, its
+//! settings as the airgun layer sets them, its name and one-line summary
+//! ([`CATALOGUE`], read by the CLI, the study, the benches and the tests),
+//! and the one place that runs it on the model ([`Integrator::run`]).
+
+use crate::hybrid::Hybrid;
+use airgun_model::{EventKind, Mode};
+use airgun_solve::{
+    adaptive, euler, ndf, partitioned, AdaptiveSettings, EulerSettings, Formula, LinearSolverKind,
+    Method, NdfSettings, PartitionedSettings, Solution, SolveResult,
+};
+
+/// Integrator and its settings.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Integrator {
+    /// The paper's explicit Euler with a fixed step `dt` (s).
+    Euler {
+        /// Step, s.
+        dt: f64,
+    },
+    /// An adaptive diffsol method with its tolerances and linear solver.
+    Adaptive {
+        /// Method.
+        method: Method,
+        /// Linear solver of the implicit methods.
+        linear_solver: LinearSolverKind,
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
+    },
+    /// The native NDF/BDF of [`airgun_solve::ndf`] (orders 1-5, banded-plus-border
+    /// Newton solves on plain slices).
+    Ndf {
+        /// NDF (`ode15s`) or plain BDF coefficients.
+        formula: Formula,
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
+        /// Leave the spring interior out of the Newton matrix while the steps
+        /// are short against its period ([`NdfSettings::non_stiff_rate`]);
+        /// `false` keeps the full matrix (for comparisons). Default true.
+        partial_newton: bool,
+    },
+    /// The partitioned scheme of [`airgun_solve::partitioned`]: velocity
+    /// Verlet for the spring, piston and pellet, L-stable SDIRK2 for the gas
+    /// and the ledger, error control blind to the spring's interior.
+    Partitioned {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
+        /// Keep the spring interior in the error norm (for studies).
+        monitor_spring: bool,
+        /// Step cap as a fraction of the Verlet stability limit
+        /// `2 / omega_max`, in (0, 1] (default
+        /// [`PartitionedSettings::default`]'s 0.5).
+        stability_safety: f64,
+    },
+}
+
+impl Integrator {
+    /// A diffsol method with `linear_solver` at `rtol` and `atol`.
+    pub fn adaptive(method: Method, linear_solver: LinearSolverKind, rtol: f64, atol: f64) -> Self {
+        Integrator::Adaptive {
+            method,
+            linear_solver,
+            rtol,
+            atol,
+        }
+    }
+
+    /// BDF with the bordered linear solver at `rtol = atol = tol`.
+    pub fn bdf(tol: f64) -> Self {
+        Self::adaptive(Method::Bdf, LinearSolverKind::Bordered, tol, tol)
+    }
+
+    /// The native NDF at `rtol = atol = tol`.
+    pub fn ndf(tol: f64) -> Self {
+        Self::native(Formula::Ndf, tol, tol)
+    }
+
+    /// The native NDF or BDF at `rtol` and `atol`, with the partial Newton
+    /// matrix.
+    pub fn native(formula: Formula, rtol: f64, atol: f64) -> Self {
+        Integrator::Ndf {
+            formula,
+            rtol,
+            atol,
+            partial_newton: true,
+        }
+    }
+
+    /// The partitioned scheme at `rtol = atol = tol` with its default error
+    /// norm and step cap.
+    pub fn partitioned(tol: f64) -> Self {
+        Integrator::Partitioned {
+            rtol: tol,
+            atol: tol,
+            monitor_spring: false,
+            stability_safety: PartitionedSettings::default().stability_safety,
+        }
+    }
+
+    /// A short human-readable description.
+    pub fn describe(&self) -> String {
+        match self {
+            Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
+            Integrator::Ndf {
+                formula,
+                rtol,
+                atol,
+                partial_newton,
+            } => format!(
+                "native {}, rtol = {rtol:e}, atol = {atol:e}{}",
+                match formula {
+                    Formula::Ndf => "NDF",
+                    Formula::Bdf => "BDF",
+                },
+                if *partial_newton {
+                    ""
+                } else {
+                    ", full Newton matrix"
+                }
+            ),
+            Integrator::Partitioned {
+                rtol,
+                atol,
+                monitor_spring,
+                stability_safety,
+            } => format!(
+                "partitioned Verlet/SDIRK2, rtol = {rtol:e}, atol = {atol:e}, step cap {stability_safety} x 2/omega_max{}",
+                if *monitor_spring {
+                    ", spring interior monitored"
+                } else {
+                    ""
+                }
+            ),
+            Integrator::Adaptive {
+                method,
+                linear_solver,
+                rtol,
+                atol,
+            } => {
+                let ls = if method.is_implicit() {
+                    format!(", {linear_solver:?} linear solver").to_lowercase()
+                } else {
+                    String::new()
+                };
+                format!("{method:?}, rtol = {rtol:e}, atol = {atol:e}{ls}")
+            }
+        }
+    }
+}
+
+/// Default Euler step, s: the benchmark muzzle velocity is converged to
+/// better than 0.1% with it (see the README for the measurement).
+pub const DEFAULT_EULER_DT: f64 = 2e-8;
+
+/// Default relative tolerance: with [`DEFAULT_ATOL`] the benchmark muzzle
+/// velocity is within 1e-6 of its converged value (native NDF: 4.7e-7
+/// relative; diffsol's BDF: 3.7e-7).
+pub const DEFAULT_RTOL: f64 = 1e-7;
+/// Default absolute tolerance, in units of [`airgun_model::Model::scales`].
+pub const DEFAULT_ATOL: f64 = 1e-7;
+
+impl Default for Integrator {
+    /// The native NDF ([`Integrator::ndf`]) at [`DEFAULT_RTOL`] and
+    /// [`DEFAULT_ATOL`]: the fastest integrator at 1e-6 accuracy on the
+    /// 40-element benchmark (`paper/NUMERICS.md`).
+    fn default() -> Self {
+        Self::native(Formula::Ndf, DEFAULT_RTOL, DEFAULT_ATOL)
+    }
+}
+
+impl Integrator {
+    /// Integrate the model from `(y0, mode0)` at t = 0 until `t_end` (s) or a
+    /// terminal event; `observe` sees every accepted state.
+    pub fn run(
+        &self,
+        sys: &Hybrid<'_>,
+        (y0, mode0): (&[f64], Mode),
+        t_end: f64,
+        observe: impl FnMut(f64, &[f64], &Mode),
+    ) -> SolveResult<Solution<Mode, EventKind>> {
+        match *self {
+            Integrator::Euler { dt } => {
+                let s = EulerSettings {
+                    dt,
+                    t_end,
+                    ..EulerSettings::default()
+                };
+                euler(sys, 0.0, y0, mode0, &s, observe)
+            }
+            Integrator::Adaptive {
+                method,
+                linear_solver,
+                rtol,
+                atol,
+            } => {
+                let s = AdaptiveSettings {
+                    method,
+                    linear_solver,
+                    rtol,
+                    atol,
+                    t_end,
+                    ..AdaptiveSettings::default()
+                };
+                adaptive(sys, 0.0, y0, mode0, &s, observe)
+            }
+            Integrator::Ndf {
+                formula,
+                rtol,
+                atol,
+                partial_newton,
+            } => {
+                let d = NdfSettings::default();
+                let s = NdfSettings {
+                    formula,
+                    rtol,
+                    atol,
+                    t_end,
+                    non_stiff_rate: if partial_newton {
+                        d.non_stiff_rate
+                    } else {
+                        0.0
+                    },
+                    ..d
+                };
+                ndf(sys, 0.0, y0, mode0, &s, observe)
+            }
+            Integrator::Partitioned {
+                rtol,
+                atol,
+                monitor_spring,
+                stability_safety,
+            } => {
+                let s = PartitionedSettings {
+                    rtol,
+                    atol,
+                    t_end,
+                    monitor_all: monitor_spring,
+                    stability_safety,
+                    ..PartitionedSettings::default()
+                };
+                partitioned(sys, 0.0, y0, mode0, &s, observe)
+            }
+        }
+    }
+}
+
+/// What a catalogue entry builds its integrator from: the options the
+/// command line offers for every method (each method reads those it has).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// Relative tolerance of the adaptive methods. Default [`DEFAULT_RTOL`].
+    pub rtol: f64,
+    /// Absolute tolerance, in units of [`airgun_model::Model::scales`].
+    /// Default [`DEFAULT_ATOL`].
+    pub atol: f64,
+    /// Euler step, s. Default [`DEFAULT_EULER_DT`].
+    pub dt: f64,
+    /// Linear solver of diffsol's implicit methods. Default bordered.
+    pub linear_solver: LinearSolverKind,
+    /// Native NDF/BDF: leave the spring interior out of the Newton matrix
+    /// while it may ([`Integrator::Ndf::partial_newton`]). Default true.
+    pub partial_newton: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
+            dt: DEFAULT_EULER_DT,
+            linear_solver: LinearSolverKind::Bordered,
+            partial_newton: true,
+        }
+    }
+}
+
+impl Options {
+    /// The defaults with `rtol = atol = tol` and Euler step `dt = tol`
+    /// (for studies that sweep one number per method).
+    pub fn at(tol: f64) -> Self {
+        Self {
+            rtol: tol,
+            atol: tol,
+            dt: tol,
+            ..Self::default()
+        }
+    }
+
+    /// These options with another linear solver.
+    pub fn with_linear_solver(self, linear_solver: LinearSolverKind) -> Self {
+        Self {
+            linear_solver,
+            ..self
+        }
+    }
+}
+
+/// One method of the catalogue.
+#[derive(Clone, Copy, Debug)]
+pub struct Entry {
+    /// Name on the command line (`--integrator`) and in the study.
+    pub name: &'static str,
+    /// One-line summary.
+    pub summary: &'static str,
+    /// Whether the method takes a linear solver ([`Options::linear_solver`]).
+    pub takes_linear_solver: bool,
+    /// The integrator with these options.
+    pub build: fn(&Options) -> Integrator,
+}
+
+fn diffsol(method: Method, o: &Options) -> Integrator {
+    Integrator::adaptive(method, o.linear_solver, o.rtol, o.atol)
+}
+
+fn native(formula: Formula, o: &Options) -> Integrator {
+    Integrator::Ndf {
+        formula,
+        rtol: o.rtol,
+        atol: o.atol,
+        partial_newton: o.partial_newton,
+    }
+}
+
+/// Every integrator of the workspace, in the order the CLI lists them.
+pub const CATALOGUE: [Entry; 8] = [
+    Entry {
+        name: "euler",
+        summary: "The paper's explicit Euler with a fixed step (--dt)",
+        takes_linear_solver: false,
+        build: |o| Integrator::Euler { dt: o.dt },
+    },
+    Entry {
+        name: "bdf",
+        summary: "Variable-order BDF (diffsol), implicit",
+        takes_linear_solver: true,
+        build: |o| diffsol(Method::Bdf, o),
+    },
+    Entry {
+        name: "trbdf2",
+        summary: "TR-BDF2 (diffsol), implicit, 2nd order",
+        takes_linear_solver: true,
+        build: |o| diffsol(Method::TrBdf2, o),
+    },
+    Entry {
+        name: "esdirk34",
+        summary: "ESDIRK34 (diffsol), implicit, 3rd order",
+        takes_linear_solver: true,
+        build: |o| diffsol(Method::Esdirk34, o),
+    },
+    Entry {
+        name: "tsit45",
+        summary: "Tsitouras 5(4) (diffsol), explicit",
+        takes_linear_solver: false,
+        build: |o| diffsol(Method::Tsit45, o),
+    },
+    Entry {
+        name: "partitioned",
+        summary: "Partitioned: velocity Verlet for spring, piston and pellet, L-stable SDIRK2 \
+                  for the gas; error control blind to the spring's interior",
+        takes_linear_solver: false,
+        build: |o| Integrator::Partitioned {
+            rtol: o.rtol,
+            atol: o.atol,
+            monitor_spring: false,
+            stability_safety: PartitionedSettings::default().stability_safety,
+        },
+    },
+    Entry {
+        name: "ndf",
+        summary: "Native NDF (ode15s formulas, orders 1-5) on the bordered solver, implicit",
+        takes_linear_solver: false,
+        build: |o| native(Formula::Ndf, o),
+    },
+    Entry {
+        name: "native-bdf",
+        summary: "Native BDF (orders 1-5) on the bordered solver, implicit",
+        takes_linear_solver: false,
+        build: |o| native(Formula::Bdf, o),
+    },
+];
+
+/// The catalogue entry called `name`.
+pub fn entry(name: &str) -> Option<&'static Entry> {
+    CATALOGUE.iter().find(|e| e.name == name)
+}

@@ -7,7 +7,7 @@
 
 pub mod study;
 
-use airgun::model::EventKind;
+use airgun::model::{EventKind, LedgerRow};
 use airgun::sweep::{sweep, Axis, Point};
 use airgun::{fire, Sample, Setup, Shot, ShotSettings};
 use airgun_validation::{calibrate_all, line_chart, Result, Series, VARIANTS};
@@ -316,24 +316,24 @@ pub fn write_figures(r: &Reproduction, dir: &Path) -> Result<()> {
         "time (ms)",
         "energy (J)",
         &[
-            ("spring elastic".into(), 0, store(|e| e.spring_elastic)),
+            ("spring elastic".into(), 0, store(|e| e[LedgerRow::SpringElastic])),
             (
                 "spring + piston kinetic".into(),
                 1,
-                store(|e| e.spring_kinetic + e.piston_kinetic),
+                store(|e| e[LedgerRow::SpringKinetic] + e[LedgerRow::PistonKinetic]),
             ),
             (
                 "chamber thermal".into(),
                 2,
-                store(|e| e.chamber_thermal + e.chamber_transfer),
+                store(|e| e[LedgerRow::ChamberThermal] + e[LedgerRow::ChamberTransfer]),
             ),
-            ("breech thermal".into(), 3, store(|e| e.breech_thermal)),
+            ("breech thermal".into(), 3, store(|e| e[LedgerRow::BreechThermal])),
             (
                 "pellet kinetic".into(),
                 4,
-                store(|e| e.pellet_linear + e.pellet_rotational),
+                store(|e| e[LedgerRow::PelletLinear] + e[LedgerRow::PelletRotational]),
             ),
-            ("pellet friction".into(), 5, store(|e| e.pellet_friction)),
+            ("pellet friction".into(), 5, store(|e| e[LedgerRow::PelletFriction])),
         ],
         &mk,
     )?;
@@ -435,7 +435,7 @@ fn bounce_fraction(s: &Shot) -> f64 {
 
 /// Fraction of its initial elastic energy the spring gives up.
 fn elastic_lost(s: &Shot) -> f64 {
-    s.energy.fraction_lost("spring", "elastic")
+    s.energy.fraction_lost(LedgerRow::SpringElastic)
 }
 
 /// The report as Markdown.

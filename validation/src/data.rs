@@ -28,6 +28,14 @@ pub struct BudgetRow {
     pub finish: f64,
 }
 
+impl BudgetRow {
+    /// The model's ledger row of this paper row.
+    pub fn key(&self) -> airgun::model::LedgerRow {
+        airgun::model::LedgerRow::from_names(&self.group, &self.row)
+            .unwrap_or_else(|| panic!("table6.csv: unknown row {} {}", self.group, self.row))
+    }
+}
+
 /// Results the paper states in its text.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]

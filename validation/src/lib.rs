@@ -24,6 +24,7 @@ pub use fit_figure::{fit_figure, FitPoint};
 pub use plot::{line_chart, write_figures, Series};
 pub use report::markdown;
 
+use airgun::model::LedgerRow;
 use airgun::{fire, Budget, Integrator, Outcome, Peaks, Setup, ShotSettings};
 use calibrate::{calibrate, muzzle_velocity};
 use data::Measurement;
@@ -243,7 +244,7 @@ pub struct BenchmarkShot {
 impl BenchmarkShot {
     /// Fraction of its initial elastic energy the spring gives up.
     pub fn elastic_lost(&self) -> f64 {
-        self.budget.fraction_lost("spring", "elastic")
+        self.budget.fraction_lost(LedgerRow::SpringElastic)
     }
     /// Fraction of its initial energy (elastic and kinetic) the spring gives up.
     pub fn total_lost(&self) -> f64 {

@@ -129,12 +129,7 @@ fn budget(o: &mut String, v: &Validation) {
         s.velocity
     );
     for p in table6() {
-        let r = s
-            .budget
-            .rows
-            .iter()
-            .find(|r| r.group == p.group && r.row == p.row)
-            .expect("row");
+        let r = s.budget.row(p.key());
         let _ = writeln!(
             o,
             "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:+.2} |",
@@ -156,12 +151,7 @@ fn budget(o: &mut String, v: &Validation) {
     let mut diffs: Vec<(String, f64)> = table6()
         .iter()
         .map(|p| {
-            let r = s
-                .budget
-                .rows
-                .iter()
-                .find(|r| r.group == p.group && r.row == p.row)
-                .expect("row");
+            let r = s.budget.row(p.key());
             (
                 format!("{} {}", p.group, p.row.replace('_', " ")),
                 r.end - p.finish,

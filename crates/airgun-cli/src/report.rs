@@ -1,6 +1,6 @@
 //! Human-readable and JSON reports of a shot.
 
-use airgun::model::{Model, SpringModel};
+use airgun::model::{LedgerRow, Model, SpringModel};
 use airgun::units::{to_fps, to_ft_lbf, KPA};
 use airgun::{Outcome, Setup, Shot, ShotSettings, GUN_PRESETS, PELLET_PRESETS};
 use std::fmt::Write;
@@ -103,30 +103,22 @@ pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) 
     );
     let _ = writeln!(o, "  port Mach {:10.3}", p.port_mach.value);
     let b = &shot.energy;
-    let e0 = b
-        .rows
-        .iter()
-        .find(|r| r.group == "spring" && r.row == "elastic")
-        .map_or(1.0, |r| r.start);
+    let e0 = b.row(LedgerRow::SpringElastic).start;
     let _ = writeln!(
         o,
         "\nenergy budget (J)        start     finish       diff   fraction"
     );
     let mut last = "";
     let groups: Vec<&str> = {
-        let mut g: Vec<&str> = b.rows.iter().map(|r| r.group.as_str()).collect();
+        let mut g: Vec<&str> = b.rows.iter().map(|r| r.group).collect();
         g.dedup();
         g
     };
     for gname in groups {
         let mut group = (0.0, 0.0);
         for r in b.rows.iter().filter(|r| r.group == gname) {
-            let label = if r.group != last {
-                r.group.as_str()
-            } else {
-                ""
-            };
-            last = &r.group;
+            let label = if r.group != last { r.group } else { "" };
+            last = r.group;
             let d = r.end - r.start;
             let _ = writeln!(
                 o,

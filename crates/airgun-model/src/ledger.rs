@@ -9,80 +9,150 @@ use crate::events::Mode;
 use crate::layout::Quad;
 use crate::model::Model;
 
-/// Every row of Table 6, J.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Ledger {
+/// Declares the ledger's rows once: the [`LedgerRow`] enum, its order (Table 6),
+/// its group and its name follow from the one list.
+macro_rules! ledger_rows {
+    ($($(#[$doc:meta])* $row:ident => ($group:ident, $name:literal),)*) => {
+        /// One row of Table 6.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum LedgerRow {
+            $($(#[$doc])* $row,)*
+        }
+
+        impl LedgerRow {
+            /// Every row, in the order of Table 6.
+            pub const ALL: [LedgerRow; LedgerRow::COUNT] = [$(LedgerRow::$row,)*];
+            /// Number of rows.
+            pub const COUNT: usize = [$($name,)*].len();
+
+            /// The component the row belongs to.
+            pub fn group(self) -> LedgerGroup {
+                match self {
+                    $(LedgerRow::$row => LedgerGroup::$group,)*
+                }
+            }
+
+            /// The row's name within its group (snake_case, as in the JSON
+            /// budget and the trace columns).
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(LedgerRow::$row => $name,)*
+                }
+            }
+        }
+    };
+}
+
+ledger_rows! {
     /// Spring elastic energy `sum k (Delta - (x_i - x_{i-1}))^2 / 2`.
-    pub spring_elastic: f64,
+    SpringElastic => (Spring, "elastic"),
     /// Kinetic energy of the spring (its share of the piston node included).
-    pub spring_kinetic: f64,
+    SpringKinetic => (Spring, "kinetic"),
     /// Work of guide friction.
-    pub spring_guide: f64,
+    SpringGuide => (Spring, "guide"),
     /// Piston kinetic energy `M_p v_n^2 / 2`.
-    pub piston_kinetic: f64,
+    PistonKinetic => (Piston, "kinetic"),
     /// Kinetic energy destroyed in impacts.
-    pub piston_impact: f64,
+    PistonImpact => (Piston, "impact"),
     /// Work of seal friction.
-    pub piston_friction: f64,
+    PistonFriction => (Piston, "friction"),
     /// Minus the work of the atmosphere on the piston back (Table 6 "Outflow").
-    pub piston_outflow: f64,
+    PistonOutflow => (Piston, "outflow"),
     /// Internal energy of the swept chamber and seal cavity.
-    pub chamber_thermal: f64,
+    ChamberThermal => (Chamber, "thermal"),
     /// Internal energy of the transfer channel.
-    pub chamber_transfer: f64,
+    ChamberTransfer => (Chamber, "transfer"),
     /// Heat lost through the chamber walls.
-    pub chamber_heat_loss: f64,
+    ChamberHeatLoss => (Chamber, "heat_loss"),
     /// Internal energy of the gas behind the pellet.
-    pub breech_thermal: f64,
+    BreechThermal => (Breech, "thermal"),
     /// Kinetic energy of the gas behind the pellet (EQ 39; zero unless enabled).
-    pub breech_kinetic: f64,
+    BreechKinetic => (Breech, "kinetic"),
     /// Heat lost through the barrel walls.
-    pub breech_heat_loss: f64,
+    BreechHeatLoss => (Breech, "heat_loss"),
     /// Work of the pellet nose on the air column ahead of it (Table 6 "Muzzle outflow").
-    pub muzzle_outflow: f64,
+    MuzzleOutflow => (Muzzle, "outflow"),
     /// Pellet translational kinetic energy.
-    pub pellet_linear: f64,
+    PelletLinear => (Pellet, "linear_ke"),
     /// Pellet rotational kinetic energy `I_b omega^2 / 2`, `omega = 2 pi T_R v_b` (EQ 44).
-    pub pellet_rotational: f64,
+    PelletRotational => (Pellet, "rotational_ke"),
     /// Work of pellet friction.
-    pub pellet_friction: f64,
+    PelletFriction => (Pellet, "friction"),
+}
+
+impl LedgerRow {
+    /// The row called `name` in `group` (as [`LedgerGroup::name`] and [`LedgerRow::name`]).
+    pub fn from_names(group: &str, name: &str) -> Option<LedgerRow> {
+        LedgerRow::ALL
+            .into_iter()
+            .find(|r| r.group().name() == group && r.name() == name)
+    }
+}
+
+/// The components of Table 6.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LedgerGroup {
+    /// The mainspring.
+    Spring,
+    /// The piston.
+    Piston,
+    /// The compression chamber and transfer channel.
+    Chamber,
+    /// The gas behind the pellet.
+    Breech,
+    /// The air ahead of the pellet.
+    Muzzle,
+    /// The pellet.
+    Pellet,
+}
+
+impl LedgerGroup {
+    /// The group's name (lower case, as in the JSON budget).
+    pub fn name(self) -> &'static str {
+        match self {
+            LedgerGroup::Spring => "spring",
+            LedgerGroup::Piston => "piston",
+            LedgerGroup::Chamber => "chamber",
+            LedgerGroup::Breech => "breech",
+            LedgerGroup::Muzzle => "muzzle",
+            LedgerGroup::Pellet => "pellet",
+        }
+    }
+}
+
+/// Every row of Table 6, J, indexed by [`LedgerRow`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Ledger([f64; LedgerRow::COUNT]);
+
+impl std::ops::Index<LedgerRow> for Ledger {
+    type Output = f64;
+    fn index(&self, row: LedgerRow) -> &f64 {
+        &self.0[row as usize]
+    }
+}
+
+impl std::ops::IndexMut<LedgerRow> for Ledger {
+    fn index_mut(&mut self, row: LedgerRow) -> &mut f64 {
+        &mut self.0[row as usize]
+    }
 }
 
 impl Ledger {
-    /// Rows as `(group, row, value)` in the order of Table 6.
-    pub fn rows(&self) -> [(&'static str, &'static str, f64); 17] {
-        [
-            ("spring", "elastic", self.spring_elastic),
-            ("spring", "kinetic", self.spring_kinetic),
-            ("spring", "guide", self.spring_guide),
-            ("piston", "kinetic", self.piston_kinetic),
-            ("piston", "impact", self.piston_impact),
-            ("piston", "friction", self.piston_friction),
-            ("piston", "outflow", self.piston_outflow),
-            ("chamber", "thermal", self.chamber_thermal),
-            ("chamber", "transfer", self.chamber_transfer),
-            ("chamber", "heat_loss", self.chamber_heat_loss),
-            ("breech", "thermal", self.breech_thermal),
-            ("breech", "kinetic", self.breech_kinetic),
-            ("breech", "heat_loss", self.breech_heat_loss),
-            ("muzzle", "outflow", self.muzzle_outflow),
-            ("pellet", "linear_ke", self.pellet_linear),
-            ("pellet", "rotational_ke", self.pellet_rotational),
-            ("pellet", "friction", self.pellet_friction),
-        ]
+    /// Rows with their values in the order of Table 6.
+    pub fn rows(&self) -> impl Iterator<Item = (LedgerRow, f64)> + '_ {
+        LedgerRow::ALL.into_iter().zip(self.0)
     }
 
     /// Sum of all rows, J.
     pub fn total(&self) -> f64 {
-        self.rows().iter().map(|r| r.2).sum()
+        self.0.iter().sum()
     }
 
     /// Sum of the rows of one group, J.
-    pub fn group_total(&self, group: &str) -> f64 {
+    pub fn group_total(&self, group: LedgerGroup) -> f64 {
         self.rows()
-            .iter()
-            .filter(|r| r.0 == group)
-            .map(|r| r.2)
+            .filter(|(r, _)| r.group() == group)
+            .map(|(_, v)| v)
             .sum()
     }
 }
@@ -110,24 +180,24 @@ impl Model {
         let b = self.border_at(mode, y);
         let v_b = y[l.v_b()];
         let q = |k: Quad| y[l.q(k)];
-        Ledger {
-            spring_elastic: elastic,
-            spring_kinetic: kinetic,
-            spring_guide: q(Quad::Guide),
-            piston_kinetic: 0.5 * mp * v_n * v_n,
-            piston_impact: q(Quad::Impact),
-            piston_friction: q(Quad::Seal),
-            piston_outflow: q(Quad::Atmosphere),
-            chamber_thermal: b.thermal_chamber,
-            chamber_transfer: b.thermal_channel,
-            chamber_heat_loss: q(Quad::ChamberHeat),
-            breech_thermal: b.u_b,
-            breech_kinetic: b.ke_b,
-            breech_heat_loss: q(Quad::BreechHeat),
-            muzzle_outflow: q(Quad::Muzzle),
-            pellet_linear: 0.5 * c.m_b * v_b * v_b,
-            pellet_rotational: 0.5 * c.m_rot * v_b * v_b,
-            pellet_friction: q(Quad::PelletFriction),
-        }
+        let mut e = Ledger::default();
+        e[LedgerRow::SpringElastic] = elastic;
+        e[LedgerRow::SpringKinetic] = kinetic;
+        e[LedgerRow::SpringGuide] = q(Quad::Guide);
+        e[LedgerRow::PistonKinetic] = 0.5 * mp * v_n * v_n;
+        e[LedgerRow::PistonImpact] = q(Quad::Impact);
+        e[LedgerRow::PistonFriction] = q(Quad::Seal);
+        e[LedgerRow::PistonOutflow] = q(Quad::Atmosphere);
+        e[LedgerRow::ChamberThermal] = b.thermal_chamber;
+        e[LedgerRow::ChamberTransfer] = b.thermal_channel;
+        e[LedgerRow::ChamberHeatLoss] = q(Quad::ChamberHeat);
+        e[LedgerRow::BreechThermal] = b.u_b;
+        e[LedgerRow::BreechKinetic] = b.ke_b;
+        e[LedgerRow::BreechHeatLoss] = q(Quad::BreechHeat);
+        e[LedgerRow::MuzzleOutflow] = q(Quad::Muzzle);
+        e[LedgerRow::PelletLinear] = 0.5 * c.m_b * v_b * v_b;
+        e[LedgerRow::PelletRotational] = 0.5 * c.m_rot * v_b * v_b;
+        e[LedgerRow::PelletFriction] = q(Quad::PelletFriction);
+        e
     }
 }

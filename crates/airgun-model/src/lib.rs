@@ -16,8 +16,8 @@ mod spring;
 pub use border::{Border, NB_IN, NB_OUT};
 pub use error::{describe, Bound, ModelError, Result};
 pub use events::{root, Dir, EventKind, Mode, PelletMode, PistonMode, Transition};
-pub use layout::{Layout, Quad, NQUAD};
-pub use ledger::Ledger;
+pub use layout::{Layout, Lumped, Quad, NLUMPED, NQUAD};
+pub use ledger::{Ledger, LedgerGroup, LedgerRow};
 pub use model::Model;
 pub use params::{
     Air, Barrel, Chamber, ChannelApprox, DeadSpace, Gun, Options, Pellet, Piston, SkirtPressure,

@@ -1,7 +1,7 @@
 //! The model: validated parameters turned into the constants of the equations.
 
 use crate::error::Result;
-use crate::layout::Layout;
+use crate::layout::{Layout, Lumped, Quad};
 use crate::params::{Air, ChannelApprox, Gun, Options, Pellet, SkirtPressure, SpringModel};
 use crate::port::PortLaw;
 use std::f64::consts::PI;
@@ -244,24 +244,8 @@ impl Model {
             v.push(format!("x_{i}_m"));
             v.push(format!("v_{i}_m_s"));
         }
-        for s in [
-            "m_c_kg",
-            "u_c_j",
-            "m_b_kg",
-            "e_b_j",
-            "x_b_m",
-            "v_b_m_s",
-            "q_guide_j",
-            "q_seal_j",
-            "q_atmosphere_j",
-            "q_chamber_heat_j",
-            "q_breech_heat_j",
-            "q_muzzle_j",
-            "q_pellet_friction_j",
-            "q_impact_j",
-        ] {
-            v.push(s.into());
-        }
+        v.extend(Lumped::ALL.iter().map(|s| s.state_name().to_string()));
+        v.extend(Quad::ALL.iter().map(|q| q.state_name().to_string()));
         v
     }
 

@@ -118,44 +118,40 @@ impl Model {
     }
 
     /// Sparsity pattern of the Jacobian `df/dy` as `(row, col)` pairs, the same
-    /// in every mode (entries that vanish in a mode are stored as zeros).
-    ///
-    /// Order: spring block (per interior node: `dx_i/dv_i`, then `dv_i/dx_{i-1}`,
-    /// `dv_i/dx_i`, `dv_i/dv_i`, `dv_i/dx_{i+1}`), `dx_n/dv_n`, the dense border
-    /// block (rows of [`crate::Border::rates`] times border columns),
-    /// `dx_b/dv_b`, then the guide-friction quadrature row.
+    /// in every mode (entries that vanish in a mode are stored as zeros), in
+    /// the order of [`Model::jacobian_entries`].
     pub fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
-        let l = self.layout;
-        let n = l.n;
+        let y = self.initial_state();
+        let mode = self.initial_mode(&y);
+        let n = self.layout.n;
         let mut p = Vec::with_capacity(5 * n + NB_IN * NB_OUT + n + 2);
-        for i in 1..n {
-            p.push((l.x(i), l.v(i)));
-            if i > 1 {
-                p.push((l.v(i), l.x(i - 1)));
-            }
-            p.push((l.v(i), l.x(i)));
-            p.push((l.v(i), l.v(i)));
-            p.push((l.v(i), l.x(i + 1)));
-        }
-        p.push((l.x(n), l.v(n)));
-        for r in self.border_rows() {
-            for col in self.border_cols().into_iter().flatten() {
-                p.push((r, col));
-            }
-        }
-        p.push((l.x_b(), l.v_b()));
-        for i in 1..=n {
-            p.push((l.q(Quad::Guide), l.v(i)));
-        }
+        self.jacobian_entries(&mode, &y, |r, c, _| p.push((r, c)));
         p
     }
 
     /// Values of the Jacobian in the order of [`Model::jacobian_pattern`].
+    pub fn jacobian(&self, mode: &Mode, _t: f64, y: &[f64], vals: &mut [f64]) {
+        let mut k = 0;
+        self.jacobian_entries(mode, y, |_, _, v| {
+            vals[k] = v;
+            k += 1;
+        });
+        debug_assert_eq!(k, vals.len());
+    }
+
+    /// Every entry of the Jacobian `df/dy` at `y` in `mode` as `put(row,
+    /// column, value)`, in one fixed order that the pattern and the values
+    /// both follow: spring block (per interior node: `dx_i/dv_i`, then
+    /// `dv_i/dx_{i-1}`, `dv_i/dx_i`, `dv_i/dv_i`, `dv_i/dx_{i+1}`),
+    /// `dx_n/dv_n`, the dense border block (rows of [`crate::Border::rates`]
+    /// times border columns), `dx_b/dv_b`, then the guide-friction quadrature
+    /// row.
     ///
     /// The spring block is linear apart from the smoothed guide friction and is
     /// written out by hand; the border block is differentiated exactly with
     /// forward-mode dual numbers through the same code as [`Model::rhs`].
-    pub fn jacobian(&self, mode: &Mode, _t: f64, y: &[f64], vals: &mut [f64]) {
+    #[inline(always)]
+    fn jacobian_entries(&self, mode: &Mode, y: &[f64], mut put: impl FnMut(usize, usize, f64)) {
         let l = self.layout;
         let c = &self.c;
         let n = l.n;
@@ -168,46 +164,43 @@ impl Model {
                 c.guide_node * w2 / (v * v + w2).powf(1.5)
             }
         };
-        let mut k = 0;
-        let mut put = |v: f64| {
-            vals[k] = v;
-            k += 1;
-        };
         for i in 1..n {
-            put(1.0);
+            put(l.x(i), l.v(i), 1.0);
             if i > 1 {
-                put(kk);
+                put(l.v(i), l.x(i - 1), kk);
             }
-            put(-2.0 * kk);
-            put(-dguide(y[l.v(i)]) / c.m_int);
-            put(kk);
+            put(l.v(i), l.x(i), -2.0 * kk);
+            put(l.v(i), l.v(i), -dguide(y[l.v(i)]) / c.m_int);
+            put(l.v(i), l.x(i + 1), kk);
         }
         let moving = matches!(mode.piston, PistonMode::Moving(_));
-        put(if moving { 1.0 } else { 0.0 });
+        put(l.x(n), l.v(n), if moving { 1.0 } else { 0.0 });
         let z = self.border_inputs(y);
         let mut zd = [Dual::<NB_IN>::var(0.0, 0); NB_IN];
         for (j, zj) in zd.iter_mut().enumerate() {
             *zj = Dual::var(z[j], j);
         }
         let rates = self.border(mode, &zd).rates();
-        let first_col = if n > 1 { 0 } else { 1 };
-        for r in rates {
-            for j in first_col..NB_IN {
-                put(r.d[j]);
+        let cols = self.border_cols();
+        for (row, r) in self.border_rows().into_iter().zip(rates) {
+            for (j, col) in cols.iter().enumerate() {
+                if let Some(col) = *col {
+                    put(row, col, r.d[j]);
+                }
             }
         }
-        put(1.0);
+        put(l.x_b(), l.v_b(), 1.0);
         for i in 1..=n {
             let v = y[l.v(i)];
             let active = i < n || moving;
             // d(F_g(v) v)/dv = F_g'(v) v + F_g(v)
-            put(if active {
+            let d = if active {
                 dguide(v) * v + self.guide_force(v)
             } else {
                 0.0
-            });
+            };
+            put(l.q(Quad::Guide), l.v(i), d);
         }
-        debug_assert_eq!(k, vals.len());
     }
 
     /// Dense Jacobian (row-major `dim x dim`), for tests and small systems.

@@ -2,7 +2,7 @@
 //! the peaks, the energy budget and the work counters.
 
 use crate::trace::Sample;
-use airgun_model::{EventKind, Ledger};
+use airgun_model::{EventKind, Ledger, LedgerRow};
 use airgun_solve::Stats;
 use serde::{Serialize, Serializer};
 
@@ -78,10 +78,13 @@ pub struct EventRecord {
 /// One row of the energy budget, J.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EnergyRow {
+    /// Which row.
+    #[serde(skip)]
+    pub key: LedgerRow,
     /// Component (spring, piston, chamber, breech, muzzle, pellet).
-    pub group: String,
+    pub group: &'static str,
     /// Row name.
-    pub row: String,
+    pub row: &'static str,
     /// At t = 0, J.
     pub start: f64,
     /// At the end of the shot, J.
@@ -91,7 +94,7 @@ pub struct EnergyRow {
 /// The energy budget in the form of Table 6.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Budget {
-    /// Rows in the order of Table 6.
+    /// Rows in the order of Table 6 (of [`LedgerRow::ALL`]).
     pub rows: Vec<EnergyRow>,
     /// Sum of all rows at the start, J.
     pub start_total: f64,
@@ -103,15 +106,14 @@ pub struct Budget {
 
 impl Budget {
     pub(crate) fn new(a: &Ledger, b: &Ledger) -> Self {
-        let rows = a
-            .rows()
-            .iter()
-            .zip(b.rows())
-            .map(|(s, e)| EnergyRow {
-                group: s.0.into(),
-                row: s.1.into(),
-                start: s.2,
-                end: e.2,
+        let rows = LedgerRow::ALL
+            .into_iter()
+            .map(|key| EnergyRow {
+                key,
+                group: key.group().name(),
+                row: key.name(),
+                start: a[key],
+                end: b[key],
             })
             .collect();
         Self {
@@ -122,21 +124,21 @@ impl Budget {
         }
     }
 
+    /// One row.
+    pub fn row(&self, key: LedgerRow) -> &EnergyRow {
+        &self.rows[key as usize]
+    }
+
     /// Value of one row at the end, J.
-    pub fn end(&self, group: &str, row: &str) -> f64 {
-        self.rows
-            .iter()
-            .find(|r| r.group == group && r.row == row)
-            .map_or(f64::NAN, |r| r.end)
+    pub fn end(&self, key: LedgerRow) -> f64 {
+        self.row(key).end
     }
 
     /// Fraction of its start value one row has given up by the end,
-    /// `1 - end / start` (NaN for an unknown row).
-    pub fn fraction_lost(&self, group: &str, row: &str) -> f64 {
-        self.rows
-            .iter()
-            .find(|r| r.group == group && r.row == row)
-            .map_or(f64::NAN, |r| 1.0 - r.end / r.start)
+    /// `1 - end / start`.
+    pub fn fraction_lost(&self, key: LedgerRow) -> f64 {
+        let r = self.row(key);
+        1.0 - r.end / r.start
     }
 }
 

@@ -100,8 +100,11 @@ pub fn trace_table(
     with_state: bool,
 ) -> (Vec<String>, Vec<Vec<f64>>) {
     let mut header: Vec<String> = Sample::HEADER.iter().map(|h| h.to_string()).collect();
-    let rows = airgun_model::Ledger::default().rows();
-    header.extend(rows.iter().map(|(g, r, _)| format!("energy_{g}_{r}_j")));
+    header.extend(
+        airgun_model::LedgerRow::ALL
+            .iter()
+            .map(|r| format!("energy_{}_{}_j", r.group().name(), r.name())),
+    );
     if with_state {
         header.extend(model.state_names());
     }
@@ -109,7 +112,7 @@ pub fn trace_table(
         .iter()
         .map(|s| {
             let mut row = s.values().to_vec();
-            row.extend(model.energies(&s.mode, &s.y).rows().iter().map(|r| r.2));
+            row.extend(model.energies(&s.mode, &s.y).rows().map(|(_, v)| v));
             if with_state {
                 row.extend_from_slice(&s.y);
             }

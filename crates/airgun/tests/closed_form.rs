@@ -2,7 +2,7 @@
 
 mod common;
 
-use airgun::model::{EventKind, Mode, PelletMode};
+use airgun::model::{EventKind, LedgerRow, Mode, PelletMode};
 use approx::assert_relative_eq;
 use common::{model_with, run};
 
@@ -50,7 +50,7 @@ fn harmonic(spring: &str, friction_kgf: f64) {
     // Plastic impact: the kinetic energy of the piston went to the impact row.
     let e = m.energies(&sol.mode, &sol.y);
     assert_relative_eq!(
-        e.piston_impact,
+        e[LedgerRow::PistonImpact],
         0.5 * mass * v_star * v_star,
         max_relative = 1e-4
     );

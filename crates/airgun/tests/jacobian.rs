@@ -4,7 +4,7 @@
 
 mod common;
 
-use airgun::model::{Mode, Model};
+use airgun::model::{LedgerRow, Mode, Model};
 use common::{model_with, run};
 
 /// Snapshots (mode, state) along a shot, a few per mode.
@@ -162,5 +162,5 @@ fn the_non_mechanical_rhs_matches_the_full_rhs() {
     }
     assert!(modes.len() >= 3, "visited {modes:?}");
     // Guide friction was on and did work.
-    assert!(shot.energy.end("spring", "guide") > 0.0);
+    assert!(shot.energy.end(LedgerRow::SpringGuide) > 0.0);
 }

@@ -3,6 +3,7 @@
 
 mod common;
 
+use airgun::model::LedgerRow;
 use airgun::{fire, Integrator, Outcome, ShotSettings};
 use approx::assert_abs_diff_eq;
 use common::model_with;
@@ -20,11 +21,11 @@ fn rs2_spring_rate_mass_and_energy_match_hand_calculation() {
     // Table 6: initial elastic energy 71.79 J (deflection 52.705 + 100 mm).
     let y0 = m.initial_state();
     let e = m.energies(&m.initial_mode(&y0), &y0);
-    assert_abs_diff_eq!(e.spring_elastic, 71.79, epsilon = 0.01);
+    assert_abs_diff_eq!(e[LedgerRow::SpringElastic], 71.79, epsilon = 0.01);
     // The discretised spring stores the same energy as the continuous one.
-    assert_abs_diff_eq!(e.spring_elastic, s.cocked_energy(0.1), epsilon = 1e-9);
+    assert_abs_diff_eq!(e[LedgerRow::SpringElastic], s.cocked_energy(0.1), epsilon = 1e-9);
     // Table 6 start of the transfer channel: 0.05 J (A_d * 23 mm at p_a / (gamma - 1)).
-    assert_abs_diff_eq!(e.chamber_transfer, 0.05, epsilon = 0.005);
+    assert_abs_diff_eq!(e[LedgerRow::ChamberTransfer], 0.05, epsilon = 0.005);
 }
 
 fn closure(dt: f64) -> f64 {
@@ -73,12 +74,12 @@ fn a_dry_fire_closes_the_budget() {
     let shot = airgun::fire(&m, &s).expect("shot");
     assert_eq!(shot.outcome, airgun::Outcome::PelletNeverStarted);
     assert!(shot.events.is_empty(), "{:?}", shot.events);
-    assert!(shot.energy.end("piston", "outflow").abs() < 1e-12);
+    assert!(shot.energy.end(LedgerRow::PistonOutflow).abs() < 1e-12);
     assert!(
         shot.energy.closure.abs() < 1e-6,
         "closure {} J",
         shot.energy.closure
     );
     // The spring gave up most of its energy to the piston.
-    assert!(shot.energy.end("piston", "kinetic") > 30.0);
+    assert!(shot.energy.end(LedgerRow::PistonKinetic) > 30.0);
 }

@@ -4,6 +4,7 @@ use super::measure::{
     benchmark, loglog_fit, measure, rel, scheme, Richardson, Run, EULER_PAPER_DT,
 };
 use super::StudyConfig;
+use airgun::model::LedgerRow;
 use airgun::solve::PartitionedSettings;
 use airgun::{fire, trace_table, Integrator, Shot, ShotSettings};
 use airgun_validation::Result;
@@ -316,8 +317,8 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
                 n: *n,
                 v: s.muzzle_velocity,
                 exit: s.exit_time,
-                spring_elastic: s.energy.end("spring", "elastic"),
-                spring_kinetic: s.energy.end("spring", "kinetic"),
+                spring_elastic: s.energy.end(LedgerRow::SpringElastic),
+                spring_kinetic: s.energy.end(LedgerRow::SpringKinetic),
                 piston_history_diff: d,
                 steps: s.stats.steps,
                 time: s.stats.wall_time_s,

@@ -316,7 +316,11 @@ pub fn write_figures(r: &Reproduction, dir: &Path) -> Result<()> {
         "time (ms)",
         "energy (J)",
         &[
-            ("spring elastic".into(), 0, store(|e| e[LedgerRow::SpringElastic])),
+            (
+                "spring elastic".into(),
+                0,
+                store(|e| e[LedgerRow::SpringElastic]),
+            ),
             (
                 "spring + piston kinetic".into(),
                 1,
@@ -327,13 +331,21 @@ pub fn write_figures(r: &Reproduction, dir: &Path) -> Result<()> {
                 2,
                 store(|e| e[LedgerRow::ChamberThermal] + e[LedgerRow::ChamberTransfer]),
             ),
-            ("breech thermal".into(), 3, store(|e| e[LedgerRow::BreechThermal])),
+            (
+                "breech thermal".into(),
+                3,
+                store(|e| e[LedgerRow::BreechThermal]),
+            ),
             (
                 "pellet kinetic".into(),
                 4,
                 store(|e| e[LedgerRow::PelletLinear] + e[LedgerRow::PelletRotational]),
             ),
-            ("pellet friction".into(), 5, store(|e| e[LedgerRow::PelletFriction])),
+            (
+                "pellet friction".into(),
+                5,
+                store(|e| e[LedgerRow::PelletFriction]),
+            ),
         ],
         &mk,
     )?;

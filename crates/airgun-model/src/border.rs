@@ -331,6 +331,19 @@ impl Model {
         [p_c, t_c, p_b, t_b]
     }
 
+    /// Breech pressure `p_b` (Pa) at a state vector, as in
+    /// [`Model::border_at`] (the same operations, the same value) but without
+    /// the chamber and the port flow unless the breech kinetic-energy option
+    /// needs them.
+    pub fn breech_pressure_at(&self, mode: &Mode, y: &[f64]) -> f64 {
+        if self.c.breech_ke {
+            return self.border_at(mode, y).p_b;
+        }
+        let l = self.layout;
+        let vol_b = self.breech_volume(y[l.x_b()]);
+        self.breech_gas(y[l.e_b()], y[l.m_b()], vol_b).0
+    }
+
     /// Unsigned port Mach number (EQ 20) at chamber and breech pressures
     /// `p_c`, `p_b` (Pa), as [`Model::gas_state_at`] gives them; 0 with the
     /// chamber vented.

@@ -251,8 +251,8 @@ impl Model {
         g.fill(1.0);
         match mode.pellet {
             PelletMode::Seated => {
-                let b = self.border_at(mode, y);
-                g[root::PELLET_START] = self.start_resistance(b.p_b) - c.a_b * (b.p_b - c.p_a);
+                let p_b = self.breech_pressure_at(mode, y);
+                g[root::PELLET_START] = self.start_resistance(p_b) - c.a_b * (p_b - c.p_a);
             }
             PelletMode::Moving => {
                 g[root::PELLET_STOP] = y[l.v_b()];

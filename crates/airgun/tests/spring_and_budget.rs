@@ -23,7 +23,11 @@ fn rs2_spring_rate_mass_and_energy_match_hand_calculation() {
     let e = m.energies(&m.initial_mode(&y0), &y0);
     assert_abs_diff_eq!(e[LedgerRow::SpringElastic], 71.79, epsilon = 0.01);
     // The discretised spring stores the same energy as the continuous one.
-    assert_abs_diff_eq!(e[LedgerRow::SpringElastic], s.cocked_energy(0.1), epsilon = 1e-9);
+    assert_abs_diff_eq!(
+        e[LedgerRow::SpringElastic],
+        s.cocked_energy(0.1),
+        epsilon = 1e-9
+    );
     // Table 6 start of the transfer channel: 0.05 J (A_d * 23 mm at p_a / (gamma - 1)).
     assert_abs_diff_eq!(e[LedgerRow::ChamberTransfer], 0.05, epsilon = 0.005);
 }

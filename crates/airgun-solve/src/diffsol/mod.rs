@@ -192,6 +192,8 @@ struct DiffsolStepper<'a, S: HybridSystem, M: JacMatrix, Solver> {
     dy: Vec<f64>,
     /// The root diffsol reported in the last step: (time, index).
     root: Option<(f64, usize)>,
+    /// Root functions at the start of a step with a reported root.
+    g_a: Vec<f64>,
     stats: Stats,
 }
 
@@ -210,6 +212,7 @@ where
             y_new: vec![0.0; n],
             dy: vec![0.0; n],
             root: None,
+            g_a: Vec::new(),
             stats: Stats::default(),
         }
     }
@@ -264,7 +267,7 @@ where
             _ => None,
         };
         let state = self.solver.state();
-        self.y_new.copy_from_slice(&state.y.clone_as_vec());
+        self.y_new = state.y.clone_as_vec();
         let t_new = state.t;
         let st = self.solver.get_statistics();
         let eqn = &self.problem.eqn;
@@ -301,29 +304,36 @@ where
     }
 
     /// The root diffsol found in the last step, if it crosses from positive
-    /// (`g_a`, at the step's start): the state moved back to it. A crossing
-    /// from below is no event of this mode, and the step stands.
+    /// (at the step's start, `(t, y)`): the state moved back to it. A
+    /// crossing from below is no event of this mode, and the step stands.
     fn own_root(
         &mut self,
-        _: &S,
-        _: &S::Mode,
-        g_a: &[f64],
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
         out: &mut [f64],
     ) -> Option<SolveResult<Option<(usize, f64)>>> {
-        let found = match self.root.take() {
-            Some((t_root, which)) if g_a[which] > 0.0 => {
-                let steps = self.steps();
-                match self.solver.state_mut_back(t_root) {
-                    Ok(()) => {
-                        out.copy_from_slice(&self.solver.state().y.clone_as_vec());
-                        Ok(Some((which, t_root)))
-                    }
-                    Err(e) => Err(diffsol_err(t_root, steps, e)),
-                }
-            }
-            _ => Ok(None),
+        let Some((t_root, which)) = self.root.take() else {
+            return Some(Ok(None));
         };
-        Some(found)
+        self.g_a.resize(sys.num_roots(), 0.0);
+        sys.roots(mode, t, y, &mut self.g_a);
+        if self.g_a[which] <= 0.0 {
+            return Some(Ok(None));
+        }
+        let steps = self.steps();
+        Some(match self.solver.state_mut_back(t_root) {
+            Ok(()) => {
+                out.copy_from_slice(&self.solver.state().y.clone_as_vec());
+                Ok(Some((which, t_root)))
+            }
+            Err(e) => Err(diffsol_err(t_root, steps, e)),
+        })
+    }
+
+    fn take_y_new(&mut self, y: &mut Vec<f64>) {
+        std::mem::swap(y, &mut self.y_new);
     }
 
     fn stats(&self) -> &Stats {

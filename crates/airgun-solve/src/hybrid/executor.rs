@@ -58,6 +58,13 @@ pub trait Stepper<S: HybridSystem> {
     /// The state at the end of the last step.
     fn y_new(&self) -> &[f64];
 
+    /// Move the state at the end of the last step into `y` (the step is
+    /// accepted). Default: a copy of [`Stepper::y_new`]; a stepper that keeps
+    /// it in a vector of its own may swap the two.
+    fn take_y_new(&mut self, y: &mut Vec<f64>) {
+        y.copy_from_slice(self.y_new());
+    }
+
     /// The last step, from `(t, y)` to `t_new`, has a root crossing (`g_a`
     /// at its start, `g_b` at its end, see [`crossing`]): the first root to
     /// cross, and the time on its far side (where it is <= 0), with the
@@ -83,14 +90,16 @@ pub trait Stepper<S: HybridSystem> {
     fn accept(&mut self, _sys: &S, _mode: &S::Mode, _t: f64, _y: &[f64]) {}
 
     /// For methods that find roots themselves (diffsol): replaces the
-    /// executor's test [`crossing`] and [`Stepper::locate`] for the last
-    /// step. `None` (the default): the executor tests. `Some(found)`: the
-    /// first root and its time, with the state there in `out`, or no event.
+    /// executor's root evaluation, its test [`crossing`] and
+    /// [`Stepper::locate`] for the last step, from `(t, y)`. `None` (the
+    /// default): the executor tests. `Some(found)`: the first root and its
+    /// time, with the state there in `out`, or no event.
     fn own_root(
         &mut self,
         _sys: &S,
         _mode: &S::Mode,
-        _g_a: &[f64],
+        _t: f64,
+        _y: &[f64],
         _out: &mut [f64],
     ) -> Option<SolveResult<Option<(usize, f64)>>> {
         None
@@ -144,19 +153,26 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
             });
         }
         let t_new = stepper.step(sys, &mode, t, &y, t_end)?;
-        sys.roots(&mode, t_new, stepper.y_new(), &mut g_b);
-        root_evals += 1;
-        let root = match stepper.own_root(sys, &mode, &g_a, &mut y_root) {
+        let own = stepper.own_root(sys, &mode, t, &y, &mut y_root);
+        let executor_tested = own.is_none();
+        let root = match own {
             Some(found) => found?,
-            None if crossing(&g_a, &g_b) => {
-                Some(stepper.locate(sys, &mode, t, &y, t_new, &g_a, &g_b, &mut y_root)?)
+            None => {
+                sys.roots(&mode, t_new, stepper.y_new(), &mut g_b);
+                root_evals += 1;
+                if crossing(&g_a, &g_b) {
+                    Some(stepper.locate(sys, &mode, t, &y, t_new, &g_a, &g_b, &mut y_root)?)
+                } else {
+                    None
+                }
             }
-            None => None,
         };
         let Some((which, t_root)) = root else {
             t = t_new;
-            y.copy_from_slice(stepper.y_new());
-            std::mem::swap(&mut g_a, &mut g_b);
+            stepper.take_y_new(&mut y);
+            if executor_tested {
+                std::mem::swap(&mut g_a, &mut g_b);
+            }
             if !stepper.checks_states() {
                 check_state(sys, &mode, t, &y, stepper.stats().steps)?;
             }

@@ -2,8 +2,9 @@
 
 /// Whether any root goes from positive (`g_a`, at the step's start) to zero
 /// or below (`g_b`, at its end): the event test of every method.
+#[inline]
 pub fn crossing(g_a: &[f64], g_b: &[f64]) -> bool {
-    g_a.iter().zip(g_b).any(|(&a, &b)| a > 0.0 && b <= 0.0)
+    (0..g_a.len()).any(|i| g_a[i] > 0.0 && g_b[i] <= 0.0)
 }
 
 /// The first root crossing from positive to non-positive on `(lo, hi]`, by

@@ -109,6 +109,10 @@ impl<S: HybridSystem> Stepper<S> for EulerStepper {
         &self.y_new
     }
 
+    fn take_y_new(&mut self, y: &mut Vec<f64>) {
+        std::mem::swap(y, &mut self.y_new);
+    }
+
     /// The first root by linear interpolation of the root functions over
     /// the step (exact for the piecewise-linear Euler trajectory).
     fn locate(

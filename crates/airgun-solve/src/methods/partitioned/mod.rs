@@ -185,6 +185,10 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
         &self.y_new
     }
 
+    fn take_y_new(&mut self, y: &mut Vec<f64>) {
+        std::mem::swap(y, &mut self.y_new);
+    }
+
     /// [`locate_root`] on the step fraction, re-taking the step each time,
     /// to a bracket of 1e-10.
     fn locate(

@@ -2,7 +2,7 @@
 //! compiler vectorises them (one pass over the components, independent
 //! partial sums) while doing the same operations as the textbook loops.
 
-use super::step::MAX_ORDER;
+use super::coefficients::MAX_ORDER;
 
 /// The predictor `y = sum_{j <= K} D_j` and `psi = sum_{1 <= j <= K} g_j D_j`
 /// (row-major differences `d`, `n = y.len()` components) in one pass: each

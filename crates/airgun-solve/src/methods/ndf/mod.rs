@@ -17,10 +17,13 @@
 //! to a bracket of a few ulps of `t`; the state there (on the far side of the
 //! root) goes to [`HybridSystem::on_root`] and the method restarts at order 1.
 
+mod coefficients;
 mod kernels;
+mod matrix;
 mod step;
 
-use self::step::{NdfCore, MAX_ORDER};
+use self::coefficients::MAX_ORDER;
+use self::step::NdfCore;
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{integrate, locate_root, HybridSystem, Limits, SolutionOf, Stats, Stepper};
 

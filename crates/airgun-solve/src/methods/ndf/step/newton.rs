@@ -1,0 +1,198 @@
+//! The corrector solves of the NDF step: modified Newton with the carried
+//! contraction rate and backtracking, and the full-Newton rescue.
+
+use super::{NdfCore, FULL_NEWTON_MAXITER, NEWTON_BACKTRACKS, NEWTON_MAXITER};
+use crate::hybrid::HybridSystem;
+
+impl<S: HybridSystem> NdfCore<'_, S> {
+    /// Factorise `I - c J`, counted.
+    pub(super) fn refactor(&mut self, c: f64) -> bool {
+        self.stats.factorisations += 1;
+        self.matrix.refactor(c)
+    }
+
+    pub(super) fn eval_jacobian(&mut self, mode: &S::Mode, t: f64) {
+        let y = std::mem::take(&mut self.scratch.y_pred);
+        self.eval_jacobian_at(mode, t, &y);
+        self.scratch.y_pred = y;
+    }
+
+    pub(super) fn eval_jacobian_at(&mut self, mode: &S::Mode, t: f64, y: &[f64]) {
+        self.sys.jacobian(mode, t, y, &mut self.matrix.jv);
+        self.stats.jacobian_evals += 1;
+        self.matrix.jac_current = true;
+        self.matrix.jac_age = 0;
+    }
+
+    /// Modified Newton on the corrector; returns (converged, iterations).
+    ///
+    /// Converged once `rate / (1 - rate) * |increment|` (the estimated
+    /// remaining error) is below the Newton tolerance; on the first
+    /// iteration with the rate carried over from earlier solves with the
+    /// same matrix (as CVODE), which saves about one iteration in eight.
+    ///
+    /// When an increment comes out no smaller than the one before (rate >= 1),
+    /// the previous increment is halved instead of giving up, at most
+    /// [`NEWTON_BACKTRACKS`] times: near equal port pressures the residual
+    /// behaves like `sign(x) sqrt|x|`, on which full Newton steps jump from
+    /// `x` to `-x` forever while the half step lands on the root.
+    #[inline(always)]
+    pub(super) fn newton(&mut self, mode: &S::Mode, t_new: f64, c: f64) -> (bool, usize) {
+        self.scratch.y_new.copy_from_slice(&self.scratch.y_pred);
+        self.scratch.corr.fill(0.0);
+        let mut dy_norm_old = f64::NAN;
+        let mut f = std::mem::take(&mut self.scratch.f);
+        let mut dy = std::mem::take(&mut self.scratch.dy);
+        let mut last = std::mem::take(&mut self.scratch.last_dy);
+        let mut backtracks = 0;
+        let mut result = (false, 0);
+        let mut k = 0;
+        while k < NEWTON_MAXITER + 2 * backtracks {
+            let y = std::mem::take(&mut self.scratch.y_new);
+            self.rhs(mode, t_new, &y, &mut f);
+            self.scratch.y_new = y;
+            self.stats.newton_iterations += 1;
+            k += 1;
+            result = (false, k);
+            for (((o, &fi), &p), &d) in dy
+                .iter_mut()
+                .zip(&f)
+                .zip(&self.scratch.psi)
+                .zip(&self.scratch.corr)
+            {
+                *o = c * fi - p - d;
+            }
+            self.matrix.solve(&mut dy);
+            if c != self.matrix.lu_c {
+                // Factors of I - c' J for I - c J: scale the stiff part of the
+                // correction back (CVODE's 2 / (1 + c / c')).
+                let g = 2.0 / (1.0 + c / self.matrix.lu_c);
+                dy.iter_mut().for_each(|v| *v *= g);
+            }
+            let dy_norm = self.rms(&dy);
+            if !dy_norm.is_finite() {
+                // A non-finite derivative (or a singular solve) anywhere.
+                break;
+            }
+            let rate = dy_norm / dy_norm_old;
+            if rate >= 1.0 && backtracks < NEWTON_BACKTRACKS {
+                backtracks += 1;
+                for (((y, cr), l), _) in self
+                    .scratch
+                    .y_new
+                    .iter_mut()
+                    .zip(self.scratch.corr.iter_mut())
+                    .zip(last.iter_mut())
+                    .zip(&dy)
+                {
+                    *l *= 0.5;
+                    *y -= *l;
+                    *cr -= *l;
+                }
+                dy_norm_old = f64::NAN;
+                continue;
+            }
+            let left = (NEWTON_MAXITER + 2 * backtracks).saturating_sub(k - 1);
+            if rate.is_finite()
+                && (rate >= 1.0
+                    || rate.powi(left as i32) / (1.0 - rate) * dy_norm > self.newton_tol)
+            {
+                break;
+            }
+            for ((y, cr), &d) in self
+                .scratch
+                .y_new
+                .iter_mut()
+                .zip(self.scratch.corr.iter_mut())
+                .zip(&dy)
+            {
+                *y += d;
+                *cr += d;
+            }
+            // Keep the increment for a backtrack; the next residual
+            // overwrites the other buffer.
+            std::mem::swap(&mut dy, &mut last);
+            if rate.is_finite() {
+                self.matrix.rate_est = rate.max(0.3 * self.matrix.rate_est);
+            }
+            // On the first iteration the rate is the one carried over. With
+            // the partial matrix the block's updates alternate between its
+            // positions and velocities, so the ratio of two updates can
+            // understate the contraction: it is taken as at least the
+            // block's bound `c omega_max`.
+            let r = if rate.is_finite() {
+                rate
+            } else {
+                self.matrix.rate_est
+            }
+            .max(self.matrix.partial_floor(c));
+            if dy_norm == 0.0 || (r < 1.0 && r / (1.0 - r) * dy_norm < self.newton_tol) {
+                result = (true, k);
+                break;
+            }
+            dy_norm_old = dy_norm;
+        }
+        self.scratch.f = f;
+        self.scratch.dy = dy;
+        self.scratch.last_dy = last;
+        result
+    }
+
+    /// Full Newton on the corrector: the Jacobian re-evaluated and the matrix
+    /// refactorised at every iterate, at most [`FULL_NEWTON_MAXITER`]
+    /// iterations; converged once an increment is below the Newton
+    /// tolerance. For the corrector near a kink of the right-hand side (the
+    /// regularised port law near equal pressures), where the slope at the
+    /// predictor is not the slope at the solution.
+    pub(super) fn newton_full(&mut self, mode: &S::Mode, t_new: f64, c: f64) -> (bool, usize) {
+        self.scratch.y_new.copy_from_slice(&self.scratch.y_pred);
+        self.scratch.corr.fill(0.0);
+        let mut f = std::mem::take(&mut self.scratch.f);
+        let mut dy = std::mem::take(&mut self.scratch.dy);
+        let mut result = (false, FULL_NEWTON_MAXITER);
+        for k in 0..FULL_NEWTON_MAXITER {
+            let y = std::mem::take(&mut self.scratch.y_new);
+            self.rhs(mode, t_new, &y, &mut f);
+            if k > 0 {
+                self.eval_jacobian_at(mode, t_new, &y);
+            }
+            self.scratch.y_new = y;
+            self.stats.newton_iterations += 1;
+            if k > 0 && !self.refactor(c) {
+                result = (false, k + 1);
+                break;
+            }
+            for (((o, &fi), &p), &d) in dy
+                .iter_mut()
+                .zip(&f)
+                .zip(&self.scratch.psi)
+                .zip(&self.scratch.corr)
+            {
+                *o = c * fi - p - d;
+            }
+            self.matrix.solve(&mut dy);
+            let dy_norm = self.rms(&dy);
+            if !dy_norm.is_finite() {
+                result = (false, k + 1);
+                break;
+            }
+            for ((y, cr), &d) in self
+                .scratch
+                .y_new
+                .iter_mut()
+                .zip(self.scratch.corr.iter_mut())
+                .zip(&dy)
+            {
+                *y += d;
+                *cr += d;
+            }
+            if dy_norm <= self.newton_tol {
+                result = (true, k + 1);
+                break;
+            }
+        }
+        self.scratch.f = f;
+        self.scratch.dy = dy;
+        result
+    }
+}

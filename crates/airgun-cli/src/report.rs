@@ -6,7 +6,7 @@ use airgun::{Outcome, Setup, Shot, ShotSettings, GUN_PRESETS, PELLET_PRESETS};
 use std::fmt::Write;
 
 fn spring_name(m: &Model) -> String {
-    match m.options.spring_model {
+    match m.options().spring_model {
         SpringModel::Massless => "massless".into(),
         SpringModel::MassCorrected => "mass-corrected".into(),
         SpringModel::FiniteElement(n) => format!("finite elements (n = {n})"),
@@ -24,7 +24,7 @@ pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) 
     let _ = writeln!(
         o,
         "{gun}, {pellet}, barrel {:.4} m",
-        model.gun.barrel.length
+        model.gun().barrel.length
     );
     let _ = writeln!(
         o,
@@ -171,7 +171,7 @@ pub fn json(
     let obj = v.as_object_mut().expect("object");
     obj.insert("gun".into(), gun.into());
     obj.insert("pellet".into(), pellet.into());
-    obj.insert("barrel_length".into(), model.gun.barrel.length.into());
+    obj.insert("barrel_length".into(), model.gun().barrel.length.into());
     obj.insert("spring_model".into(), spring_name(model).into());
     obj.insert("elements".into(), model.nodes().into());
     obj.insert("integrator".into(), integrator_name(settings).into());

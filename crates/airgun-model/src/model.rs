@@ -12,16 +12,17 @@ use std::f64::consts::PI;
 /// arguments. See the crate documentation for the equations.
 #[derive(Clone, Debug)]
 pub struct Model {
-    /// The gun as given.
-    pub gun: Gun,
+    /// The gun as given (read through [`Model::gun`]: the constants below
+    /// are derived from it once, so it is not to be changed afterwards).
+    pub(crate) gun: Gun,
     /// The pellet as given.
-    pub pellet: Pellet,
+    pub(crate) pellet: Pellet,
     /// Air and atmosphere.
-    pub air: Air,
+    pub(crate) air: Air,
     /// Model options.
-    pub options: Options,
+    pub(crate) options: Options,
     /// State layout.
-    pub layout: Layout,
+    pub(crate) layout: Layout,
     pub(crate) c: Consts,
 }
 
@@ -77,6 +78,27 @@ pub(crate) struct Consts {
 }
 
 impl Model {
+    /// The gun as given, SI.
+    pub fn gun(&self) -> &Gun {
+        &self.gun
+    }
+    /// The pellet as given, SI.
+    pub fn pellet(&self) -> &Pellet {
+        &self.pellet
+    }
+    /// Air and atmosphere, SI.
+    pub fn air(&self) -> &Air {
+        &self.air
+    }
+    /// Model options.
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+    /// State layout.
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+
     /// Validate the inputs and build the model.
     pub fn new(gun: Gun, pellet: Pellet, air: Air, options: Options) -> Result<Self> {
         gun.validate()?;

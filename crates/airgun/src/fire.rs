@@ -78,13 +78,13 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
         let b = model.border_at(&sol.mode, &sol.y);
         trace.push(Sample::of(model, sol.t, &sol.y, &sol.mode, &b));
     }
-    let l = model.layout;
+    let l = model.layout();
     let end_ledger = model.energies(&sol.mode, &sol.y);
     let v = sol.y[l.v_b()];
     Ok(Shot {
         outcome,
         muzzle_velocity: v,
-        muzzle_energy: 0.5 * model.pellet.mass * v * v,
+        muzzle_energy: 0.5 * model.pellet().mass * v * v,
         exit_time: sol.t,
         pellet_travel: sol.y[l.x_b()],
         piston_travel: model.piston_travel(sol.y[l.x(l.n)]),

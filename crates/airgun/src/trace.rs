@@ -43,7 +43,7 @@ impl Sample {
         mode: &Mode,
         b: &airgun_model::Border<f64>,
     ) -> Self {
-        let l = model.layout;
+        let l = model.layout();
         Sample {
             mode: *mode,
             y: y.to_vec(),

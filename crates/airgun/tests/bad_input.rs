@@ -139,11 +139,11 @@ fn a_catalogue_spring_is_accepted_and_matches_the_wire_spring() {
     ] {
         s.set(&format!("spring.{k}=none")).unwrap();
     }
-    s.set(&format!("spring.rate_n_per_m={}", wire.gun.spring.rate()))
+    s.set(&format!("spring.rate_n_per_m={}", wire.gun().spring.rate()))
         .unwrap();
-    s.set(&format!("spring.mass_kg={}", wire.gun.spring.mass()))
+    s.set(&format!("spring.mass_kg={}", wire.gun().spring.mass()))
         .unwrap();
     let cat = s.model().unwrap();
-    assert_eq!(cat.gun.spring.rate(), wire.gun.spring.rate());
-    assert_eq!(cat.gun.spring.mass(), wire.gun.spring.mass());
+    assert_eq!(cat.gun().spring.rate(), wire.gun().spring.rate());
+    assert_eq!(cat.gun().spring.mass(), wire.gun().spring.mass());
 }

@@ -16,7 +16,7 @@ fn harmonic(spring: &str, friction_kgf: f64) {
         "model.vented_chamber=true",
         &format!("piston.seal_friction_kgf={friction_kgf}"),
     ]);
-    let s = &m.gun.spring;
+    let s = &m.gun().spring;
     let k = s.rate();
     let mass = m.piston_node_mass();
     let expect_mass = if spring == "massless" {
@@ -34,7 +34,7 @@ fn harmonic(spring: &str, friction_kgf: f64) {
     let y0 = m.initial_state();
     let mode0 = m.initial_mode(&y0);
     let mut v_before = 0.0;
-    let l = m.layout;
+    let l = m.layout();
     let sol = run(&m, &y0, mode0, 2e-8, 0.02, |_, y, _| {
         if y[l.v(1)] > 0.0 {
             v_before = y[l.v(1)];
@@ -76,16 +76,16 @@ fn sealed_chamber_is_adiabatic() {
         "model.spring_model=\"massless\"",
         "piston.seal_friction_kgf=0",
     ]);
-    let l = m.layout;
-    let g = m.air.gamma;
-    let a_p = m.gun.chamber.area();
+    let l = m.layout();
+    let g = m.air().gamma;
+    let a_p = m.gun().chamber.area();
     let vol = |y: &[f64]| {
         let x_p = m.piston_travel(y[l.x(1)]);
-        a_p * (0.1 + 0.53e-3 - x_p) + m.gun.chamber.channel_volume()
+        a_p * (0.1 + 0.53e-3 - x_p) + m.gun().chamber.channel_volume()
     };
     let y0 = m.initial_state();
     let mode0 = m.initial_mode(&y0);
-    let inv0 = m.air.pressure * vol(&y0).powf(g);
+    let inv0 = m.air().pressure * vol(&y0).powf(g);
     let mut worst: f64 = 0.0;
     let mut p_max: f64 = 0.0;
     run(&m, &y0, mode0, 1e-8, 0.012, |_, y, mode| {
@@ -113,9 +113,9 @@ fn single_volume_drives_pellet_as_adiabatic_expansion() {
         "pellet.elastic_friction_kgf=0.1",
         "barrel.length_m=0.5",
     ]);
-    let l = m.layout;
-    let (g, r, t0) = (m.air.gamma, m.air.gas_constant, 293.15);
-    let v0 = m.gun.barrel.dead_volume();
+    let l = m.layout();
+    let (g, r, t0) = (m.air().gamma, m.air().gas_constant, 293.15);
+    let v0 = m.gun().barrel.dead_volume();
     let p0 = 5.0e6;
     let mut y0 = m.initial_state();
     y0[l.m_b()] = p0 * v0 / (r * t0);
@@ -124,7 +124,7 @@ fn single_volume_drives_pellet_as_adiabatic_expansion() {
         pellet: PelletMode::Moving,
         ..m.initial_mode(&y0)
     };
-    let a_b = m.gun.barrel.area();
+    let a_b = m.gun().barrel.area();
     let gn = 0.1 * 9.80665;
     let mut worst: f64 = 0.0;
     let sol = run(&m, &y0, mode0, 2e-8, 0.05, |_, y, _| {
@@ -133,7 +133,7 @@ fn single_volume_drives_pellet_as_adiabatic_expansion() {
         if x > 0.01 {
             let vol = v0 + a_b * x;
             let e = p0 * v0 / (g - 1.0) * (1.0 - (v0 / vol).powf(g - 1.0)) - gn * x - 1.0 * a_b * x;
-            let exact = (2.0 * e / m.pellet.mass).sqrt();
+            let exact = (2.0 * e / m.pellet().mass).sqrt();
             worst = worst.max((v / exact - 1.0).abs());
         }
     });

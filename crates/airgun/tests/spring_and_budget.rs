@@ -11,7 +11,7 @@ use common::model_with;
 #[test]
 fn rs2_spring_rate_mass_and_energy_match_hand_calculation() {
     let m = model_with(&[]);
-    let s = &m.gun.spring;
+    let s = &m.gun().spring;
     // EQ 12-13 by hand: N_a = 43 - 2 = 41, R_s = (17.78 - 3.02)/2 = 7.38 mm,
     // D_w^4 = 8.31817e-11 m^4, R_s^3 = 4.01947e-7 m^3,
     // k_a = 78.08e9 * 8.31817e-11 / (64 * 41 * 4.01947e-7) = 6.49483 / 1.05471e-3 = 6157.9 N/m.

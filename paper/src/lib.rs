@@ -5,12 +5,15 @@
 
 #![warn(missing_docs)]
 
+mod error;
 pub mod study;
 
 use airgun::model::{EventKind, LedgerRow};
 use airgun::sweep::{sweep, Axis, Point};
 use airgun::{fire, Sample, Setup, Shot, ShotSettings};
-use airgun_validation::{calibrate_all, line_chart, Result, Series, VARIANTS};
+use airgun_plot::{line_chart, Series};
+use airgun_validation::{calibrate_all, VARIANTS};
+pub use error::{PaperError, Result};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -392,7 +395,7 @@ pub fn write_figures(r: &Reproduction, dir: &Path) -> Result<()> {
         &bl,
         &[],
     )?;
-    airgun_validation::plot::regime_map(
+    airgun_plot::regime_map(
         &fig("regimes"),
         &r.regimes
             .iter()

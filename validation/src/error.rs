@@ -19,7 +19,10 @@ pub enum ValidationError {
         /// Velocity at the end of the search range, m/s.
         best: f64,
     },
-    /// Writing the report or a figure failed.
+    /// A figure could not be written.
+    #[error(transparent)]
+    Plot(#[from] airgun_plot::PlotError),
+    /// Writing the report failed.
     #[error("cannot write {path}: {message}")]
     Write {
         /// The path.

@@ -7,10 +7,8 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
-mod chart;
 pub mod data;
 mod error;
-mod fit_figure;
 pub mod joint;
 mod joint_report;
 pub mod plot;
@@ -18,10 +16,8 @@ pub mod reconcile;
 mod reconcile_report;
 mod report;
 
-pub use chart::{chart, Axis, Chart};
 pub use error::{Result, ValidationError};
-pub use fit_figure::{fit_figure, FitPoint};
-pub use plot::{line_chart, write_figures, Series};
+pub use plot::write_figures;
 pub use report::markdown;
 
 use airgun::model::LedgerRow;

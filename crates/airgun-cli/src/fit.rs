@@ -48,10 +48,10 @@ pub fn run(a: FitArgs) -> Result<()> {
     )?;
     let wall = start.elapsed().as_secs_f64();
     if let Some(path) = &a.plot {
-        let points: Vec<airgun_validation::FitPoint> = f
+        let points: Vec<airgun_plot::FitPoint> = f
             .rows
             .iter()
-            .map(|r| airgun_validation::FitPoint {
+            .map(|r| airgun_plot::FitPoint {
                 model: r.model,
                 measured: r.measured,
                 se: r.se,
@@ -59,7 +59,7 @@ pub fn run(a: FitArgs) -> Result<()> {
             })
             .collect();
         let title = format!("{}: measured against fitted", a.data.display());
-        airgun_validation::fit_figure(path, &title, &points)
+        airgun_plot::fit_figure(path, &title, &points)
             .with_context(|| format!("cannot write the plot {}", path.display()))?;
     }
     if a.json {

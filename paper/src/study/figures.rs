@@ -1,7 +1,8 @@
 //! Figures of the study (SVG and PNG, `paper/figures/numerics-*`).
 
 use super::sections::Study;
-use airgun_validation::{chart, Axis, Chart, Result, Series};
+use crate::Result;
+use airgun_plot::{chart, Axis, Chart, Series};
 use std::path::Path;
 
 fn colour(name: &str) -> usize {

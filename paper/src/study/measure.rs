@@ -2,10 +2,10 @@
 //! runs with medians, least-squares order fits, Richardson extrapolation and
 //! the grid convergence index.
 
+use crate::Result;
 use airgun::integrator::{self, Options};
 use airgun::solve::LinearSolverKind;
 use airgun::{fire, Integrator, Setup, Shot, ShotSettings};
-use airgun_validation::Result;
 
 /// An integrator of the study: a catalogue entry
 /// ([`airgun::integrator::CATALOGUE`]) with a linear solver, built from a

@@ -3,7 +3,7 @@
 
 use super::measure::{loglog_fit, omega_max, rel, Run, EULER_PAPER_DT};
 use super::sections::Study;
-use airgun_validation::{Result, ValidationError};
+use crate::{PaperError, Result};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -722,7 +722,7 @@ fn trend_and_oscillation(p: &[(f64, f64)]) -> (f64, f64) {
 }
 
 fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).map_err(|e| ValidationError::Write {
+    std::fs::write(path, text).map_err(|e| PaperError::Write {
         path: path.display().to_string(),
         message: e.to_string(),
     })
@@ -730,7 +730,7 @@ fn write(path: &Path, text: &str) -> Result<()> {
 
 /// Write the raw data as CSV into `dir` (created if missing).
 pub fn write_data(s: &Study, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| ValidationError::Write {
+    std::fs::create_dir_all(dir).map_err(|e| PaperError::Write {
         path: dir.display().to_string(),
         message: e.to_string(),
     })?;

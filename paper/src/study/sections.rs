@@ -4,10 +4,10 @@ use super::measure::{
     benchmark, loglog_fit, measure, rel, scheme, Richardson, Run, EULER_PAPER_DT,
 };
 use super::StudyConfig;
+use crate::Result;
 use airgun::model::LedgerRow;
 use airgun::solve::PartitionedSettings;
 use airgun::{fire, trace_table, Integrator, Shot, ShotSettings};
-use airgun_validation::Result;
 
 /// Section 1: one Euler step size.
 #[derive(Clone, Debug)]

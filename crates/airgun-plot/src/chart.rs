@@ -1,8 +1,7 @@
 //! Scatter-and-line charts with optional logarithmic axes, written as SVG and
 //! PNG from the same drawing code (for the numerics study).
 
-use crate::error::Result;
-use crate::plot::{err, fonts, Series};
+use crate::{err, fonts, Result, Series};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;

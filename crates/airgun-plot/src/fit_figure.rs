@@ -1,8 +1,7 @@
 //! Measured against fitted muzzle velocity with error bars (`airgun fit
 //! --plot`, and the joint fit of the validation report).
 
-use crate::error::Result;
-use crate::plot::{err, fonts};
+use crate::{err, fonts, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;

@@ -58,11 +58,27 @@ pub fn cost_exponent(s: &Study, scheme: &str, n_min: usize) -> (f64, f64) {
 }
 
 /// The markdown report.
+/// `paper/NUMERICS.md`: the header, sections 1-7 and the two method
+/// sections, each written by its own function.
 pub fn markdown(s: &Study) -> String {
-    let c = &s.config;
     let mut o = String::new();
     let w = &mut o;
-    let r = s.reference(c.base_n);
+    header(w, s);
+    euler_section(w, s);
+    tolerance_section(w, s);
+    elements_section(w, s);
+    work_precision_section(w, s);
+    cost_section(w, s);
+    drift_section(w, s);
+    events_section(w, s);
+    partitioned_section(w, s);
+    ndf_section(w, s);
+    o
+}
+
+/// The title, how the study was run, and its reference shots.
+fn header(w: &mut String, s: &Study) {
+    let c = &s.config;
     let _ = writeln!(
         w,
         "# Numerics of the spring-piston model: an integrator study\n"
@@ -101,6 +117,12 @@ pub fn markdown(s: &Study) -> String {
             e(sh.energy.closure)
         );
     }
+}
+
+/// Section 1. Convergence of the paper's Euler in the step.
+fn euler_section(w: &mut String, s: &Study) {
+    let c = &s.config;
+    let r = s.reference(c.base_n);
     // 1. Euler.
     let (pv, pt, pc) = s.euler_orders();
     let half = s.euler.len() / 2;
@@ -150,6 +172,11 @@ pub fn markdown(s: &Study) -> String {
         r.muzzle_velocity,
         e(rel(s.euler.last().map_or(f64::NAN, |p| p.v), r.muzzle_velocity))
     );
+}
+
+/// Section 2. Convergence of the adaptive integrators in the tolerance.
+fn tolerance_section(w: &mut String, s: &Study) {
+    let c = &s.config;
     // 2. Tolerance.
     let _ = writeln!(
         w,
@@ -193,6 +220,11 @@ pub fn markdown(s: &Study) -> String {
             }
         }
     }
+}
+
+/// Section 3. Convergence in the element count.
+fn elements_section(w: &mut String, s: &Study) {
+    let c = &s.config;
     // 3. Elements.
     let er = s.element_richardson();
     let _ = writeln!(w, "\n## 3. Convergence in the element count\n");
@@ -246,6 +278,10 @@ pub fn markdown(s: &Study) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     );
+}
+
+/// Section 4. Work-precision: the fastest run at each accuracy.
+fn work_precision_section(w: &mut String, s: &Study) {
     // 4. Work-precision.
     let _ = writeln!(w, "## 4. Work-precision\n");
     for n in s.wp_counts() {
@@ -285,6 +321,12 @@ pub fn markdown(s: &Study) -> String {
             }
         }
     }
+}
+
+/// Section 5. Cost growth with the element count.
+fn cost_section(w: &mut String, s: &Study) {
+    let c = &s.config;
+    let r = s.reference(c.base_n);
     // 5. Cost growth.
     let _ = writeln!(w, "\n## 5. Cost growth with the element count\n");
     let _ = writeln!(
@@ -411,6 +453,11 @@ pub fn markdown(s: &Study) -> String {
         let _ = writeln!(w, "| {name} | {tol:.0e} | {cl:+.3e} | {steps} |");
     }
     let _ = writeln!(w);
+}
+
+/// Section 6. Energy drift along the shot.
+fn drift_section(w: &mut String, s: &Study) {
+    let c = &s.config;
     // 6. Energy drift.
     let _ = writeln!(w, "## 6. Energy drift along the shot\n");
     let _ = writeln!(w, "![drift](figures/numerics-energy-drift.svg)\n");
@@ -452,6 +499,12 @@ pub fn markdown(s: &Study) -> String {
             osc
         );
     }
+}
+
+/// Section 7. Events: accuracy of event times and cost of restarts.
+fn events_section(w: &mut String, s: &Study) {
+    let c = &s.config;
+    let r = s.reference(c.base_n);
     // 7. Events.
     let _ = writeln!(
         w,
@@ -515,9 +568,6 @@ pub fn markdown(s: &Study) -> String {
          methods keep their step-size guess and let the error test cut it): {}.\n",
         shrink.join("; ")
     );
-    partitioned_section(w, s);
-    ndf_section(w, s);
-    o
 }
 
 fn ndf_section(w: &mut String, s: &Study) {

@@ -223,18 +223,58 @@ fn reference(n: usize, tightest: f64) -> Result<(usize, &'static str, f64, Shot)
 pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study> {
     let start = std::time::Instant::now();
     let c = config;
+    progress("references");
+    let references = references(c)?;
+    progress("1: Euler step convergence");
+    let euler = euler_convergence(c)?;
+    progress("2 and 4: tolerance sweeps and work-precision");
+    let runs = tolerance_sweeps(c, &mut progress)?;
+    progress("3: element count");
+    let elements = element_convergence(c, &mut progress)?;
+    let lumped = lumped_springs()?;
+    let mut study = Study {
+        config: c.clone(),
+        references,
+        euler,
+        runs,
+        elements,
+        lumped,
+        cost: Vec::new(),
+        euler_growth: Vec::new(),
+        surge: Vec::new(),
+        dry: Vec::new(),
+        safety: Vec::new(),
+        drift: Vec::new(),
+        restarts: Vec::new(),
+        wall: 0.0,
+    };
+    progress("5: cost growth");
+    cost_growth(c, &mut study, &mut progress)?;
+    stability(c, &mut study)?;
+    progress("6 and 7: energy drift and events");
+    drift_and_events(c, &mut study)?;
+    study.wall = start.elapsed().as_secs_f64();
+    Ok(study)
+}
+
+/// The reference shots: at the base element count and at every count of
+/// the work-precision plan, each at the tightest tolerance it plans.
+fn references(c: &StudyConfig) -> Result<Vec<(usize, &'static str, f64, Shot)>> {
     let mut references = Vec::new();
     let tightest = |plan: &super::Plan| {
         plan.iter()
             .flat_map(|p| p.1.iter().copied())
             .fold(1.0, f64::min)
     };
-    progress("references");
     references.push(reference(c.base_n, tightest(&c.tolerances))?);
     for (n, plan) in &c.work_precision {
         references.push(reference(*n, tightest(plan))?);
     }
-    progress("1: Euler step convergence");
+    Ok(references)
+}
+
+/// Section 1: Euler at every step of the plan.
+fn euler_convergence(c: &StudyConfig) -> Result<Vec<EulerPoint>> {
     let base = benchmark(c.base_n)?;
     let mut euler = Vec::new();
     for &dt in &c.euler_dts {
@@ -257,7 +297,11 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
             });
         }
     }
-    progress("2 and 4: tolerance sweeps and work-precision");
+    Ok(euler)
+}
+
+/// Sections 2 and 4: every scheme at every tolerance of the plans.
+fn tolerance_sweeps(c: &StudyConfig, progress: &mut dyn FnMut(&str)) -> Result<Vec<Run>> {
     let mut runs = Vec::new();
     let mut plans = vec![(c.base_n, c.tolerances.clone())];
     plans.extend(c.work_precision.iter().cloned());
@@ -278,7 +322,15 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
             }
         }
     }
-    progress("3: element count");
+    Ok(runs)
+}
+
+/// Section 3: the element-count sequence, with the piston-velocity history
+/// against the finest.
+fn element_convergence(
+    c: &StudyConfig,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<ElementPoint>> {
     let (ename, etol) = c.element_scheme;
     let mut shots = Vec::new();
     for &n in &c.element_counts {
@@ -325,6 +377,11 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
             }
         })
         .collect();
+    Ok(elements)
+}
+
+/// The lumped spring models of section 3.
+fn lumped_springs() -> Result<Vec<(&'static str, f64)>> {
     let mut lumped = Vec::new();
     for (name, model) in [
         ("mass-corrected", "mass-corrected"),
@@ -338,23 +395,12 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         };
         lumped.push((name, fire(&s.model()?, &settings)?.muzzle_velocity));
     }
-    let mut study = Study {
-        config: c.clone(),
-        references,
-        euler,
-        runs,
-        elements,
-        lumped,
-        cost: Vec::new(),
-        euler_growth: Vec::new(),
-        surge: Vec::new(),
-        dry: Vec::new(),
-        safety: Vec::new(),
-        drift: Vec::new(),
-        restarts: Vec::new(),
-        wall: 0.0,
-    };
-    progress("5: cost growth");
+    Ok(lumped)
+}
+
+/// Section 5: cost against the element count, Euler's growth and the
+/// partitioned scheme's surge.
+fn cost_growth(c: &StudyConfig, study: &mut Study, progress: &mut dyn FnMut(&str)) -> Result<()> {
     for name in &c.cost_schemes {
         let Some(tol) = study.cost_tol(name) else {
             continue;
@@ -396,6 +442,12 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
             watched.muzzle_velocity,
         ));
     }
+    Ok(())
+}
+
+/// Section 5, continued: the dry fire's closure and the partitioned
+/// scheme's step cap.
+fn stability(c: &StudyConfig, study: &mut Study) -> Result<()> {
     let (dry_n, dry_tols) = &c.dry;
     let mut dry_setup = benchmark(*dry_n)?;
     dry_setup.set("model.vented_chamber=true")?;
@@ -434,7 +486,12 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
             Err(_) => (f, f64::NAN, 0, f64::NAN),
         });
     }
-    progress("6 and 7: energy drift and events");
+    Ok(())
+}
+
+/// Sections 6 and 7: energy drift along the shot and the steps around
+/// events.
+fn drift_and_events(c: &StudyConfig, study: &mut Study) -> Result<()> {
     let drift_schemes: Vec<(&'static str, f64)> = c
         .tolerances
         .iter()
@@ -490,6 +547,5 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
             });
         }
     }
-    study.wall = start.elapsed().as_secs_f64();
-    Ok(study)
+    Ok(())
 }

@@ -13,22 +13,22 @@ pub fn benchmark_model(n: usize) -> Model {
 }
 
 /// The best integrator at 1e-6 relative accuracy in muzzle velocity (40
-/// elements): the native NDF at rtol = atol = 1e-7 (2.7e-7 relative error;
-/// the loosest decade that reaches 1e-6, `paper/NUMERICS.md` section 2).
+/// elements): the native NDF at rtol = atol = 1e-7, the loosest decade that
+/// reaches 1e-6 (its measured error: `paper/NUMERICS.md` section 2, written
+/// by `just study`).
 pub fn best_at_1e6() -> Integrator {
     Integrator::ndf(1e-7)
 }
 
 /// diffsol's BDF with the bordered solver at its loosest decade reaching
-/// 1e-6 (rtol = atol = 1e-7, 3.9e-7 relative error).
+/// 1e-6, rtol = atol = 1e-7 (`paper/NUMERICS.md` section 2).
 pub fn diffsol_bdf_at_1e6() -> Integrator {
     Integrator::adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-7)
 }
 
 /// The partitioned scheme at rtol = atol = 1e-6, the setting of its cost
-/// growth in `paper/NUMERICS.md` section 5 (at 40 elements its error there
-/// scatters around 1e-6: 2.3e-6 now, 9.9e-7 before the port law's series
-/// changed the last digits of the right-hand side; 5.9e-7 at 7e-7).
+/// growth in `paper/NUMERICS.md` section 5 (at 40 elements its error
+/// scatters around 1e-6; the measured value is in section 2).
 pub fn partitioned_at_1e6() -> Integrator {
     Integrator::partitioned(1e-6)
 }
@@ -37,15 +37,14 @@ pub fn partitioned_at_1e6() -> Integrator {
 pub const EULER_PAPER_DT: f64 = 2.4e-8;
 
 /// The fastest adaptive run whose closure is at or below the paper's
-/// 0.0033 J: the native NDF at rtol = atol = 1e-6 (closure -4.6e-4 J, muzzle
-/// velocity 3.0e-6 from the converged value). At 1e-5 (closure -9.1e-4 J)
-/// it is slower, 423 steps against 544: its longer steps leave the range of
-/// the partial Newton matrix more often (`paper/NUMERICS.md` section 2).
+/// 0.0033 J: the native NDF at rtol = atol = 1e-6. At 1e-5 it is slower:
+/// its longer steps leave the range of the partial Newton matrix more often
+/// (closures, errors and step counts: `paper/NUMERICS.md` section 2).
 pub fn adaptive_at_paper_closure() -> Integrator {
     Integrator::ndf(1e-6)
 }
 
-/// diffsol's BDF at the paper's closure (rtol 1e-7, atol 1e-4: +2.9e-3 J).
+/// diffsol's BDF at the paper's closure: rtol 1e-7, atol 1e-4.
 pub fn diffsol_bdf_at_paper_closure() -> Integrator {
     Integrator::adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-7, 1e-4)
 }

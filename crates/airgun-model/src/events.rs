@@ -1,4 +1,4 @@
-//! Hybrid modes, root functions and state edits at events (MODEL-NOTES 8-10, 12).
+//! Hybrid modes, root functions and state edits at events (MODEL.md choices 8-10, 12).
 //!
 //! Every root function is positive while its event has not happened and the
 //! event fires when it reaches zero from above. Root functions of events that
@@ -179,7 +179,7 @@ impl Model {
         x_p >= self.c.stroke - 1e-12 * (self.c.stroke + self.c.x_s0.abs())
     }
 
-    /// Mode of a piston at rest (Coulomb sticking, MODEL-NOTES 9-10).
+    /// Mode of a piston at rest (Coulomb sticking, MODEL.md choices 9-10).
     fn settle_piston(&self, y: &[f64]) -> PistonMode {
         let f = self.piston_net_force(y);
         let s = self.c.seal;
@@ -201,7 +201,7 @@ impl Model {
     /// Force the pressure must overcome to start the pellet, N: the breaking
     /// force (Table 3), and at least the sliding friction `G_n + G_s` it meets
     /// once moving (EQ 47, 50), so that a started pellet accelerates forwards
-    /// and never backwards (MODEL-NOTES 8).
+    /// and never backwards (MODEL.md choice 8).
     pub fn start_resistance(&self, p_b: f64) -> f64 {
         let c = &self.c;
         let p_skirt = if c.gauge_skirt {

@@ -7,7 +7,7 @@
 use crate::error::{check, non_negative, positive, Bound, ModelError, Result};
 use crate::spring::Spring;
 
-/// Air as an ideal gas and the surrounding atmosphere (MODEL-NOTES 5).
+/// Air as an ideal gas and the surrounding atmosphere (MODEL.md choice 5).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Air {
     /// Specific gas constant R, J/(kg K). Default 287.05.
@@ -164,7 +164,7 @@ pub struct Barrel {
     /// Barrel length L_m from the pellet's seated base to the muzzle, m.
     pub length: f64,
     /// Rifling twist rate T_R = 1 / L_R, turns per metre. Zero for a smooth bore.
-    /// MODEL-NOTES 4: one turn in 0.4064 m.
+    /// MODEL.md choice 4: one turn in 0.4064 m.
     pub twist_rate: f64,
     /// Gas space behind the seated pellet.
     pub dead_space: DeadSpace,
@@ -194,7 +194,7 @@ impl Barrel {
     }
 }
 
-/// Which pressure loads the pellet skirt in EQ 47 (MODEL-NOTES 8).
+/// Which pressure loads the pellet skirt in EQ 47 (MODEL.md choice 8).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum SkirtPressure {
     /// Absolute breech pressure p_b, as EQ 47 is written (reference).
@@ -285,7 +285,7 @@ impl Default for SpringModel {
     }
 }
 
-/// Modelling options where the paper leaves a choice (MODEL-NOTES).
+/// Modelling options where the paper leaves a choice (MODEL.md, Reference choices).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {
     /// Spring representation. Default: 40 finite elements (section 6.1).
@@ -295,12 +295,12 @@ pub struct Options {
     /// Piston restitution coefficient at the chamber end, in [0, 1]. Default 0.
     pub restitution: f64,
     /// Include the kinetic energy of the gas behind the pellet (EQ 36-39).
-    /// Default false (MODEL-NOTES 11).
+    /// Default false (MODEL.md choice 11).
     pub breech_kinetic_energy: bool,
     /// Which pressure loads the skirt (EQ 47). Default absolute.
     pub skirt_pressure: SkirtPressure,
     /// Relative pressure difference below which the square-root port law is
-    /// regularised, dimensionless (MODEL-NOTES 7). Default 1e-6: the benchmark
+    /// regularised, dimensionless (MODEL.md choice 7). Default 1e-6: the benchmark
     /// muzzle velocity changes by about 1e-8 relative between 1e-6 and the
     /// unregularised law (see the integrator tests).
     pub flow_regularisation: f64,

@@ -1,5 +1,5 @@
 //! Transfer-port flow: isentropic nozzle, subsonic or choked, in both
-//! directions (EQ 19-25, MODEL-NOTES 6-7).
+//! directions (EQ 19-25, MODEL.md choices 6-7).
 //!
 //! With upstream (higher-pressure) stagnation state `p_u, T_u` and downstream
 //! pressure `p_l`, the pressure ratio is `r = p_l / p_u`, the critical ratio

@@ -10,7 +10,7 @@ impl Model {
     /// Right-hand side of the ODE system in mode `mode`.
     ///
     /// Spring nodes `i = 1..n-1` (EQ 7-9 with the friction sign of
-    /// MODEL-NOTES): `dx_i/dt = v_i`,
+    /// MODEL.md, Corrections): `dx_i/dt = v_i`,
     /// `m dv_i/dt = k (x_{i-1} - 2 x_i + x_{i+1}) - F_g(v_i)`, with `x_0 = 0`.
     /// The piston node and the gas and pellet equations are in
     /// [`Model::border`]. The system is autonomous; `t` is unused.

@@ -1,5 +1,5 @@
 //! The main spring: rate and mass from wire geometry (EQ 12-16) or from a
-//! catalogue, and the geometry of the cocked spring (MODEL-NOTES 3).
+//! catalogue, and the geometry of the cocked spring (MODEL.md choice 3).
 
 use crate::error::{check, non_negative, positive, Bound, ModelError, Result};
 use std::f64::consts::PI;
@@ -15,9 +15,9 @@ pub enum SpringSpec {
         outside_diameter: f64,
         /// Wire diameter D_w, m (Table 1: 3.02 mm).
         wire_diameter: f64,
-        /// Shear modulus G, Pa (MODEL-NOTES 2: 78.08 GPa).
+        /// Shear modulus G, Pa (MODEL.md choice 2: 78.08 GPa).
         shear_modulus: f64,
-        /// Density of the wire rho_s, kg/m^3 (MODEL-NOTES 2: 7850).
+        /// Density of the wire rho_s, kg/m^3 (MODEL.md choice 2: 7850).
         density: f64,
     },
     /// Spring given directly by catalogue values.
@@ -97,7 +97,7 @@ impl Spring {
         }
     }
 
-    /// Length of the cocked spring for a given stroke, m (MODEL-NOTES 3).
+    /// Length of the cocked spring for a given stroke, m (MODEL.md choice 3).
     pub fn cocked_length(&self, stroke: f64) -> f64 {
         self.free_length - self.precompression - stroke
     }

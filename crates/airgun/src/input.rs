@@ -27,7 +27,7 @@ pub struct GunFile {
     pub chamber: ChamberIn,
     /// Barrel.
     pub barrel: BarrelIn,
-    /// Atmosphere and gas (defaults: MODEL-NOTES 5).
+    /// Atmosphere and gas (defaults: MODEL.md choice 5).
     #[serde(default)]
     pub air: AirIn,
     /// Model options (defaults: the paper's reference choices).

@@ -159,8 +159,9 @@ impl Integrator {
 pub const DEFAULT_EULER_DT: f64 = 2e-8;
 
 /// Default relative tolerance: with [`DEFAULT_ATOL`] the benchmark muzzle
-/// velocity is within 1e-6 of its converged value (native NDF: 4.7e-7
-/// relative; diffsol's BDF: 3.7e-7).
+/// velocity is within 1e-6 of its converged value (the measured errors of
+/// every integrator at this tolerance: `paper/NUMERICS.md` section 2,
+/// written by `just study`).
 pub const DEFAULT_RTOL: f64 = 1e-7;
 /// Default absolute tolerance, in units of [`airgun_model::Model::scales`].
 pub const DEFAULT_ATOL: f64 = 1e-7;

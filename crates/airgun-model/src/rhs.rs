@@ -118,8 +118,13 @@ impl Model {
     }
 
     /// Sparsity pattern of the Jacobian `df/dy` as `(row, col)` pairs, the same
-    /// in every mode (entries that vanish in a mode are stored as zeros), in
-    /// the order of [`Model::jacobian_entries`].
+    /// in every mode (entries that vanish in a mode are stored as zeros).
+    ///
+    /// Order (one walk over the entries gives both this and the values):
+    /// spring block (per interior node: `dx_i/dv_i`, then `dv_i/dx_{i-1}`,
+    /// `dv_i/dx_i`, `dv_i/dv_i`, `dv_i/dx_{i+1}`), `dx_n/dv_n`, the dense
+    /// border block (rows of [`crate::Border::rates`] times border columns),
+    /// `dx_b/dv_b`, then the guide-friction quadrature row.
     pub fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
         let y = self.initial_state();
         let mode = self.initial_mode(&y);
@@ -140,12 +145,8 @@ impl Model {
     }
 
     /// Every entry of the Jacobian `df/dy` at `y` in `mode` as `put(row,
-    /// column, value)`, in one fixed order that the pattern and the values
-    /// both follow: spring block (per interior node: `dx_i/dv_i`, then
-    /// `dv_i/dx_{i-1}`, `dv_i/dx_i`, `dv_i/dv_i`, `dv_i/dx_{i+1}`),
-    /// `dx_n/dv_n`, the dense border block (rows of [`crate::Border::rates`]
-    /// times border columns), `dx_b/dv_b`, then the guide-friction quadrature
-    /// row.
+    /// column, value)`, in the one order of [`Model::jacobian_pattern`] that
+    /// the pattern and the values both follow.
     ///
     /// The spring block is linear apart from the smoothed guide friction and is
     /// written out by hand; the border block is differentiated exactly with

@@ -147,14 +147,6 @@ impl Ledger {
     pub fn total(&self) -> f64 {
         self.0.iter().sum()
     }
-
-    /// Sum of the rows of one group, J.
-    pub fn group_total(&self, group: LedgerGroup) -> f64 {
-        self.rows()
-            .filter(|(r, _)| r.group() == group)
-            .map(|(_, v)| v)
-            .sum()
-    }
 }
 
 impl Model {

@@ -21,17 +21,21 @@ pub struct Air {
 }
 
 impl Default for Air {
+    /// [`Air::REFERENCE`].
     fn default() -> Self {
-        Self {
-            gas_constant: 287.05,
-            gamma: 1.4,
-            pressure: 101_325.0,
-            temperature: 293.15,
-        }
+        Self::REFERENCE
     }
 }
 
 impl Air {
+    /// The reference atmosphere and air (MODEL.md choice 5).
+    pub const REFERENCE: Air = Air {
+        gas_constant: 287.05,
+        gamma: 1.4,
+        pressure: 101_325.0,
+        temperature: 293.15,
+    };
+
     /// Specific heat at constant volume c_v = R / (gamma - 1), J/(kg K).
     pub fn cv(&self) -> f64 {
         self.gas_constant / (self.gamma - 1.0)
@@ -279,9 +283,17 @@ pub enum SpringModel {
     FiniteElement(usize),
 }
 
+impl SpringModel {
+    /// Element count of the reference spring model (section 6.1).
+    pub const REFERENCE_ELEMENTS: usize = 40;
+    /// [`SpringModel::REFERENCE_ELEMENTS`] finite elements.
+    pub const REFERENCE: SpringModel = SpringModel::FiniteElement(Self::REFERENCE_ELEMENTS);
+}
+
 impl Default for SpringModel {
+    /// [`SpringModel::REFERENCE`].
     fn default() -> Self {
-        SpringModel::FiniteElement(40)
+        Self::REFERENCE
     }
 }
 
@@ -313,18 +325,24 @@ pub struct Options {
 }
 
 impl Default for Options {
+    /// [`Options::REFERENCE`].
     fn default() -> Self {
-        Self {
-            spring_model: SpringModel::default(),
-            channel: ChannelApprox::default(),
-            restitution: 0.0,
-            breech_kinetic_energy: false,
-            skirt_pressure: SkirtPressure::default(),
-            flow_regularisation: 1e-6,
-            spring_friction_velocity: 1e-3,
-            vented_chamber: false,
-        }
+        Self::REFERENCE
     }
+}
+
+impl Options {
+    /// The reference choices (MODEL.md, Reference choices).
+    pub const REFERENCE: Options = Options {
+        spring_model: SpringModel::REFERENCE,
+        channel: ChannelApprox::Lumped,
+        restitution: 0.0,
+        breech_kinetic_energy: false,
+        skirt_pressure: SkirtPressure::Absolute,
+        flow_regularisation: 1e-6,
+        spring_friction_velocity: 1e-3,
+        vented_chamber: false,
+    };
 }
 
 /// Largest finite-element count accepted.

@@ -15,9 +15,9 @@ pub enum SpringSpec {
         outside_diameter: f64,
         /// Wire diameter D_w, m (Table 1: 3.02 mm).
         wire_diameter: f64,
-        /// Shear modulus G, Pa (MODEL.md choice 2: 78.08 GPa).
+        /// Shear modulus G, Pa ([`SpringSpec::STEEL_SHEAR_MODULUS`] for steel).
         shear_modulus: f64,
-        /// Density of the wire rho_s, kg/m^3 (MODEL.md choice 2: 7850).
+        /// Density of the wire rho_s, kg/m^3 ([`SpringSpec::STEEL_DENSITY`] for steel).
         density: f64,
     },
     /// Spring given directly by catalogue values.
@@ -29,6 +29,13 @@ pub enum SpringSpec {
         /// Solid (fully closed) length, m; `None` skips the solid-length check.
         solid_length: Option<f64>,
     },
+}
+
+impl SpringSpec {
+    /// Shear modulus of spring steel, Pa (MODEL.md choice 2).
+    pub const STEEL_SHEAR_MODULUS: f64 = 78.08e9;
+    /// Density of spring-steel wire, kg/m^3 (MODEL.md choice 2).
+    pub const STEEL_DENSITY: f64 = 7850.0;
 }
 
 /// The main spring as installed.

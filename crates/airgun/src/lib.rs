@@ -10,6 +10,7 @@ mod fire;
 mod hybrid;
 pub mod input;
 pub mod integrator;
+pub mod keys;
 mod setup;
 mod shot;
 pub mod sweep;

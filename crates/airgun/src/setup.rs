@@ -2,9 +2,9 @@
 //! overrides, turned into a validated [`Model`].
 
 use crate::error::{Error, Result};
-use crate::input::{localise, GunFile, PelletFile};
+use crate::input::{self, localise};
+use crate::keys::{self, GUN_KEYS, PELLET_KEYS};
 use airgun_model::Model;
-use serde::Deserialize;
 use toml::{Table, Value};
 
 /// Built-in gun presets: (name, TOML text).
@@ -95,13 +95,6 @@ fn load(kind: &'static str, presets: &[(&str, &str)], spec: &str) -> Result<Sour
     Ok(Source {
         table: parse(spec, &text)?,
         origin: spec.into(),
-    })
-}
-
-fn decode<T: for<'de> Deserialize<'de>>(src: &Source) -> Result<T> {
-    T::deserialize(Value::Table(src.table.clone())).map_err(|e| Error::Parse {
-        origin: src.origin.clone(),
-        message: e.to_string().trim_end().replace('\n', " "),
     })
 }
 
@@ -238,10 +231,10 @@ impl Setup {
 
     /// Decode, convert to SI and validate.
     pub fn model(&self) -> Result<Model> {
-        let gun: GunFile = decode(&self.gun)?;
-        let pellet: PelletFile = decode(&self.pellet)?;
-        let (g, air, options) = gun.to_model(&self.gun.origin)?;
-        Model::new(g, pellet.to_model(), air, options)
+        let gun = keys::decode(&self.gun.table, GUN_KEYS, &self.gun.origin)?;
+        let pellet = keys::decode(&self.pellet.table, PELLET_KEYS, &self.pellet.origin)?;
+        let (g, air, options) = input::gun(&gun)?;
+        Model::new(g, input::pellet(&pellet), air, options)
             .map_err(|e| localise(e, &self.gun.origin, &self.pellet.origin))
     }
 }

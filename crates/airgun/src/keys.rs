@@ -1,0 +1,484 @@
+//! Every input key, declared once: its name (with its unit), the model field
+//! its range errors name, how its value converts to SI, and its default.
+//! Decoding the files ([`decode`]), converting them, the range errors in
+//! input units ([`crate::input::localise`]) and the check of the templates
+//! all read [`GUN_KEYS`] and [`PELLET_KEYS`].
+
+use crate::error::{Error, Result};
+use crate::units::{GPA, GRAM, KGF, MM};
+use airgun_model::{Air, Options, SpringModel};
+use std::collections::BTreeMap;
+use toml::{Table, Value};
+
+/// What a key's value is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    /// A number in the key's unit; times `si` gives SI.
+    Number {
+        /// SI per input unit.
+        si: f64,
+    },
+    /// A whole number.
+    Integer,
+    /// `true` or `false`.
+    Bool,
+    /// One of the listed strings.
+    Choice(&'static [&'static str]),
+    /// Free text.
+    Text,
+}
+
+/// A key's default.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DefaultValue {
+    /// The key must be given.
+    Required,
+    /// The key may be left out; the model then does without it.
+    Optional,
+    /// A number, in the key's unit.
+    Number(f64),
+    /// A whole number.
+    Integer(i64),
+    /// A flag.
+    Bool(bool),
+    /// A choice.
+    Choice(&'static str),
+}
+
+/// One input key.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Key {
+    /// Name in the file, `section.key` (pellet files have no sections).
+    pub key: &'static str,
+    /// The model field its range errors name (`""`: none).
+    pub field: &'static str,
+    /// Its value.
+    pub kind: Kind,
+    /// Its default.
+    pub default: DefaultValue,
+}
+
+const fn num(key: &'static str, field: &'static str, si: f64, default: DefaultValue) -> Key {
+    Key {
+        key,
+        field,
+        kind: Kind::Number { si },
+        default,
+    }
+}
+
+const fn text(key: &'static str) -> Key {
+    Key {
+        key,
+        field: "",
+        kind: Kind::Text,
+        default: DefaultValue::Optional,
+    }
+}
+
+use DefaultValue::{Optional, Required};
+
+const AIR: Air = Air::REFERENCE;
+const OPT: Options = Options::REFERENCE;
+
+/// The keys of a gun file.
+pub const GUN_KEYS: &[Key] = &[
+    text("name"),
+    text("source"),
+    num("spring.free_length_mm", "spring.free_length", MM, Required),
+    num(
+        "spring.precompression_mm",
+        "spring.precompression",
+        MM,
+        Required,
+    ),
+    num(
+        "spring.guide_friction_kgf",
+        "spring.guide_friction",
+        KGF,
+        DefaultValue::Number(0.0),
+    ),
+    num("spring.total_coils", "spring.total_coils", 1.0, Optional),
+    num(
+        "spring.outside_diameter_mm",
+        "spring.outside_diameter",
+        MM,
+        Optional,
+    ),
+    num(
+        "spring.wire_diameter_mm",
+        "spring.wire_diameter",
+        MM,
+        Optional,
+    ),
+    num(
+        "spring.shear_modulus_gpa",
+        "spring.shear_modulus",
+        GPA,
+        Optional,
+    ),
+    num("spring.density_kg_m3", "spring.density", 1.0, Optional),
+    num("spring.rate_n_per_m", "spring.rate", 1.0, Optional),
+    num("spring.mass_kg", "spring.mass", 1.0, Optional),
+    num(
+        "spring.solid_length_mm",
+        "spring.solid_length",
+        MM,
+        Optional,
+    ),
+    num("piston.mass_kg", "piston.mass", 1.0, Required),
+    num(
+        "piston.seal_friction_kgf",
+        "piston.seal_friction",
+        KGF,
+        Required,
+    ),
+    num("chamber.diameter_mm", "chamber.diameter", MM, Required),
+    num("chamber.stroke_mm", "chamber.stroke", MM, Required),
+    num(
+        "chamber.seal_cavity_depth_mm",
+        "chamber.seal_cavity_depth",
+        MM,
+        DefaultValue::Number(0.0),
+    ),
+    num(
+        "chamber.port_diameter_mm",
+        "chamber.port_diameter",
+        MM,
+        Required,
+    ),
+    num(
+        "chamber.port_length_mm",
+        "chamber.port_length",
+        MM,
+        Required,
+    ),
+    num(
+        "chamber.discharge_coefficient",
+        "chamber.discharge_coefficient",
+        1.0,
+        DefaultValue::Number(1.0),
+    ),
+    num(
+        "chamber.heat_transfer_w_m2k",
+        "chamber.heat_transfer",
+        1.0,
+        DefaultValue::Number(0.0),
+    ),
+    num("barrel.bore_mm", "barrel.bore", MM, Required),
+    num("barrel.length_m", "barrel.length", 1.0, Required),
+    num("barrel.twist_m_per_turn", "", 1.0, Optional),
+    num("barrel.breech_gap_mm", "barrel.breech_gap", MM, Optional),
+    num(
+        "barrel.dead_volume_mm3",
+        "barrel.dead_volume",
+        1e-9,
+        Optional,
+    ),
+    num(
+        "air.pressure_pa",
+        "air.pressure",
+        1.0,
+        DefaultValue::Number(AIR.pressure),
+    ),
+    num(
+        "air.temperature_k",
+        "air.temperature",
+        1.0,
+        DefaultValue::Number(AIR.temperature),
+    ),
+    num(
+        "air.gas_constant_j_kgk",
+        "air.gas_constant",
+        1.0,
+        DefaultValue::Number(AIR.gas_constant),
+    ),
+    num(
+        "air.gamma",
+        "air.gamma",
+        1.0,
+        DefaultValue::Number(AIR.gamma),
+    ),
+    Key {
+        key: "model.spring_model",
+        field: "",
+        kind: Kind::Choice(&["fe", "finite-element", "mass-corrected", "massless"]),
+        default: DefaultValue::Choice("fe"),
+    },
+    Key {
+        key: "model.elements",
+        field: "options.elements",
+        kind: Kind::Integer,
+        default: DefaultValue::Integer(SpringModel::REFERENCE_ELEMENTS as i64),
+    },
+    Key {
+        key: "model.channel",
+        field: "",
+        kind: Kind::Choice(&["lumped", "discharge", "neglected"]),
+        default: DefaultValue::Choice("lumped"),
+    },
+    num(
+        "model.restitution",
+        "options.restitution",
+        1.0,
+        DefaultValue::Number(OPT.restitution),
+    ),
+    Key {
+        key: "model.breech_kinetic_energy",
+        field: "",
+        kind: Kind::Bool,
+        default: DefaultValue::Bool(OPT.breech_kinetic_energy),
+    },
+    Key {
+        key: "model.skirt_pressure",
+        field: "",
+        kind: Kind::Choice(&["absolute", "gauge"]),
+        default: DefaultValue::Choice("absolute"),
+    },
+    num(
+        "model.flow_regularisation",
+        "options.flow_regularisation",
+        1.0,
+        DefaultValue::Number(OPT.flow_regularisation),
+    ),
+    num(
+        "model.spring_friction_velocity_m_s",
+        "options.spring_friction_velocity",
+        1.0,
+        DefaultValue::Number(OPT.spring_friction_velocity),
+    ),
+    Key {
+        key: "model.vented_chamber",
+        field: "",
+        kind: Kind::Bool,
+        default: DefaultValue::Bool(OPT.vented_chamber),
+    },
+];
+
+/// The keys of a pellet file.
+pub const PELLET_KEYS: &[Key] = &[
+    text("name"),
+    text("source"),
+    num("mass_g", "pellet.mass", GRAM, Required),
+    num("moment_of_inertia_kg_m2", "pellet.inertia", 1.0, Required),
+    num("breaking_force_kgf", "pellet.breaking_force", KGF, Required),
+    num(
+        "elastic_friction_kgf",
+        "pellet.elastic_friction",
+        KGF,
+        Required,
+    ),
+    num("skirt_depth_mm", "pellet.skirt_depth", MM, Required),
+    num("skirt_friction", "pellet.skirt_friction", 1.0, Required),
+    num("rifling_friction", "pellet.rifling_friction", 1.0, Optional),
+];
+
+/// The key (of either file) whose range errors name model field `field`.
+pub fn by_field(field: &str) -> Option<&'static Key> {
+    GUN_KEYS
+        .iter()
+        .chain(PELLET_KEYS)
+        .find(|k| !k.field.is_empty() && k.field == field)
+}
+
+/// A decoded file: every key with its value, defaults filled in.
+#[derive(Clone, Debug)]
+pub struct Values {
+    origin: String,
+    values: BTreeMap<&'static str, Value>,
+}
+
+impl Values {
+    /// Number `key` in SI (its default if not given); `None` for an optional
+    /// key left out.
+    pub fn si(&self, key: &str) -> Option<f64> {
+        let k = find(key);
+        let Kind::Number { si } = k.kind else {
+            panic!("{key} is not a number key")
+        };
+        self.values.get(key).map(|v| number(v) * si)
+    }
+
+    /// Number `key` in its input unit.
+    pub fn raw(&self, key: &str) -> Option<f64> {
+        self.values.get(key).map(number)
+    }
+
+    /// Whole number `key`.
+    pub fn integer(&self, key: &str) -> i64 {
+        match self.values.get(key) {
+            Some(Value::Integer(i)) => *i,
+            other => panic!("{key}: not an integer ({other:?})"),
+        }
+    }
+
+    /// Flag `key`.
+    pub fn flag(&self, key: &str) -> bool {
+        self.values
+            .get(key)
+            .and_then(Value::as_bool)
+            .unwrap_or(false)
+    }
+
+    /// Choice or text `key`.
+    pub fn text(&self, key: &str) -> Option<&str> {
+        self.values.get(key).and_then(Value::as_str)
+    }
+
+    /// Where the file came from.
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+}
+
+fn find(key: &str) -> &'static Key {
+    GUN_KEYS
+        .iter()
+        .chain(PELLET_KEYS)
+        .find(|k| k.key == key)
+        .unwrap_or_else(|| panic!("{key} is not an input key"))
+}
+
+fn number(v: &Value) -> f64 {
+    match v {
+        Value::Float(f) => *f,
+        Value::Integer(i) => *i as f64,
+        _ => f64::NAN,
+    }
+}
+
+/// Decode `table` against `keys`: unknown keys, values of the wrong kind and
+/// missing required keys are errors naming the key; defaults are filled in.
+pub fn decode(table: &Table, keys: &'static [Key], origin: &str) -> Result<Values> {
+    let bad = |message: String| Error::Parse {
+        origin: origin.into(),
+        message,
+    };
+    let mut values = BTreeMap::new();
+    let mut given: Vec<(String, &Value)> = Vec::new();
+    for (name, v) in table {
+        match v {
+            Value::Table(section)
+                if keys.iter().any(|k| k.key.starts_with(&format!("{name}."))) =>
+            {
+                for (sub, w) in section {
+                    given.push((format!("{name}.{sub}"), w));
+                }
+            }
+            _ => given.push((name.clone(), v)),
+        }
+    }
+    for (name, v) in given {
+        let Some(k) = keys.iter().find(|k| k.key == name) else {
+            let (section, field) = name.rsplit_once('.').unwrap_or(("", &name));
+            let expected: Vec<String> = keys
+                .iter()
+                .filter(|k| k.key.rsplit_once('.').map_or("", |p| p.0) == section)
+                .map(|k| format!("`{}`", k.key.rsplit_once('.').map_or(k.key, |p| p.1)))
+                .collect();
+            let place = if section.is_empty() {
+                String::new()
+            } else {
+                format!(" in `{section}`")
+            };
+            return Err(bad(format!(
+                "unknown field `{field}`{place}, expected one of {}",
+                expected.join(", ")
+            )));
+        };
+        let ok = match k.kind {
+            Kind::Number { .. } => matches!(v, Value::Float(_) | Value::Integer(_)),
+            Kind::Integer => matches!(v, Value::Integer(_)),
+            Kind::Bool => matches!(v, Value::Boolean(_)),
+            Kind::Choice(_) | Kind::Text => matches!(v, Value::String(_)),
+        };
+        if !ok {
+            let wanted = match k.kind {
+                Kind::Number { .. } => "a number".to_string(),
+                Kind::Integer => "a whole number".to_string(),
+                Kind::Bool => "true or false".to_string(),
+                Kind::Choice(c) => format!("one of \"{}\"", c.join("\", \"")),
+                Kind::Text => "a quoted string".to_string(),
+            };
+            return Err(bad(format!("`{name}` = {v} must be {wanted}")));
+        }
+        values.insert(k.key, v.clone());
+    }
+    for k in keys {
+        if values.contains_key(k.key) {
+            continue;
+        }
+        let v = match k.default {
+            DefaultValue::Required => return Err(bad(format!("missing field `{}`", k.key))),
+            DefaultValue::Optional => continue,
+            DefaultValue::Number(x) => Value::Float(x),
+            DefaultValue::Integer(i) => Value::Integer(i),
+            DefaultValue::Bool(b) => Value::Boolean(b),
+            DefaultValue::Choice(c) => Value::String(c.into()),
+        };
+        values.insert(k.key, v);
+    }
+    Ok(Values {
+        origin: origin.into(),
+        values,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `key = value` lines of a template, commented out or not, as
+    /// `section.key` (top-level keys bare).
+    fn template_keys(text: &str) -> Vec<String> {
+        let mut section = String::new();
+        let mut keys = Vec::new();
+        for line in text.lines() {
+            let l = line.trim_start_matches('#').trim();
+            if let Some(s) = l.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+                section = s.to_string();
+            } else if let Some((k, _)) = l.split_once(" = ") {
+                let k = k.trim();
+                if !k.is_empty()
+                    && k.chars()
+                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+                {
+                    keys.push(if section.is_empty() {
+                        k.to_string()
+                    } else {
+                        format!("{section}.{k}")
+                    });
+                }
+            }
+        }
+        keys
+    }
+
+    #[test]
+    fn the_templates_show_every_key_and_only_known_keys() {
+        for (template, table) in [
+            (crate::GUN_TEMPLATE, GUN_KEYS),
+            (crate::PELLET_TEMPLATE, PELLET_KEYS),
+        ] {
+            let shown = template_keys(template);
+            for k in table {
+                assert!(shown.iter().any(|s| s == k.key), "template lacks {}", k.key);
+            }
+            for s in &shown {
+                assert!(
+                    table.iter().any(|k| k.key == s),
+                    "template shows unknown key {s}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_range_field_names_one_key() {
+        for k in GUN_KEYS.iter().chain(PELLET_KEYS) {
+            if !k.field.is_empty() {
+                assert_eq!(by_field(k.field).map(|f| f.key), Some(k.key));
+            }
+        }
+    }
+}

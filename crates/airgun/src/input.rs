@@ -190,12 +190,6 @@ pub fn gun(v: &Values) -> Result<(Gun, Air, Options)> {
 
 fn options(v: &Values) -> Result<Options> {
     let origin = v.origin();
-    let choice = |key: &str, value: &str, allowed: &str| {
-        invalid(
-            origin,
-            format!("model.{key} = \"{value}\" is not one of {allowed}"),
-        )
-    };
     let text = |key: &str| v.text(key).expect("a choice with a default").to_string();
     let elements = v.integer("model.elements");
     let spring_model = match text("model.spring_model").as_str() {
@@ -212,30 +206,18 @@ fn options(v: &Values) -> Result<Options> {
         }
         "mass-corrected" => SpringModel::MassCorrected,
         "massless" => SpringModel::Massless,
-        other => {
-            return Err(choice(
-                "spring_model",
-                other,
-                "\"fe\", \"mass-corrected\", \"massless\"",
-            ))
-        }
+        other => unreachable!("keys::decode checked the choice {other}"),
     };
     let channel = match text("model.channel").as_str() {
         "lumped" => ChannelApprox::Lumped,
         "discharge" => ChannelApprox::Discharge,
         "neglected" => ChannelApprox::Neglected,
-        other => {
-            return Err(choice(
-                "channel",
-                other,
-                "\"lumped\", \"discharge\", \"neglected\"",
-            ))
-        }
+        other => unreachable!("keys::decode checked the choice {other}"),
     };
     let skirt_pressure = match text("model.skirt_pressure").as_str() {
         "absolute" => SkirtPressure::Absolute,
         "gauge" => SkirtPressure::Gauge,
-        other => return Err(choice("skirt_pressure", other, "\"absolute\", \"gauge\"")),
+        other => unreachable!("keys::decode checked the choice {other}"),
     };
     let si = |key: &str| v.si(key).expect("a key with a default");
     Ok(Options {

@@ -82,192 +82,59 @@ const AIR: Air = Air::REFERENCE;
 const OPT: Options = Options::REFERENCE;
 
 /// The keys of a gun file.
+#[rustfmt::skip]
 pub const GUN_KEYS: &[Key] = &[
     text("name"),
     text("source"),
     num("spring.free_length_mm", "spring.free_length", MM, Required),
-    num(
-        "spring.precompression_mm",
-        "spring.precompression",
-        MM,
-        Required,
-    ),
-    num(
-        "spring.guide_friction_kgf",
-        "spring.guide_friction",
-        KGF,
-        DefaultValue::Number(0.0),
-    ),
+    num("spring.precompression_mm", "spring.precompression", MM, Required),
+    num("spring.guide_friction_kgf", "spring.guide_friction", KGF, DefaultValue::Number(0.0)),
     num("spring.total_coils", "spring.total_coils", 1.0, Optional),
-    num(
-        "spring.outside_diameter_mm",
-        "spring.outside_diameter",
-        MM,
-        Optional,
-    ),
-    num(
-        "spring.wire_diameter_mm",
-        "spring.wire_diameter",
-        MM,
-        Optional,
-    ),
-    num(
-        "spring.shear_modulus_gpa",
-        "spring.shear_modulus",
-        GPA,
-        Optional,
-    ),
+    num("spring.outside_diameter_mm", "spring.outside_diameter", MM, Optional),
+    num("spring.wire_diameter_mm", "spring.wire_diameter", MM, Optional),
+    num("spring.shear_modulus_gpa", "spring.shear_modulus", GPA, Optional),
     num("spring.density_kg_m3", "spring.density", 1.0, Optional),
     num("spring.rate_n_per_m", "spring.rate", 1.0, Optional),
     num("spring.mass_kg", "spring.mass", 1.0, Optional),
-    num(
-        "spring.solid_length_mm",
-        "spring.solid_length",
-        MM,
-        Optional,
-    ),
+    num("spring.solid_length_mm", "spring.solid_length", MM, Optional),
     num("piston.mass_kg", "piston.mass", 1.0, Required),
-    num(
-        "piston.seal_friction_kgf",
-        "piston.seal_friction",
-        KGF,
-        Required,
-    ),
+    num("piston.seal_friction_kgf", "piston.seal_friction", KGF, Required),
     num("chamber.diameter_mm", "chamber.diameter", MM, Required),
     num("chamber.stroke_mm", "chamber.stroke", MM, Required),
-    num(
-        "chamber.seal_cavity_depth_mm",
-        "chamber.seal_cavity_depth",
-        MM,
-        DefaultValue::Number(0.0),
-    ),
-    num(
-        "chamber.port_diameter_mm",
-        "chamber.port_diameter",
-        MM,
-        Required,
-    ),
-    num(
-        "chamber.port_length_mm",
-        "chamber.port_length",
-        MM,
-        Required,
-    ),
-    num(
-        "chamber.discharge_coefficient",
-        "chamber.discharge_coefficient",
-        1.0,
-        DefaultValue::Number(1.0),
-    ),
-    num(
-        "chamber.heat_transfer_w_m2k",
-        "chamber.heat_transfer",
-        1.0,
-        DefaultValue::Number(0.0),
-    ),
+    num("chamber.seal_cavity_depth_mm", "chamber.seal_cavity_depth", MM, DefaultValue::Number(0.0)),
+    num("chamber.port_diameter_mm", "chamber.port_diameter", MM, Required),
+    num("chamber.port_length_mm", "chamber.port_length", MM, Required),
+    num("chamber.discharge_coefficient", "chamber.discharge_coefficient", 1.0, DefaultValue::Number(1.0)),
+    num("chamber.heat_transfer_w_m2k", "chamber.heat_transfer", 1.0, DefaultValue::Number(0.0)),
     num("barrel.bore_mm", "barrel.bore", MM, Required),
     num("barrel.length_m", "barrel.length", 1.0, Required),
     num("barrel.twist_m_per_turn", "", 1.0, Optional),
     num("barrel.breech_gap_mm", "barrel.breech_gap", MM, Optional),
-    num(
-        "barrel.dead_volume_mm3",
-        "barrel.dead_volume",
-        1e-9,
-        Optional,
-    ),
-    num(
-        "air.pressure_pa",
-        "air.pressure",
-        1.0,
-        DefaultValue::Number(AIR.pressure),
-    ),
-    num(
-        "air.temperature_k",
-        "air.temperature",
-        1.0,
-        DefaultValue::Number(AIR.temperature),
-    ),
-    num(
-        "air.gas_constant_j_kgk",
-        "air.gas_constant",
-        1.0,
-        DefaultValue::Number(AIR.gas_constant),
-    ),
-    num(
-        "air.gamma",
-        "air.gamma",
-        1.0,
-        DefaultValue::Number(AIR.gamma),
-    ),
-    Key {
-        key: "model.spring_model",
-        field: "",
-        kind: Kind::Choice(&["fe", "finite-element", "mass-corrected", "massless"]),
-        default: DefaultValue::Choice("fe"),
-    },
-    Key {
-        key: "model.elements",
-        field: "options.elements",
-        kind: Kind::Integer,
-        default: DefaultValue::Integer(SpringModel::REFERENCE_ELEMENTS as i64),
-    },
-    Key {
-        key: "model.channel",
-        field: "",
-        kind: Kind::Choice(&["lumped", "discharge", "neglected"]),
-        default: DefaultValue::Choice("lumped"),
-    },
-    num(
-        "model.restitution",
-        "options.restitution",
-        1.0,
-        DefaultValue::Number(OPT.restitution),
-    ),
-    Key {
-        key: "model.breech_kinetic_energy",
-        field: "",
-        kind: Kind::Bool,
-        default: DefaultValue::Bool(OPT.breech_kinetic_energy),
-    },
-    Key {
-        key: "model.skirt_pressure",
-        field: "",
-        kind: Kind::Choice(&["absolute", "gauge"]),
-        default: DefaultValue::Choice("absolute"),
-    },
-    num(
-        "model.flow_regularisation",
-        "options.flow_regularisation",
-        1.0,
-        DefaultValue::Number(OPT.flow_regularisation),
-    ),
-    num(
-        "model.spring_friction_velocity_m_s",
-        "options.spring_friction_velocity",
-        1.0,
-        DefaultValue::Number(OPT.spring_friction_velocity),
-    ),
-    Key {
-        key: "model.vented_chamber",
-        field: "",
-        kind: Kind::Bool,
-        default: DefaultValue::Bool(OPT.vented_chamber),
-    },
+    num("barrel.dead_volume_mm3", "barrel.dead_volume", 1e-9, Optional),
+    num("air.pressure_pa", "air.pressure", 1.0, DefaultValue::Number(AIR.pressure)),
+    num("air.temperature_k", "air.temperature", 1.0, DefaultValue::Number(AIR.temperature)),
+    num("air.gas_constant_j_kgk", "air.gas_constant", 1.0, DefaultValue::Number(AIR.gas_constant)),
+    num("air.gamma", "air.gamma", 1.0, DefaultValue::Number(AIR.gamma)),
+    Key { key: "model.spring_model", field: "", kind: Kind::Choice(&["fe", "finite-element", "mass-corrected", "massless"]), default: DefaultValue::Choice("fe") },
+    Key { key: "model.elements", field: "options.elements", kind: Kind::Integer, default: DefaultValue::Integer(SpringModel::REFERENCE_ELEMENTS as i64) },
+    Key { key: "model.channel", field: "", kind: Kind::Choice(&["lumped", "discharge", "neglected"]), default: DefaultValue::Choice("lumped") },
+    num("model.restitution", "options.restitution", 1.0, DefaultValue::Number(OPT.restitution)),
+    Key { key: "model.breech_kinetic_energy", field: "", kind: Kind::Bool, default: DefaultValue::Bool(OPT.breech_kinetic_energy) },
+    Key { key: "model.skirt_pressure", field: "", kind: Kind::Choice(&["absolute", "gauge"]), default: DefaultValue::Choice("absolute") },
+    num("model.flow_regularisation", "options.flow_regularisation", 1.0, DefaultValue::Number(OPT.flow_regularisation)),
+    num("model.spring_friction_velocity_m_s", "options.spring_friction_velocity", 1.0, DefaultValue::Number(OPT.spring_friction_velocity)),
+    Key { key: "model.vented_chamber", field: "", kind: Kind::Bool, default: DefaultValue::Bool(OPT.vented_chamber) },
 ];
 
 /// The keys of a pellet file.
+#[rustfmt::skip]
 pub const PELLET_KEYS: &[Key] = &[
     text("name"),
     text("source"),
     num("mass_g", "pellet.mass", GRAM, Required),
     num("moment_of_inertia_kg_m2", "pellet.inertia", 1.0, Required),
     num("breaking_force_kgf", "pellet.breaking_force", KGF, Required),
-    num(
-        "elastic_friction_kgf",
-        "pellet.elastic_friction",
-        KGF,
-        Required,
-    ),
+    num("elastic_friction_kgf", "pellet.elastic_friction", KGF, Required),
     num("skirt_depth_mm", "pellet.skirt_depth", MM, Required),
     num("skirt_friction", "pellet.skirt_friction", 1.0, Required),
     num("rifling_friction", "pellet.rifling_friction", 1.0, Optional),
@@ -392,6 +259,17 @@ pub fn decode(table: &Table, keys: &'static [Key], origin: &str) -> Result<Value
             Kind::Bool => matches!(v, Value::Boolean(_)),
             Kind::Choice(_) | Kind::Text => matches!(v, Value::String(_)),
         };
+        if let (Kind::Choice(allowed), Value::String(text)) = (k.kind, v) {
+            if !allowed.contains(&text.as_str()) {
+                return Err(Error::Invalid {
+                    origin: origin.into(),
+                    message: format!(
+                        "{name} = \"{text}\" is not one of \"{}\"",
+                        allowed.join("\", \"")
+                    ),
+                });
+            }
+        }
         if !ok {
             let wanted = match k.kind {
                 Kind::Number { .. } => "a number".to_string(),

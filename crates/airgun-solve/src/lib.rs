@@ -51,7 +51,8 @@
 //! interpolation), optionally `accept` (step-size and order selection) and
 //! `checks_states`. The entry point is then
 //! `integrate(sys, &mut stepper, (t0, y0, mode0), &limits, observe)`; the
-//! executor does everything else. Re-export it here and add one entry to
+//! executor does everything else. Declare it in `methods/mod.rs`, re-export
+//! it here and add one entry to
 //! the airgun layer's catalogue (`airgun::integrator`: a variant of
 //! `Integrator`, its arm of `Integrator::run`, and its `CATALOGUE` row,
 //! which gives it its `--integrator` name on the command line and in the

@@ -1,5 +1,6 @@
 //! Figures of the study (SVG and PNG, `paper/figures/numerics-*`).
 
+use super::measure::Scheme;
 use super::sections::Study;
 use crate::Result;
 use airgun_plot::{chart, Axis, Chart, Series};
@@ -62,11 +63,11 @@ pub fn write_figures(s: &Study, dir: &Path) -> Result<()> {
         .iter()
         .map(|(name, _)| {
             let pts = s
-                .runs_of(c.base_n, name)
+                .runs_of(c.base_n, *name)
                 .iter()
                 .map(|r| (r.tol, s.error(r)))
                 .collect();
-            series(name, colour(name), pts)
+            series(name.name, colour(name.name), pts)
         })
         .collect();
     let all: Vec<f64> = c
@@ -129,7 +130,7 @@ pub fn write_figures(s: &Study, dir: &Path) -> Result<()> {
         },
     )?;
     for n in s.wp_counts() {
-        let mut names: Vec<&str> = s
+        let mut names: Vec<Scheme> = s
             .runs
             .iter()
             .filter(|r| r.n == n)
@@ -138,8 +139,9 @@ pub fn write_figures(s: &Study, dir: &Path) -> Result<()> {
         names.dedup();
         let mut err_series = Vec::new();
         let mut clo_series = Vec::new();
-        for name in names {
-            let runs = s.runs_of(n, name);
+        for sch in names {
+            let runs = s.runs_of(n, sch);
+            let name = sch.name;
             let ok = runs.iter().filter(|r| r.shot.is_ok());
             err_series.push(series(
                 name,
@@ -194,11 +196,12 @@ pub fn write_figures(s: &Study, dir: &Path) -> Result<()> {
     }
     let mut cost_t = Vec::new();
     let mut cost_s = Vec::new();
-    for name in &c.cost_schemes {
+    for sch in &c.cost_schemes {
+        let name = sch.name;
         let runs: Vec<_> = s
             .cost
             .iter()
-            .filter(|r| r.scheme == *name && r.shot.is_ok())
+            .filter(|r| r.scheme == *sch && r.shot.is_ok())
             .collect();
         cost_t.push(series(
             name,
@@ -274,7 +277,7 @@ pub fn write_figures(s: &Study, dir: &Path) -> Result<()> {
         .iter()
         .map(|(name, _)| {
             let pts = s
-                .runs_of(c.base_n, name)
+                .runs_of(c.base_n, *name)
                 .iter()
                 .filter_map(|run| {
                     let sh = run.shot.as_ref().ok()?;
@@ -287,7 +290,7 @@ pub fn write_figures(s: &Study, dir: &Path) -> Result<()> {
                     Some((run.tol, worst))
                 })
                 .collect();
-            series(name, colour(name), pts)
+            series(name.name, colour(name.name), pts)
         })
         .collect();
     chart(

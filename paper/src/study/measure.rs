@@ -11,7 +11,7 @@ use airgun::{fire, Integrator, Setup, Shot, ShotSettings};
 /// ([`airgun::integrator::CATALOGUE`]) with a linear solver, built from a
 /// tolerance (`rtol = atol = tol`; for Euler the tolerance is the step in
 /// seconds).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Scheme {
     /// Short name (`bdf/bordered`, `tsit45`, `partitioned`, `euler`, ...).
     pub name: &'static str,
@@ -37,30 +37,50 @@ const fn s(name: &'static str, method: &'static str, linear_solver: LinearSolver
     }
 }
 
+/// diffsol's BDF with the bordered solver.
+pub const BDF_BORDERED: Scheme = s("bdf/bordered", "bdf", LinearSolverKind::Bordered);
+/// diffsol's BDF with faer's sparse LU.
+pub const BDF_SPARSE: Scheme = s("bdf/sparse", "bdf", LinearSolverKind::Sparse);
+/// diffsol's BDF with nalgebra's dense LU.
+pub const BDF_DENSE: Scheme = s("bdf/dense", "bdf", LinearSolverKind::Dense);
+/// diffsol's TR-BDF2 with the bordered solver.
+pub const TRBDF2_BORDERED: Scheme = s("trbdf2/bordered", "trbdf2", LinearSolverKind::Bordered);
+/// diffsol's ESDIRK34 with the bordered solver.
+pub const ESDIRK34_BORDERED: Scheme =
+    s("esdirk34/bordered", "esdirk34", LinearSolverKind::Bordered);
+/// diffsol's Tsitouras 5(4) (explicit).
+pub const TSIT45: Scheme = s("tsit45", "tsit45", LinearSolverKind::Dense);
+/// The partitioned Verlet / SDIRK2 scheme.
+pub const PARTITIONED: Scheme = s("partitioned", "partitioned", LinearSolverKind::Bordered);
+/// The native NDF.
+pub const NDF: Scheme = s("ndf", "ndf", LinearSolverKind::Bordered);
+/// The paper's explicit Euler (tolerance = step, s).
+pub const EULER: Scheme = s("euler", "euler", LinearSolverKind::Bordered);
+
 /// Every integrator and linear solver of the study.
 pub const SCHEMES: [Scheme; 9] = [
-    s("bdf/bordered", "bdf", LinearSolverKind::Bordered),
-    s("bdf/sparse", "bdf", LinearSolverKind::Sparse),
-    s("bdf/dense", "bdf", LinearSolverKind::Dense),
-    s("trbdf2/bordered", "trbdf2", LinearSolverKind::Bordered),
-    s("esdirk34/bordered", "esdirk34", LinearSolverKind::Bordered),
-    s("tsit45", "tsit45", LinearSolverKind::Dense),
-    s("partitioned", "partitioned", LinearSolverKind::Bordered),
-    s("ndf", "ndf", LinearSolverKind::Bordered),
-    s("euler", "euler", LinearSolverKind::Bordered),
+    BDF_BORDERED,
+    BDF_SPARSE,
+    BDF_DENSE,
+    TRBDF2_BORDERED,
+    ESDIRK34_BORDERED,
+    TSIT45,
+    PARTITIONED,
+    NDF,
+    EULER,
 ];
 
-/// Whether scheme `name` is one of diffsol's methods.
-pub fn is_diffsol(name: &str) -> bool {
-    name.contains('/') || name == "tsit45"
+impl Scheme {
+    /// Whether the scheme is one of diffsol's methods.
+    pub fn is_diffsol(&self) -> bool {
+        matches!(self.method, "bdf" | "trbdf2" | "esdirk34" | "tsit45")
+    }
 }
 
-/// The scheme called `name`.
-pub fn scheme(name: &str) -> Scheme {
-    *SCHEMES
-        .iter()
-        .find(|s| s.name == name)
-        .unwrap_or_else(|| panic!("unknown scheme {name}"))
+impl std::fmt::Display for Scheme {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name)
+    }
 }
 
 /// The benchmark (RS2, 0.670 g, Table 4 coefficient) with `n` elements.
@@ -87,7 +107,7 @@ pub const EULER_PAPER_DT: f64 = 2.4e-8;
 #[derive(Clone, Debug)]
 pub struct Run {
     /// Scheme name.
-    pub scheme: &'static str,
+    pub scheme: Scheme,
     /// Element count.
     pub n: usize,
     /// Tolerance (or Euler step, s).
@@ -144,7 +164,7 @@ pub fn measure(
         }
     }
     Ok(Run {
-        scheme: scheme.name,
+        scheme,
         n,
         tol,
         time: median(&mut times),

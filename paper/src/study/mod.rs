@@ -8,11 +8,15 @@ mod report;
 mod sections;
 
 pub use figures::write_figures;
+use measure::{
+    Scheme, BDF_BORDERED, BDF_DENSE, BDF_SPARSE, ESDIRK34_BORDERED, NDF, PARTITIONED,
+    TRBDF2_BORDERED, TSIT45,
+};
 pub use report::{markdown, write_data};
 pub use sections::{run, Study};
 
-/// Which integrators at which tolerances: `(scheme name, tolerances)`.
-pub type Plan = Vec<(&'static str, Vec<f64>)>;
+/// Which integrators at which tolerances.
+pub type Plan = Vec<(Scheme, Vec<f64>)>;
 
 /// What the study computes (element counts, tolerances, repeats). The
 /// presets are [`StudyConfig::full`] (`just study`), [`StudyConfig::quick`]
@@ -32,12 +36,12 @@ pub struct StudyConfig {
     /// Element counts of section 3 (a doubling sequence).
     pub element_counts: Vec<usize>,
     /// Scheme and tolerance of section 3.
-    pub element_scheme: (&'static str, f64),
+    pub element_scheme: (Scheme, f64),
     /// Element counts of section 5.
     pub cost_counts: Vec<usize>,
     /// Schemes of section 5 (each at the loosest tolerance of its section-2
     /// sweep that reaches `cost_accuracy`).
-    pub cost_schemes: Vec<&'static str>,
+    pub cost_schemes: Vec<Scheme>,
     /// Target relative muzzle-velocity error of section 5.
     pub cost_accuracy: f64,
     /// Element counts for the Euler stability measurement of section 5.
@@ -73,49 +77,49 @@ impl StudyConfig {
                 .map(|k| 1.6e-7 * 0.5f64.powf(k as f64 / 2.0))
                 .collect(),
             tolerances: vec![
-                ("bdf/bordered", tols(3, 10)),
-                ("bdf/sparse", tols(3, 10)),
-                ("bdf/dense", tols(3, 10)),
-                ("trbdf2/bordered", tols(3, 10)),
-                ("esdirk34/bordered", tols(3, 10)),
-                ("tsit45", tols(3, 10)),
-                ("partitioned", tols(3, 9)),
-                ("ndf", tols(3, 10)),
+                (BDF_BORDERED, tols(3, 10)),
+                (BDF_SPARSE, tols(3, 10)),
+                (BDF_DENSE, tols(3, 10)),
+                (TRBDF2_BORDERED, tols(3, 10)),
+                (ESDIRK34_BORDERED, tols(3, 10)),
+                (TSIT45, tols(3, 10)),
+                (PARTITIONED, tols(3, 9)),
+                (NDF, tols(3, 10)),
             ],
             work_precision: vec![
                 (
                     640,
                     vec![
-                        ("bdf/bordered", tols(3, 9)),
-                        ("bdf/sparse", tols(4, 6)),
-                        ("trbdf2/bordered", tols(4, 8)),
-                        ("esdirk34/bordered", tols(4, 8)),
-                        ("tsit45", tols(4, 7)),
-                        ("partitioned", tols(4, 8)),
-                        ("ndf", tols(3, 9)),
+                        (BDF_BORDERED, tols(3, 9)),
+                        (BDF_SPARSE, tols(4, 6)),
+                        (TRBDF2_BORDERED, tols(4, 8)),
+                        (ESDIRK34_BORDERED, tols(4, 8)),
+                        (TSIT45, tols(4, 7)),
+                        (PARTITIONED, tols(4, 8)),
+                        (NDF, tols(3, 9)),
                     ],
                 ),
                 (
                     4096,
                     vec![
-                        ("bdf/bordered", tols(5, 8)),
-                        ("esdirk34/bordered", tols(5, 6)),
-                        ("tsit45", tols(5, 6)),
-                        ("partitioned", tols(5, 8)),
-                        ("ndf", tols(5, 8)),
+                        (BDF_BORDERED, tols(5, 8)),
+                        (ESDIRK34_BORDERED, tols(5, 6)),
+                        (TSIT45, tols(5, 6)),
+                        (PARTITIONED, tols(5, 8)),
+                        (NDF, tols(5, 8)),
                     ],
                 ),
             ],
             element_counts: (0..=12).map(|k| 1usize << k).collect(),
-            element_scheme: ("partitioned", 1e-8),
+            element_scheme: (PARTITIONED, 1e-8),
             cost_counts: vec![10, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096, 10_000],
             cost_schemes: vec![
-                "bdf/bordered",
-                "trbdf2/bordered",
-                "esdirk34/bordered",
-                "tsit45",
-                "partitioned",
-                "ndf",
+                BDF_BORDERED,
+                TRBDF2_BORDERED,
+                ESDIRK34_BORDERED,
+                TSIT45,
+                PARTITIONED,
+                NDF,
             ],
             cost_accuracy: 1e-6,
             euler_counts: vec![10, 20, 40, 80, 160, 320, 640],
@@ -144,9 +148,9 @@ impl StudyConfig {
         c.work_precision = vec![(
             256,
             vec![
-                ("bdf/bordered", tols(5, 7)),
-                ("partitioned", tols(5, 7)),
-                ("ndf", tols(5, 7)),
+                (BDF_BORDERED, tols(5, 7)),
+                (PARTITIONED, tols(5, 7)),
+                (NDF, tols(5, 7)),
             ],
         )];
         c.element_counts = (0..=8).map(|k| 1usize << k).collect();
@@ -164,16 +168,16 @@ impl StudyConfig {
             base_n: 4,
             euler_dts: (0..10).map(|k| 1.6e-7 * 0.7f64.powi(k)).collect(),
             tolerances: vec![
-                ("bdf/bordered", tols(5, 7)),
-                ("trbdf2/bordered", tols(5, 7)),
-                ("partitioned", tols(5, 7)),
-                ("ndf", tols(5, 7)),
+                (BDF_BORDERED, tols(5, 7)),
+                (TRBDF2_BORDERED, tols(5, 7)),
+                (PARTITIONED, tols(5, 7)),
+                (NDF, tols(5, 7)),
             ],
-            work_precision: vec![(8, vec![("bdf/bordered", tols(5, 6))])],
+            work_precision: vec![(8, vec![(BDF_BORDERED, tols(5, 6))])],
             element_counts: vec![1, 2, 4, 8],
-            element_scheme: ("bdf/bordered", 1e-8),
+            element_scheme: (BDF_BORDERED, 1e-8),
             cost_counts: vec![2, 4, 8],
-            cost_schemes: vec!["bdf/bordered", "partitioned", "ndf"],
+            cost_schemes: vec![BDF_BORDERED, PARTITIONED, NDF],
             cost_accuracy: 1e-5,
             euler_counts: vec![2, 4],
             surge_counts: vec![8],

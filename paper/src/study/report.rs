@@ -1,7 +1,10 @@
 //! `paper/NUMERICS.md` and the raw data under `paper/data/`, written from a
 //! [`Study`]: every number in the report comes from the run that wrote it.
 
-use super::measure::{loglog_fit, omega_max, rel, Run, EULER_PAPER_DT};
+use super::measure::{
+    loglog_fit, omega_max, rel, Run, Scheme, BDF_BORDERED, ESDIRK34_BORDERED, EULER_PAPER_DT, NDF,
+    PARTITIONED, TSIT45,
+};
 use super::sections::Study;
 use crate::{PaperError, Result};
 use std::fmt::Write;
@@ -41,7 +44,7 @@ fn surge_ratio(r: &Run) -> f64 {
 
 /// Least-squares slope of log(time) on log(n) for a scheme's cost runs with
 /// `n >= n_min`.
-pub fn cost_exponent(s: &Study, scheme: &str, n_min: usize) -> (f64, f64) {
+pub fn cost_exponent(s: &Study, scheme: Scheme, n_min: usize) -> (f64, f64) {
     let pick = |f: &dyn Fn(&Run) -> f64| {
         let pts: Vec<(f64, f64)> = s
             .cost
@@ -191,7 +194,7 @@ fn tolerance_section(w: &mut String, s: &Study) {
     let _ = writeln!(w, "| integrator | rtol = atol | rel. error | achieved / requested | closure (J) | steps | rejected | rhs | factorisations | wall (ms) |");
     let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|---|");
     for (name, _) in &c.tolerances {
-        for run in s.runs_of(c.base_n, name) {
+        for run in s.runs_of(c.base_n, *name) {
             match &run.shot {
                 Ok(sh) => {
                     let err = s.error(run);
@@ -369,7 +372,7 @@ fn cost_section(w: &mut String, s: &Study) {
         "| integrator | wall-time exponent | step-count exponent |"
     );
     let _ = writeln!(w, "|---|---|---|");
-    for name in &c.cost_schemes {
+    for &name in &c.cost_schemes {
         let (a, b) = cost_exponent(s, name, n_min);
         let _ = writeln!(w, "| {name} | {a:.2} | {b:.2} |");
     }
@@ -377,11 +380,11 @@ fn cost_section(w: &mut String, s: &Study) {
         w,
         "\nWhat limits each method, with the measurement behind it:\n"
     );
-    let ratio = |name: &str| -> Option<(usize, u64, f64, usize, u64, f64)> {
+    let ratio = |sch: Scheme| -> Option<(usize, u64, f64, usize, u64, f64)> {
         let runs: Vec<&Run> = s
             .cost
             .iter()
-            .filter(|r| r.scheme == name && r.shot.is_ok())
+            .filter(|r| r.scheme == sch && r.shot.is_ok())
             .collect();
         let f = |r: &Run| {
             let sh = r.shot.as_ref().ok()?;
@@ -390,8 +393,9 @@ fn cost_section(w: &mut String, s: &Study) {
         let (a, b) = (f(runs.first()?)?, f(runs.last()?)?);
         Some((a.0, a.1, a.2, b.0, b.1, b.2))
     };
-    let describe = |name: &str| {
-        ratio(name).map_or(format!("{name}: not measured"), |(n0, s0, r0, n1, s1, r1)| {
+    let describe = |sch: Scheme| {
+        let name = sch.name;
+        ratio(sch).map_or(format!("{name}: not measured"), |(n0, s0, r0, n1, s1, r1)| {
             format!("{name}: {s0} steps at n = {n0} (ratio {r0:.2}), {s1} at n = {n1} (ratio {r1:.2})")
         })
     };
@@ -407,7 +411,7 @@ fn cost_section(w: &mut String, s: &Study) {
          step, a growth rate of about `h omega^2 / 2` per unit time, so at a fixed step it is \
          unstable once `T h omega_max^2 / 2` exceeds a few, unless those modes carry no energy. \
          Euler at the paper's closure step dt = {EULER_PAPER_DT:e} s:\n",
-        describe("tsit45")
+        describe(TSIT45)
     );
     let _ = writeln!(
         w,
@@ -426,9 +430,9 @@ fn cost_section(w: &mut String, s: &Study) {
          interior nodes, whose frequencies grow with n. Measured: {}; {}; {}. The partitioned scheme measures \
          the effect directly, at rtol = atol = 1e-6 with the spring interior in its error norm \
          and left out:\n",
-        describe("bdf/bordered"),
-        describe("esdirk34/bordered"),
-        describe("partitioned")
+        describe(BDF_BORDERED),
+        describe(ESDIRK34_BORDERED),
+        describe(PARTITIONED)
     );
     let _ = writeln!(w, "| n | steps, interior out of the norm | steps, interior in the norm | v out (m/s) | v in (m/s) |");
     let _ = writeln!(w, "|---|---|---|---|---|");
@@ -520,7 +524,7 @@ fn events_section(w: &mut String, s: &Study) {
     let _ = writeln!(w, "|---|---|---|---|");
     for (name, _) in &c.tolerances {
         if let Some(run) = s
-            .runs_of(c.base_n, name)
+            .runs_of(c.base_n, *name)
             .into_iter()
             .find(|x| (x.tol - c.drift_tol).abs() < 1e-3 * c.drift_tol)
         {
@@ -601,10 +605,10 @@ fn ndf_section(w: &mut String, s: &Study) {
     );
     let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");
     for n in s.wp_counts() {
-        let nd = s.runs_of(n, "ndf");
+        let nd = s.runs_of(n, NDF);
         for r in nd {
             let Some(b) = s
-                .runs_of(n, "bdf/bordered")
+                .runs_of(n, BDF_BORDERED)
                 .into_iter()
                 .find(|b| b.tol == r.tol)
             else {
@@ -685,14 +689,14 @@ fn partitioned_section(w: &mut String, s: &Study) {
     let _ = writeln!(w, "|---|---|---|---|---|---|");
     for n in s.wp_counts() {
         for acc in [1e-3, 1e-6, 1e-9] {
-            let best = |pred: &dyn Fn(&str) -> bool| {
+            let best = |pred: &dyn Fn(Scheme) -> bool| {
                 s.runs
                     .iter()
                     .filter(|r| r.n == n && pred(r.scheme) && r.shot.is_ok() && s.error(r) <= acc)
                     .min_by(|a, b| a.time.total_cmp(&b.time))
             };
-            let p = best(&|x| x == "partitioned");
-            let d = best(&|x| super::measure::is_diffsol(x));
+            let p = best(&|x| x == PARTITIONED);
+            let d = best(&|x| x.is_diffsol());
             let speed = match (p, d) {
                 (Some(p), Some(d)) => format!("{:.2}", d.time / p.time),
                 _ => "n/a".into(),
@@ -707,7 +711,7 @@ fn partitioned_section(w: &mut String, s: &Study) {
         }
     }
     let newton: Vec<String> = s
-        .runs_of(s.config.base_n, "partitioned")
+        .runs_of(s.config.base_n, PARTITIONED)
         .iter()
         .filter_map(|r| {
             let st = &r.shot.as_ref().ok()?.stats;

@@ -1,7 +1,9 @@
 //! The computations of the study, section by section.
 
 use super::measure::{
-    benchmark, loglog_fit, measure, rel, scheme, Richardson, Run, EULER_PAPER_DT,
+    benchmark, loglog_fit, measure, rel, Richardson, Run, Scheme, BDF_BORDERED, BDF_DENSE,
+    BDF_SPARSE, ESDIRK34_BORDERED, EULER, EULER_PAPER_DT, NDF, PARTITIONED, TRBDF2_BORDERED,
+    TSIT45,
 };
 use super::StudyConfig;
 use crate::Result;
@@ -123,7 +125,7 @@ impl Study {
             .3
     }
     /// Timed runs at `n` of `scheme`.
-    pub fn runs_of(&self, n: usize, scheme: &str) -> Vec<&Run> {
+    pub fn runs_of(&self, n: usize, scheme: Scheme) -> Vec<&Run> {
         self.runs
             .iter()
             .filter(|r| r.n == n && r.scheme == scheme)
@@ -188,7 +190,7 @@ impl Study {
         }
     }
     /// Section 5: the tolerance of `scheme` used for the cost growth.
-    pub fn cost_tol(&self, scheme: &str) -> Option<f64> {
+    pub fn cost_tol(&self, scheme: Scheme) -> Option<f64> {
         let mut ok: Vec<f64> = self
             .runs_of(self.config.base_n, scheme)
             .into_iter()
@@ -215,8 +217,8 @@ fn shot_at(n: usize, integrator: Integrator, sample: Option<f64>) -> Result<Shot
 
 fn reference(n: usize, tightest: f64) -> Result<(usize, &'static str, f64, Shot)> {
     let tol = (tightest * 0.1).max(1e-11);
-    let s = shot_at(n, scheme("bdf/bordered").make(tol), None)?;
-    Ok((n, "bdf/bordered", tol, s))
+    let s = shot_at(n, BDF_BORDERED.make(tol), None)?;
+    Ok((n, BDF_BORDERED.name, tol, s))
 }
 
 /// Run the study. `progress` receives a line per stage.
@@ -278,15 +280,7 @@ fn euler_convergence(c: &StudyConfig) -> Result<Vec<EulerPoint>> {
     let base = benchmark(c.base_n)?;
     let mut euler = Vec::new();
     for &dt in &c.euler_dts {
-        let r = measure(
-            &base,
-            c.base_n,
-            scheme("euler"),
-            dt,
-            c.repeats,
-            c.slow,
-            None,
-        )?;
+        let r = measure(&base, c.base_n, EULER, dt, c.repeats, c.slow, None)?;
         if let Ok(s) = &r.shot {
             euler.push(EulerPoint {
                 dt,
@@ -310,15 +304,7 @@ fn tolerance_sweeps(c: &StudyConfig, progress: &mut dyn FnMut(&str)) -> Result<V
         for (name, tols) in plan {
             progress(&format!("   n = {n}, {name}"));
             for &tol in tols {
-                runs.push(measure(
-                    &setup,
-                    *n,
-                    scheme(name),
-                    tol,
-                    c.repeats,
-                    c.slow,
-                    None,
-                )?);
+                runs.push(measure(&setup, *n, *name, tol, c.repeats, c.slow, None)?);
             }
         }
     }
@@ -335,7 +321,7 @@ fn element_convergence(
     let mut shots = Vec::new();
     for &n in &c.element_counts {
         progress(&format!("   n = {n}"));
-        shots.push((n, shot_at(n, scheme(ename).make(etol), Some(1e-6))?));
+        shots.push((n, shot_at(n, ename.make(etol), Some(1e-6))?));
     }
     let finest = &shots.last().expect("element counts").1;
     let grid: Vec<f64> = (0..)
@@ -390,7 +376,7 @@ fn lumped_springs() -> Result<Vec<(&'static str, f64)>> {
         let mut s = benchmark(1)?;
         s.set(&format!("model.spring_model=\"{model}\""))?;
         let settings = ShotSettings {
-            integrator: scheme("bdf/bordered").make(1e-10),
+            integrator: BDF_BORDERED.make(1e-10),
             ..ShotSettings::default()
         };
         lumped.push((name, fire(&s.model()?, &settings)?.muzzle_velocity));
@@ -401,21 +387,13 @@ fn lumped_springs() -> Result<Vec<(&'static str, f64)>> {
 /// Section 5: cost against the element count, Euler's growth and the
 /// partitioned scheme's surge.
 fn cost_growth(c: &StudyConfig, study: &mut Study, progress: &mut dyn FnMut(&str)) -> Result<()> {
-    for name in &c.cost_schemes {
-        let Some(tol) = study.cost_tol(name) else {
+    for &sch in &c.cost_schemes {
+        let Some(tol) = study.cost_tol(sch) else {
             continue;
         };
         for &n in &c.cost_counts {
-            progress(&format!("   {name}, n = {n}"));
-            let run = measure(
-                &benchmark(n)?,
-                n,
-                scheme(name),
-                tol,
-                c.repeats,
-                c.slow,
-                None,
-            )?;
+            progress(&format!("   {sch}, n = {n}"));
+            let run = measure(&benchmark(n)?, n, sch, tol, c.repeats, c.slow, None)?;
             study.cost.push(run);
         }
     }
@@ -452,17 +430,18 @@ fn stability(c: &StudyConfig, study: &mut Study) -> Result<()> {
     let mut dry_setup = benchmark(*dry_n)?;
     dry_setup.set("model.vented_chamber=true")?;
     let dry_model = dry_setup.model()?;
-    for name in [
-        "bdf/bordered",
-        "trbdf2/bordered",
-        "esdirk34/bordered",
-        "tsit45",
-        "partitioned",
-        "ndf",
+    for sch in [
+        BDF_BORDERED,
+        TRBDF2_BORDERED,
+        ESDIRK34_BORDERED,
+        TSIT45,
+        PARTITIONED,
+        NDF,
     ] {
+        let name = sch.name;
         for &tol in dry_tols {
             let settings = ShotSettings {
-                integrator: scheme(name).make(tol),
+                integrator: sch.make(tol),
                 t_end: DRY_END,
                 ..ShotSettings::default()
             };
@@ -492,17 +471,18 @@ fn stability(c: &StudyConfig, study: &mut Study) -> Result<()> {
 /// Sections 6 and 7: energy drift along the shot and the steps around
 /// events.
 fn drift_and_events(c: &StudyConfig, study: &mut Study) -> Result<()> {
-    let drift_schemes: Vec<(&'static str, f64)> = c
+    let drift_schemes: Vec<(Scheme, f64)> = c
         .tolerances
         .iter()
         .map(|p| (p.0, c.drift_tol))
-        .filter(|p| !p.0.ends_with("/dense") && !p.0.ends_with("/sparse"))
-        .chain(std::iter::once(("euler", 2e-8)))
+        .filter(|p| p.0 != BDF_DENSE && p.0 != BDF_SPARSE)
+        .chain(std::iter::once((EULER, 2e-8)))
         .collect();
     let model = benchmark(c.base_n)?.model()?;
-    for (name, tol) in drift_schemes {
+    for (sch, tol) in drift_schemes {
+        let name = sch.name;
         // A sample at every accepted step: the step sizes around events.
-        let s = shot_at(c.base_n, scheme(name).make(tol), Some(1e-15))?;
+        let s = shot_at(c.base_n, sch.make(tol), Some(1e-15))?;
         let (header, rows) = trace_table(&model, &s.trace, false);
         let e0 = header
             .iter()

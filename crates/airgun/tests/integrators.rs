@@ -216,3 +216,26 @@ fn the_native_ndf_and_bdf_match_diffsol_close_the_budget_and_survive_loose_toler
         assert!(e.to_string().contains("step size"), "{e}");
     }
 }
+
+#[test]
+fn a_loose_tolerance_gives_a_loose_answer_not_a_failure() {
+    // Before, every diffsol implicit method stopped at rtol = atol = 1e-3
+    // with "the system rejected the state ... breech gas mass = -3.7e-9 kg":
+    // a refused state is now a rejected step (measured: BDF 215.0 m/s,
+    // ESDIRK34 213.4 m/s, partitioned 213.2 m/s against 213.17 m/s).
+    let m = model_with(&[]);
+    let reference = shot(&m, Integrator::ndf(1e-9)).muzzle_velocity;
+    for integrator in [
+        Integrator::adaptive(Method::Bdf, LinearSolverKind::Bordered, 1e-3, 1e-3),
+        Integrator::adaptive(Method::Esdirk34, LinearSolverKind::Bordered, 1e-3, 1e-3),
+        Integrator::partitioned(1e-3),
+    ] {
+        let s = shot(&m, integrator.clone());
+        assert!(
+            rel(s.muzzle_velocity, reference) < 0.02,
+            "{}: {} vs {reference}",
+            integrator.describe(),
+            s.muzzle_velocity
+        );
+    }
+}

@@ -16,7 +16,10 @@ pub use self::eqn::HybridEqn;
 pub use self::jac_matrix::JacMatrix;
 
 use crate::error::{require_adaptive, SolveError, SolveResult};
-use crate::hybrid::{integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper};
+use crate::hybrid::{
+    integrate, min_step, underflow_message, HybridSystem, Limits, SolutionOf, Stats, Stepper,
+    REFUSED_STEP_FACTOR,
+};
 use ::diffsol::{
     FaerSparseLU, FaerSparseMat, LinearSolver, NalgebraLU, NalgebraMat, OdeBuilder,
     OdeSolverMethod, OdeSolverProblem, OdeSolverStopReason, Vector,
@@ -194,6 +197,10 @@ struct DiffsolStepper<'a, S: HybridSystem, M: JacMatrix, Solver> {
     root: Option<(f64, usize)>,
     /// Root functions at the start of a step with a reported root.
     g_a: Vec<f64>,
+    /// Steps whose end state the system refused.
+    refusals: u64,
+    /// The run's first step, s (with the time, it sets the smallest step).
+    h_first: f64,
     stats: Stats,
 }
 
@@ -213,12 +220,32 @@ where
             dy: vec![0.0; n],
             root: None,
             g_a: Vec::new(),
+            refusals: 0,
+            h_first: f64::NAN,
             stats: Stats::default(),
         }
     }
 
     fn steps(&self) -> u64 {
         self.solver.get_statistics().number_of_steps as u64
+    }
+
+    /// The counters from diffsol's statistics and the equations', plus the
+    /// steps refused by the system.
+    fn update_stats(&mut self) {
+        let st = self.solver.get_statistics();
+        let eqn = &self.problem.eqn;
+        self.stats = Stats {
+            steps: st.number_of_steps as u64,
+            rejected_steps: st.number_of_error_test_failures as u64 + self.refusals,
+            rhs_evals: eqn.rhs_evals.get(),
+            jacobian_evals: eqn.jac_evals.get(),
+            factorisations: st.number_of_linear_solver_setups as u64,
+            newton_iterations: st.number_of_nonlinear_solver_iterations as u64,
+            newton_failures: st.number_of_nonlinear_solver_fails as u64,
+            root_evals: 0,
+            wall_time_s: 0.0,
+        };
     }
 }
 
@@ -240,6 +267,7 @@ where
     ) -> SolveResult<()> {
         if !self.started {
             self.started = true;
+            self.h_first = self.solver.state().h;
             let steps = self.steps();
             return self
                 .solver
@@ -255,34 +283,49 @@ where
         Ok(())
     }
 
+    /// One diffsol step; a step whose end state the system refuses is
+    /// taken again from `(t, y)` with [`REFUSED_STEP_FACTOR`] of its size
+    /// (the solver restarts at order one from the given state).
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], _: f64) -> SolveResult<f64> {
-        let reason = self.solver.step().map_err(|e| SolveError::Integrator {
-            t: self.solver.state().t,
-            steps: self.steps(),
-            what: e.to_string(),
-            context: format!("last accepted state: {}", sys.describe(mode, t, y)),
-        })?;
-        self.root = match reason {
-            OdeSolverStopReason::RootFound(t_root, which) => Some((t_root, which)),
-            _ => None,
-        };
-        let state = self.solver.state();
-        self.y_new = state.y.clone_as_vec();
-        let t_new = state.t;
-        let st = self.solver.get_statistics();
-        let eqn = &self.problem.eqn;
-        self.stats = Stats {
-            steps: st.number_of_steps as u64,
-            rejected_steps: st.number_of_error_test_failures as u64,
-            rhs_evals: eqn.rhs_evals.get(),
-            jacobian_evals: eqn.jac_evals.get(),
-            factorisations: st.number_of_linear_solver_setups as u64,
-            newton_iterations: st.number_of_nonlinear_solver_iterations as u64,
-            newton_failures: st.number_of_nonlinear_solver_fails as u64,
-            root_evals: 0,
-            wall_time_s: 0.0,
-        };
-        Ok(t_new)
+        loop {
+            let reason = self.solver.step().map_err(|e| SolveError::Integrator {
+                t: self.solver.state().t,
+                steps: self.steps(),
+                what: e.to_string(),
+                context: format!("last accepted state: {}", sys.describe(mode, t, y)),
+            })?;
+            self.root = match reason {
+                OdeSolverStopReason::RootFound(t_root, which) => Some((t_root, which)),
+                _ => None,
+            };
+            let state = self.solver.state();
+            self.y_new = state.y.clone_as_vec();
+            let t_new = state.t;
+            self.update_stats();
+            let Err(what) = sys.check(mode, t_new, &self.y_new) else {
+                return Ok(t_new);
+            };
+            self.refusals += 1;
+            self.stats.rejected_steps += 1;
+            let h = (t_new - t) * REFUSED_STEP_FACTOR;
+            if h < min_step(t, self.h_first) {
+                let why = format!("the state at t = {t_new:.6e} s was refused: {what}");
+                return Err(SolveError::Integrator {
+                    t,
+                    steps: self.steps(),
+                    what: underflow_message(h, t, self.h_first, Some(&why)),
+                    context: sys.describe(mode, t, y),
+                });
+            }
+            sys.rhs(mode, t, y, &mut self.dy);
+            let st = self.solver.state_mut();
+            let ctx = st.y.context().clone();
+            st.y.copy_from(&M::V::from_slice(y, ctx.clone()));
+            st.dy.copy_from(&M::V::from_slice(&self.dy, ctx));
+            *st.t = t;
+            *st.h = h;
+            self.root = None;
+        }
     }
 
     fn y_new(&self) -> &[f64] {
@@ -334,6 +377,10 @@ where
 
     fn take_y_new(&mut self, y: &mut Vec<f64>) {
         std::mem::swap(y, &mut self.y_new);
+    }
+
+    fn checks_states(&self) -> bool {
+        true
     }
 
     fn stats(&self) -> &Stats {

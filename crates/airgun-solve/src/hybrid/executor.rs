@@ -105,6 +105,28 @@ pub trait Stepper<S: HybridSystem> {
         None
     }
 
+    /// The system refused the state at the end of the last step, from
+    /// `(t, y)` to `t_new` (`what`: its reason), and the method could not
+    /// retry it smaller (it does not check its own states): the error.
+    /// Default: [`SolveError::InvalidState`] with the refused state's
+    /// description.
+    fn refused(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        (t, y): (f64, &[f64]),
+        t_new: f64,
+        what: String,
+    ) -> SolveError {
+        let _ = (t, y);
+        SolveError::InvalidState {
+            t: t_new,
+            steps: self.stats().steps,
+            context: sys.describe(mode, t_new, self.y_new()),
+            what,
+        }
+    }
+
     /// Whether [`Stepper::step`] returns only states the system accepts
     /// ([`HybridSystem::check`], a refused state being a rejected step);
     /// otherwise the executor checks every accepted state. Default false.
@@ -168,13 +190,15 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
             }
         };
         let Some((which, t_root)) = root else {
+            if !stepper.checks_states() {
+                if let Err(what) = sys.check(&mode, t_new, stepper.y_new()) {
+                    return Err(stepper.refused(sys, &mode, (t, &y), t_new, what));
+                }
+            }
             t = t_new;
             stepper.take_y_new(&mut y);
             if executor_tested {
                 std::mem::swap(&mut g_a, &mut g_b);
-            }
-            if !stepper.checks_states() {
-                check_state(sys, &mode, t, &y, stepper.stats().steps)?;
             }
             stepper.accept(sys, &mode, t, &y);
             observe(t, &y, &mode);

@@ -2,12 +2,14 @@
 //! its structure, the solution types, root location and the one event loop
 //! ([`integrate`]) that every method runs in.
 
+mod domain;
 mod executor;
 mod roots;
 mod solution;
 mod structure;
 mod system;
 
+pub use domain::{min_step, underflow_message, MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR};
 pub use executor::{integrate, ChatterGuard, Limits, Stepper};
 pub use roots::{crossing, locate_root};
 pub use solution::{Event, Solution, SolutionOf, Stats, StopReason};

@@ -7,8 +7,10 @@
 //! applied and stepping resumes with the full step. The scheme is first order
 //! in the step, events included.
 
-use crate::error::{require, SolveResult};
-use crate::hybrid::{integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper};
+use crate::error::{require, SolveError, SolveResult};
+use crate::hybrid::{
+    integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
+};
 
 /// Settings of the fixed-step Euler integrator.
 #[derive(Clone, Debug, PartialEq)]
@@ -140,6 +142,44 @@ impl<S: HybridSystem> Stepper<S> for EulerStepper {
             *o = yi + theta * self.h * fi;
         }
         Ok((which, t + theta * self.h))
+    }
+
+    /// The step from `(t, y)` left the system's domain: a fixed-step method
+    /// cannot shrink it, so the error says which step would have stayed in
+    /// (found by halving, [`crate::REFUSED_STEP_FACTOR`] at a time).
+    fn refused(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        (t, y): (f64, &[f64]),
+        _: f64,
+        what: String,
+    ) -> SolveError {
+        let mut h = self.h;
+        let mut fits = None;
+        for _ in 0..60 {
+            h *= REFUSED_STEP_FACTOR;
+            for ((yn, &yi), &fi) in self.y_new.iter_mut().zip(y).zip(&self.f) {
+                *yn = yi + h * fi;
+            }
+            if sys.check(mode, t + h, &self.y_new).is_ok() {
+                fits = Some(h);
+                break;
+            }
+        }
+        let advice = fits.map_or(
+            "no step down to 1e-18 of it stays in the domain".to_string(),
+            |h| format!("a step of {h:.3e} s stays in it here (try --dt {h:.0e} or smaller, or an adaptive integrator)"),
+        );
+        SolveError::Integrator {
+            t,
+            steps: self.stats.steps,
+            what: format!(
+                "explicit Euler's fixed step dt = {:.3e} s leaves the domain ({what}); {advice}",
+                self.h
+            ),
+            context: sys.describe(mode, t, y),
+        }
     }
 
     fn stats(&self) -> &Stats {

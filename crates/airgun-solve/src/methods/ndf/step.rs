@@ -21,11 +21,9 @@ use super::coefficients::{Coefficients, MAX_ORDER};
 use super::kernels::{predict, wrms};
 use super::matrix::{NewtonMatrix, JAC_MAX_AGE};
 use super::NdfSettings;
-use crate::hybrid::{HybridSystem, Stats};
+use crate::hybrid::{min_step, underflow_message, HybridSystem, Stats, REFUSED_STEP_FACTOR};
 
 const NEWTON_MAXITER: usize = 4;
-/// Smallest step as a fraction of the final time.
-const MIN_STEP_OF_SPAN: f64 = 1e-12;
 /// Iterations of the full-Newton rescue.
 const FULL_NEWTON_MAXITER: usize = 8;
 /// Halvings of a Newton increment allowed per corrector solve.
@@ -47,6 +45,9 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
     pub h: f64,
     /// Order and size of the last accepted step.
     pub last: (usize, f64),
+    /// The run's first step, s (with the time, it sets the smallest step;
+    /// NaN until the first start).
+    pub h_first: f64,
     d: Vec<f64>,
     n_equal_steps: usize,
     coef: Coefficients,
@@ -83,6 +84,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             order: 1,
             h: 0.0,
             last: (1, 0.0),
+            h_first: f64::NAN,
             d: vec![0.0; (MAX_ORDER + 3) * n],
             n_equal_steps: 0,
             coef: Coefficients::new(settings.formula),
@@ -149,6 +151,9 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             (0.01 / d1.max(d2)).sqrt()
         };
         self.h = (100.0 * h0).min(h1).min(h_max);
+        if self.h_first.is_nan() {
+            self.h_first = self.h;
+        }
         self.d[..n].copy_from_slice(y);
         for (a, &b) in self.d[n..2 * n].iter_mut().zip(&f0) {
             *a = self.h * b;
@@ -169,7 +174,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     /// passes and the system accepts the new state ([`HybridSystem::check`];
     /// a rejected state halves the step). Returns the new time; the new state
     /// is [`NdfCore::y`]. Fails with a message when the step size falls below
-    /// 10 ulps of `t` or 1e-12 of `t_end`.
+    /// [`crate::min_step`] of `t` and the first step.
     pub fn step(&mut self, mode: &S::Mode, t: f64, t_end: f64) -> Result<f64, String> {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -191,9 +196,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     #[inline(always)]
     fn step_impl(&mut self, mode: &S::Mode, t: f64, t_end: f64) -> Result<f64, String> {
         let n = self.n;
-        // Smallest step: 10 ulps of t, and never below 1e-12 of the span
-        // (a step that small makes no progress a user could wait for).
-        let min_step = (10.0 * t.abs() * f64::EPSILON).max(MIN_STEP_OF_SPAN * t_end.abs());
+        let floor = min_step(t, self.h_first);
         // Why the last attempt was refused (for the underflow message).
         let mut last_rejected: Option<String> = None;
         // Error weights from y_n for the whole step (as CVODE).
@@ -201,9 +204,13 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         self.set_scale(&yn[..n]);
         self.d = yn;
         loop {
-            if self.h < min_step {
-                let why = last_rejected.map_or(String::new(), |w| format!(" after: {w}"));
-                return Err(format!("step size underflow (h = {:.3e} s){why}", self.h));
+            if self.h < floor {
+                return Err(underflow_message(
+                    self.h,
+                    t,
+                    self.h_first,
+                    last_rejected.as_deref(),
+                ));
             }
             let mut t_new = t + self.h;
             if t_new > t_end {
@@ -298,7 +305,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 let factor = if err > 1.0 {
                     MIN_FACTOR.max(self.safety * err.powf(-1.0 / (order as f64 + 1.0)))
                 } else {
-                    0.5
+                    REFUSED_STEP_FACTOR
                 };
                 self.h *= factor;
                 self.change_d(factor);

@@ -27,7 +27,10 @@ mod step;
 
 use self::step::VerletSdirk;
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
-use crate::hybrid::{integrate, locate_root, HybridSystem, Limits, SolutionOf, Stats, Stepper};
+use crate::hybrid::{
+    integrate, locate_root, min_step, underflow_message, HybridSystem, Limits, SolutionOf, Stats,
+    Stepper, REFUSED_STEP_FACTOR,
+};
 
 /// Settings of the partitioned integrator.
 #[derive(Clone, Debug, PartialEq)]
@@ -108,6 +111,8 @@ pub struct PartitionedStepper<'a, S: HybridSystem> {
     h_newton: f64,
     /// Size of the last accepted step, s.
     h_last: f64,
+    /// The run's first step, s (with the time, it sets the smallest step).
+    h_first: f64,
     y_new: Vec<f64>,
 }
 
@@ -134,6 +139,7 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
             h_max,
             h_newton: f64::INFINITY,
             h_last: 0.0,
+            h_first: f64::NAN,
             y_new: vec![0.0; sys.dim()],
         })
     }
@@ -142,29 +148,49 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
 impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
     /// The derivative at `(t, y)`; after an event the Jacobian is stale.
     fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], _: f64) -> SolveResult<()> {
+        if self.h_first.is_nan() {
+            self.h_first = self.h;
+        }
         self.st.jacobian_stale();
         self.st.start_step(mode, t, y);
         Ok(())
     }
 
-    /// Steps rejected by the error test or by Newton shrink and retry.
+    /// Steps rejected by the error test, by Newton or because the system
+    /// refuses their end state shrink and retry.
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
         loop {
             let h_try = self.h.min(t_end - t);
-            let err = match self.st.step(mode, t, y, h_try, &mut self.y_new) {
-                Some(e) if e <= 1.0 => e,
-                other => {
+            let attempt = self.st.step(mode, t, y, h_try, &mut self.y_new);
+            let refused = match attempt {
+                Some(e) if e <= 1.0 => sys.check(mode, t + h_try, &self.y_new).err(),
+                _ => None,
+            };
+            let err = match (attempt, refused) {
+                (Some(e), None) if e <= 1.0 => e,
+                (other, refused) => {
                     self.st.stats.rejected_steps += 1;
-                    let f = other.map_or(0.25, |e| (0.9 / e.sqrt()).clamp(0.1, 0.5));
+                    let f = match (other, &refused) {
+                        (_, Some(_)) => REFUSED_STEP_FACTOR,
+                        (None, None) => 0.25,
+                        (Some(e), None) => (0.9 / e.sqrt()).clamp(0.1, 0.5),
+                    };
+                    let why = match (other, refused) {
+                        (_, Some(what)) => {
+                            format!("the state at t = {:.6e} s was refused: {what}", t + h_try)
+                        }
+                        (None, None) => "Newton did not converge".into(),
+                        (Some(e), None) => format!("the error test failed (error norm {e:.3e})"),
+                    };
                     self.h = h_try * f;
                     if other.is_none() {
                         self.h_newton = self.h;
                     }
-                    if self.h < 1e-12 * t.abs().max(1e-6) {
+                    if self.h < min_step(t, self.h_first) {
                         return Err(SolveError::Integrator {
                             t,
                             steps: self.st.stats.steps,
-                            what: format!("step size underflow (h = {:.3e} s)", self.h),
+                            what: underflow_message(self.h, t, self.h_first, Some(&why)),
                             context: sys.describe(mode, t, y),
                         });
                     }
@@ -223,6 +249,10 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
 
     fn accept(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64]) {
         self.st.start_step(mode, t, y);
+    }
+
+    fn checks_states(&self) -> bool {
+        true
     }
 
     fn stats(&self) -> &Stats {

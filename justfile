@@ -38,3 +38,13 @@ study:
 # The reduced study (about 30 seconds), written to target/study-quick.
 study-quick:
     cargo run --release -p airgun-cli -- study --out target/study-quick --preset quick
+
+# Regenerate validation/CAMPAIGN.md: random valid guns, every integrator, rtol = atol
+# in {1e-2, 1e-3, 1e-5, 1e-7, 1e-9}, 40 and 400 elements (issue 15; GUNS per fast
+# integrator, a tenth for the slow ones).
+campaign GUNS="30":
+    cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --out validation
+
+# The small campaign (a few seconds), written to target/campaign-small.
+campaign-small:
+    cargo run --release -p airgun-cli -- campaign --small --out target/campaign-small

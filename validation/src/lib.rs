@@ -7,6 +7,8 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
+pub mod campaign;
+mod campaign_report;
 pub mod data;
 mod error;
 pub mod joint;
@@ -16,6 +18,7 @@ pub mod reconcile;
 mod reconcile_report;
 mod report;
 
+pub use campaign_report::markdown as campaign_markdown;
 pub use error::{Result, ValidationError};
 pub use plot::write_figures;
 pub use report::markdown;

@@ -45,6 +45,9 @@ enum Command {
     /// Validate against the paper: calibrate, predict Table 2, compare Table 6,
     /// peaks and spring models; write REPORT.md and figures.
     Validate(ValidateArgs),
+    /// Robustness campaign: random valid guns, every integrator, every
+    /// tolerance; write CAMPAIGN.md with the outcome counts.
+    Campaign(CampaignArgs),
 }
 
 #[derive(clap::Args)]
@@ -141,6 +144,20 @@ struct FitArgs {
     /// Print one JSON object instead of the report.
     #[arg(long)]
     json: bool,
+}
+
+#[derive(clap::Args)]
+struct CampaignArgs {
+    /// Directory for CAMPAIGN.md.
+    #[arg(long, default_value = "validation")]
+    out: std::path::PathBuf,
+    /// Guns per integrator for the native NDF, native BDF and diffsol's BDF
+    /// (the others, which take longer a shot, get a tenth).
+    #[arg(long, default_value_t = 1000)]
+    guns: usize,
+    /// The small version CI runs (a few guns; ignores --guns).
+    #[arg(long)]
+    small: bool,
 }
 
 #[derive(clap::Args)]
@@ -258,6 +275,7 @@ fn main() {
             Ok(())
         }
         Command::Validate(args) => validate(args),
+        Command::Campaign(args) => campaign(args),
         Command::Fit(args) => fit::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Init(args) => init(args),
@@ -328,6 +346,42 @@ fn init(a: InitArgs) -> Result<()> {
         "edit them, then: airgun shot --gun {} --pellet {}",
         a.gun.display(),
         a.pellet.display()
+    );
+    Ok(())
+}
+
+fn campaign(a: CampaignArgs) -> Result<()> {
+    use airgun_validation::campaign::{run, Plan};
+    let plan = if a.small {
+        Plan::small()
+    } else {
+        let slow = (a.guns / 10).max(1);
+        Plan {
+            seed: 15,
+            integrators: vec![
+                ("ndf", a.guns),
+                ("native-bdf", a.guns),
+                ("bdf", a.guns),
+                ("partitioned", slow),
+                ("trbdf2", slow),
+                ("esdirk34", slow),
+                ("tsit45", slow),
+            ],
+            tolerances: vec![1e-2, 1e-3, 1e-5, 1e-7, 1e-9],
+            elements: vec![40, 400],
+        }
+    };
+    let c = run(&plan)?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create {}", a.out.display()))?;
+    let path = a.out.join("CAMPAIGN.md");
+    std::fs::write(&path, airgun_validation::campaign_markdown(&c))
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    println!(
+        "{} shots in {:.0} s; summary written to {}",
+        c.trials.len(),
+        c.wall,
+        path.display()
     );
     Ok(())
 }

@@ -64,18 +64,7 @@ fn bad_input_exits_non_zero_with_a_clear_message() {
         (vec!["shot", "--gun", "nope"], "unknown gun preset"),
         (vec!["shot", "--integrator", "euler", "--dt=-1"], "dt = -1"),
         (vec!["shot", "--rtol=-1"], "rtol = -1"),
-        (
-            vec![
-                "shot",
-                "--integrator",
-                "bdf",
-                "--rtol",
-                "1e-4",
-                "--atol",
-                "1e-2",
-            ],
-            "phase: before pellet release",
-        ),
+        // Still a failure (issue 15): the native NDF at 1e-2.
         (
             vec!["shot", "--rtol", "1e-2", "--atol", "1e-2"],
             "step size underflow",

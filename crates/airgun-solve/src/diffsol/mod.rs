@@ -24,6 +24,7 @@ use ::diffsol::{
     FaerSparseLU, FaerSparseMat, LinearSolver, NalgebraLU, NalgebraMat, OdeBuilder,
     OdeSolverMethod, OdeSolverProblem, OdeSolverStopReason, Vector,
 };
+use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// An adaptive integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -288,12 +289,32 @@ where
     /// (the solver restarts at order one from the given state).
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], _: f64) -> SolveResult<f64> {
         loop {
-            let reason = self.solver.step().map_err(|e| SolveError::Integrator {
-                t: self.solver.state().t,
-                steps: self.steps(),
-                what: e.to_string(),
-                context: format!("last accepted state: {}", sys.describe(mode, t, y)),
-            })?;
+            // diffsol 0.19 can panic inside its root finder
+            // (`InterpolationTimeOutsideCurrentStep`, found by the campaign):
+            // an error here, not a crash.
+            let stepped = catch_unwind(AssertUnwindSafe(|| self.solver.step()));
+            let context = || format!("last accepted state: {}", sys.describe(mode, t, y));
+            let reason = match stepped {
+                Ok(r) => r.map_err(|e| SolveError::Integrator {
+                    t: self.solver.state().t,
+                    steps: self.steps(),
+                    what: e.to_string(),
+                    context: context(),
+                })?,
+                Err(panic) => {
+                    let what = panic
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                        .unwrap_or_else(|| "unknown".into());
+                    return Err(SolveError::Integrator {
+                        t,
+                        steps: self.steps(),
+                        what: format!("diffsol panicked: {what}"),
+                        context: context(),
+                    });
+                }
+            };
             self.root = match reason {
                 OdeSolverStopReason::RootFound(t_root, which) => Some((t_root, which)),
                 _ => None,

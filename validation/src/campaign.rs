@@ -1,0 +1,343 @@
+//! The robustness campaign of issue 15: random valid guns over wide ranges,
+//! fired with every integrator at every tolerance, each outcome counted.
+//!
+//! Guns are drawn with a seeded SplitMix64 generator (the same seed, the
+//! same guns) around the RS2 file: chamber bore and stroke, seal cavity and
+//! transfer channel (zero in part of the draws), ports up to the chamber
+//! bore, wire or catalogue springs (catalogue springs up to five times
+//! heavier than the piston), smooth and rifled bores, pellets and darts from
+//! 0.1 to 5 g, heat loss on and off, 40 or 400 elements. A draw the model
+//! refuses (a range error) is drawn again and counted.
+
+use crate::Result;
+use airgun::integrator::{self, Options};
+use airgun::{fire, Integrator, Outcome, Setup, ShotSettings};
+use rayon::prelude::*;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// SplitMix64: a small, fast, seeded generator (enough for drawing guns).
+#[derive(Clone, Debug)]
+pub struct SplitMix(u64);
+
+impl SplitMix {
+    /// A generator with seed `seed`.
+    pub fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform on `[0, 1)`.
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform on `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Log-uniform on `[lo, hi)`.
+    pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        (lo.ln() + (hi.ln() - lo.ln()) * self.unit()).exp()
+    }
+
+    /// `true` with probability `p`.
+    pub fn chance(&mut self, p: f64) -> bool {
+        self.unit() < p
+    }
+}
+
+/// One random gun and pellet.
+#[derive(Clone, Debug)]
+pub struct Draw {
+    /// Index of the draw.
+    pub index: usize,
+    /// The `--set` assignments that make it from the RS2 files.
+    pub sets: Vec<String>,
+    /// The setup.
+    pub setup: Setup,
+}
+
+/// Draw one gun (`index`, `elements`) from `rng`; `None` if the model
+/// refuses it.
+fn draw_one(rng: &mut SplitMix, index: usize, elements: usize) -> Option<Draw> {
+    let mut sets: Vec<String> = Vec::new();
+    let mut num = |k: &str, v: f64| sets.push(format!("{k}={v}"));
+    let bore = rng.uniform(15.0, 40.0);
+    let stroke = rng.uniform(25.0, 120.0);
+    num("chamber.diameter_mm", bore);
+    num("chamber.stroke_mm", stroke);
+    let cavity = if rng.chance(0.3) {
+        0.0
+    } else {
+        rng.uniform(0.0, 1.0)
+    };
+    num("chamber.seal_cavity_depth_mm", cavity);
+    num("chamber.port_diameter_mm", rng.uniform(1.0, bore));
+    let channel = if rng.chance(0.3) {
+        0.0
+    } else {
+        rng.uniform(0.0, 40.0)
+    };
+    num("chamber.port_length_mm", channel);
+    let heat = if rng.chance(0.5) {
+        0.0
+    } else {
+        rng.uniform(0.0, 500.0)
+    };
+    num("chamber.heat_transfer_w_m2k", heat);
+    let piston = rng.log_uniform(0.05, 1.0);
+    num("piston.mass_kg", piston);
+    num("piston.seal_friction_kgf", rng.uniform(0.0, 5.0));
+    let precompression = rng.uniform(5.0, 80.0);
+    num("spring.precompression_mm", precompression);
+    let catalogue = rng.chance(0.5);
+    if catalogue {
+        let free = stroke + precompression + rng.uniform(50.0, 200.0);
+        num("spring.free_length_mm", free);
+        num("spring.rate_n_per_m", rng.log_uniform(500.0, 20_000.0));
+        num("spring.mass_kg", piston * rng.uniform(0.02, 5.0));
+    } else {
+        let coils = rng.uniform(20.0, 60.0).round();
+        let wire = rng.uniform(1.5, 4.0);
+        num("spring.total_coils", coils);
+        num("spring.wire_diameter_mm", wire);
+        num(
+            "spring.outside_diameter_mm",
+            rng.uniform(4.0 * wire, 0.95 * bore).max(4.0 * wire),
+        );
+        let free = coils * wire + stroke + precompression + rng.uniform(5.0, 60.0);
+        num("spring.free_length_mm", free);
+    }
+    let barrel_bore = [4.5, 5.5, 6.35][(rng.unit() * 3.0) as usize % 3];
+    num("barrel.bore_mm", barrel_bore);
+    num("barrel.length_m", rng.uniform(0.1, 0.6));
+    num("barrel.breech_gap_mm", rng.uniform(0.1, 2.0));
+    let mass_g = rng.log_uniform(0.1, 5.0);
+    num("pellet.mass_g", mass_g);
+    let radius = 0.5e-3 * barrel_bore;
+    num(
+        "pellet.moment_of_inertia_kg_m2",
+        0.4 * mass_g * 1e-3 * radius * radius,
+    );
+    num("pellet.breaking_force_kgf", rng.uniform(0.05, 5.0));
+    num("pellet.elastic_friction_kgf", rng.uniform(0.0, 1.0));
+    num("pellet.skirt_depth_mm", rng.uniform(0.0, 3.0));
+    num("pellet.skirt_friction", rng.uniform(0.0, 0.3));
+    let smooth = rng.chance(0.4);
+    let twist = rng.uniform(0.2, 1.0);
+    let mut setup = Setup::benchmark();
+    if catalogue {
+        for k in [
+            "spring.total_coils",
+            "spring.outside_diameter_mm",
+            "spring.wire_diameter_mm",
+            "spring.shear_modulus_gpa",
+            "spring.density_kg_m3",
+        ] {
+            sets.push(format!("{k}=none"));
+        }
+    }
+    if smooth {
+        sets.push("barrel.twist_m_per_turn=none".into());
+    } else {
+        sets.push(format!("barrel.twist_m_per_turn={twist}"));
+    }
+    sets.push(format!("model.elements={elements}"));
+    for s in &sets {
+        setup.set(s).ok()?;
+    }
+    setup.model().ok()?;
+    Some(Draw { index, sets, setup })
+}
+
+/// `count` valid guns at `elements` elements from seed `seed`, with the
+/// number of draws the model refused.
+pub fn draw(seed: u64, count: usize, elements: usize) -> (Vec<Draw>, usize) {
+    let mut rng = SplitMix::new(seed);
+    let mut guns = Vec::with_capacity(count);
+    let mut refused = 0;
+    while guns.len() < count {
+        match draw_one(&mut rng, guns.len(), elements) {
+            Some(d) => guns.push(d),
+            None => refused += 1,
+        }
+    }
+    (guns, refused)
+}
+
+/// How one shot ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Class {
+    /// The pellet left the muzzle.
+    Exit,
+    /// The pellet stopped in the barrel.
+    Stopped,
+    /// The pellet never moved.
+    NeverStarted,
+    /// The time limit came first.
+    TimeLimit,
+    /// The integrator (or the model) returned an error.
+    Failure(String),
+    /// The shot panicked.
+    Panic,
+    /// A non-finite muzzle velocity or closure.
+    NonFinite,
+}
+
+/// One shot of the campaign.
+#[derive(Clone, Debug)]
+pub struct Trial {
+    /// The draw.
+    pub gun: usize,
+    /// Integrator name (the catalogue's).
+    pub integrator: &'static str,
+    /// rtol = atol (Euler: the step, s).
+    pub tol: f64,
+    /// Outcome.
+    pub class: Class,
+    /// Muzzle velocity, m/s (NaN unless it exited).
+    pub velocity: f64,
+    /// Closure over the initial energy.
+    pub closure: f64,
+    /// Wall time of the shot, s.
+    pub wall: f64,
+}
+
+/// Fire `setup` with `integrator`.
+fn trial(d: &Draw, name: &'static str, integrator: Integrator, tol: f64) -> Trial {
+    let settings = ShotSettings {
+        integrator,
+        ..ShotSettings::default()
+    };
+    let start = std::time::Instant::now();
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        let model = d.setup.model()?;
+        fire(&model, &settings)
+    }));
+    let (class, velocity, closure) = match result {
+        Err(_) => (Class::Panic, f64::NAN, f64::NAN),
+        Ok(Err(e)) => (Class::Failure(e.to_string()), f64::NAN, f64::NAN),
+        Ok(Ok(s)) => {
+            let e0 = s.energy.start_total;
+            let closure = s.energy.closure / e0;
+            if !(s.muzzle_velocity.is_finite() && closure.is_finite()) {
+                (Class::NonFinite, f64::NAN, f64::NAN)
+            } else {
+                let class = match s.outcome {
+                    Outcome::MuzzleExit => Class::Exit,
+                    Outcome::PelletStopped => Class::Stopped,
+                    Outcome::PelletNeverStarted => Class::NeverStarted,
+                    Outcome::TimeLimit => Class::TimeLimit,
+                };
+                let v = if class == Class::Exit {
+                    s.muzzle_velocity
+                } else {
+                    f64::NAN
+                };
+                (class, v, closure)
+            }
+        }
+    };
+    Trial {
+        gun: d.index,
+        integrator: name,
+        tol,
+        class,
+        velocity,
+        closure,
+        wall: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// What the campaign fires.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Seed of the draws.
+    pub seed: u64,
+    /// Guns per element count, per integrator: `(catalogue name, guns)`.
+    pub integrators: Vec<(&'static str, usize)>,
+    /// Tolerances (rtol = atol).
+    pub tolerances: Vec<f64>,
+    /// Element counts.
+    pub elements: Vec<usize>,
+}
+
+impl Plan {
+    /// A small version (`airgun campaign --small`, about half a minute): a
+    /// few guns, the native NDF and diffsol's BDF.
+    pub fn small() -> Self {
+        Self {
+            seed: 15,
+            integrators: vec![("ndf", 8), ("bdf", 4)],
+            tolerances: vec![1e-3, 1e-5, 1e-7],
+            elements: vec![40],
+        }
+    }
+}
+
+/// The campaign's results: every trial, with the reference velocity of each
+/// gun (native NDF at 1e-10, `NaN` where it did not exit).
+#[derive(Clone, Debug)]
+pub struct Campaign {
+    /// The plan.
+    pub plan: Plan,
+    /// Draws the model refused, per element count.
+    pub refused: Vec<(usize, usize)>,
+    /// Per element count: the reference muzzle velocity of each gun.
+    pub references: Vec<(usize, Vec<f64>)>,
+    /// Every shot, with its element count.
+    pub trials: Vec<(usize, Trial)>,
+    /// Wall time, s.
+    pub wall: f64,
+}
+
+/// Run `plan`.
+pub fn run(plan: &Plan) -> Result<Campaign> {
+    let start = std::time::Instant::now();
+    let most = plan.integrators.iter().map(|p| p.1).max().unwrap_or(0);
+    let mut refused = Vec::new();
+    let mut references = Vec::new();
+    let mut trials = Vec::new();
+    for &n in &plan.elements {
+        let (guns, r) = draw(plan.seed ^ n as u64, most, n);
+        refused.push((n, r));
+        let reference: Vec<f64> = guns
+            .par_iter()
+            .map(|d| trial(d, "ndf", Integrator::ndf(1e-10), 1e-10).velocity)
+            .collect();
+        references.push((n, reference));
+        let jobs: Vec<(&Draw, &'static str, f64)> = plan
+            .integrators
+            .iter()
+            .flat_map(|&(name, count)| {
+                let guns = &guns[..count];
+                plan.tolerances
+                    .iter()
+                    .flat_map(move |&tol| guns.iter().map(move |d| (d, name, tol)))
+            })
+            .collect();
+        let done: Vec<Trial> = jobs
+            .par_iter()
+            .map(|&(d, name, tol)| {
+                let entry = integrator::entry(name).expect("a catalogue name");
+                trial(d, name, (entry.build)(&Options::at(tol)), tol)
+            })
+            .collect();
+        trials.extend(done.into_iter().map(|t| (n, t)));
+    }
+    Ok(Campaign {
+        plan: plan.clone(),
+        refused,
+        references,
+        trials,
+        wall: start.elapsed().as_secs_f64(),
+    })
+}

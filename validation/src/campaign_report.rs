@@ -1,21 +1,14 @@
 //! The campaign's summary table and failure classes, as Markdown.
 
 use crate::campaign::{Campaign, Class};
+use crate::median;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// The median of the finite values.
+fn finite_median(mut v: Vec<f64>) -> f64 {
     v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    }
+    median(&mut v)
 }
 
 /// The failure class of a message: its text up to the first number.
@@ -109,8 +102,8 @@ pub fn markdown(c: &Campaign) -> String {
             count[4],
             count[5],
             count[6],
-            median(errors),
-            median(closures)
+            finite_median(errors),
+            finite_median(closures)
         );
     }
     let mut slow: Vec<&(usize, crate::campaign::Trial)> = c.trials.iter().collect();

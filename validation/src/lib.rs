@@ -377,3 +377,17 @@ pub fn run() -> Result<Validation> {
         reconciliation: reconcile::reconcile()?,
     })
 }
+
+/// Median (NaN for an empty slice; sorts `v`).
+pub fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}

@@ -6,6 +6,7 @@ use crate::Result;
 use airgun::integrator::{self, Options};
 use airgun::solve::LinearSolverKind;
 use airgun::{fire, Integrator, Setup, Shot, ShotSettings};
+pub use airgun_validation::median;
 
 /// An integrator of the study: a catalogue entry
 /// ([`airgun::integrator::CATALOGUE`]) with a linear solver, built from a
@@ -171,20 +172,6 @@ pub fn measure(
         repeats: times.len(),
         shot: first,
     })
-}
-
-/// Median (NaN for an empty slice).
-pub fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    }
 }
 
 /// Least-squares fit `log y = c + p log x` over the points with `y > 0`:

@@ -213,6 +213,7 @@ where
 {
     fn new(problem: &'a OdeSolverProblem<HybridEqn<'a, S, M>>, solver: Solver) -> Self {
         let n = problem.eqn.sys.dim();
+        let h_first = solver.state().h;
         Self {
             problem,
             solver,
@@ -222,7 +223,7 @@ where
             root: None,
             g_a: Vec::new(),
             refusals: 0,
-            h_first: f64::NAN,
+            h_first,
             stats: Stats::default(),
         }
     }
@@ -268,7 +269,6 @@ where
     ) -> SolveResult<()> {
         if !self.started {
             self.started = true;
-            self.h_first = self.solver.state().h;
             let steps = self.steps();
             return self
                 .solver

@@ -11,7 +11,7 @@ mod system;
 
 pub use domain::{min_step, underflow_message, MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR};
 pub use executor::{integrate, ChatterGuard, Limits, Stepper};
-pub use roots::{crossing, locate_root};
+pub use roots::{crossing, first_crossing, locate_root};
 pub use solution::{Event, Solution, SolutionOf, Stats, StopReason};
 pub use structure::{NonStiffBlock, Partition};
 pub use system::{HybridSystem, Jump};

@@ -7,6 +7,23 @@ pub fn crossing(g_a: &[f64], g_b: &[f64]) -> bool {
     (0..g_a.len()).any(|i| g_a[i] > 0.0 && g_b[i] <= 0.0)
 }
 
+/// The root that crosses first between `g_a` and `g_b` if each varied
+/// linearly: the crossing (positive to zero or below) with the smallest
+/// fraction `g_a / (g_a - g_b)` of the way (the first such root on a tie),
+/// with that fraction. `None` without a crossing.
+pub fn first_crossing(g_a: &[f64], g_b: &[f64]) -> Option<(usize, f64)> {
+    let mut first: Option<(usize, f64)> = None;
+    for (i, (&a, &b)) in g_a.iter().zip(g_b).enumerate() {
+        if a > 0.0 && b <= 0.0 {
+            let theta = a / (a - b);
+            if first.is_none_or(|(_, th)| theta < th) {
+                first = Some((i, theta));
+            }
+        }
+    }
+    first
+}
+
 /// The first root crossing from positive to non-positive on `(lo, hi]`, by
 /// Illinois iteration (regula falsi with the stale end's value halved) on
 /// the root functions `eval(s, g)` of the parameter `s` (a time or a step
@@ -24,15 +41,7 @@ pub fn locate_root<E>(
     mut eval: impl FnMut(f64, &mut [f64]) -> Result<(), E>,
 ) -> Result<(usize, f64), E> {
     let nr = g_lo.len();
-    let first = |ga: &[f64], gb: &[f64]| {
-        (0..nr)
-            .filter(|&i| ga[i] > 0.0 && gb[i] <= 0.0)
-            .min_by(|&a, &b| {
-                let fa = ga[a] / (ga[a] - gb[a]);
-                let fb = ga[b] / (ga[b] - gb[b]);
-                fa.total_cmp(&fb)
-            })
-    };
+    let first = |ga: &[f64], gb: &[f64]| first_crossing(ga, gb).map(|c| c.0);
     let mut which = first(g_lo, g_hi).expect("a crossing exists");
     let (mut lo, mut hi) = (lo, hi);
     let mut ga = g_lo.to_vec();
@@ -71,4 +80,22 @@ pub fn locate_root<E>(
         }
     }
     Ok((which, hi))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_crossing;
+
+    #[test]
+    fn the_first_crossing_is_the_smallest_linear_fraction_first_on_ties() {
+        // Fractions 1/2 (root 0), 2/3 (root 1), none (root 2, stays positive).
+        assert_eq!(
+            first_crossing(&[1.0, 2.0, 1.0], &[-1.0, -1.0, 0.5]),
+            Some((0, 0.5))
+        );
+        // Equal fractions: the lower index.
+        assert_eq!(first_crossing(&[1.0, 2.0], &[-1.0, -2.0]), Some((0, 0.5)));
+        // From below or staying put is no crossing.
+        assert_eq!(first_crossing(&[-1.0, 0.0], &[-2.0, -1.0]), None);
+    }
 }

@@ -9,7 +9,8 @@
 
 use crate::error::{require, SolveError, SolveResult};
 use crate::hybrid::{
-    integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
+    first_crossing, integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper,
+    REFUSED_STEP_FACTOR,
 };
 
 /// Settings of the fixed-step Euler integrator.
@@ -128,16 +129,7 @@ impl<S: HybridSystem> Stepper<S> for EulerStepper {
         g_b: &[f64],
         out: &mut [f64],
     ) -> SolveResult<(usize, f64)> {
-        let mut first: Option<(usize, f64)> = None;
-        for (i, (&a, &b)) in g_a.iter().zip(g_b).enumerate() {
-            if a > 0.0 && b <= 0.0 {
-                let theta = a / (a - b);
-                if first.is_none_or(|(_, th)| theta < th) {
-                    first = Some((i, theta));
-                }
-            }
-        }
-        let (which, theta) = first.expect("the executor found a crossing");
+        let (which, theta) = first_crossing(g_a, g_b).expect("the executor found a crossing");
         for ((o, &yi), &fi) in out.iter_mut().zip(y).zip(&self.f) {
             *o = yi + theta * self.h * fi;
         }

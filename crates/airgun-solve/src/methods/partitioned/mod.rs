@@ -133,13 +133,14 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
             part.max_step > 0.0,
         )?;
         let h_max = part.max_step * settings.stability_safety;
+        let h = settings.h0.min(h_max);
         Ok(Self {
             st: VerletSdirk::new(sys, &part, settings),
-            h: settings.h0.min(h_max),
+            h,
             h_max,
             h_newton: f64::INFINITY,
             h_last: 0.0,
-            h_first: f64::NAN,
+            h_first: h,
             y_new: vec![0.0; sys.dim()],
         })
     }
@@ -148,9 +149,6 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
 impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
     /// The derivative at `(t, y)`; after an event the Jacobian is stale.
     fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], _: f64) -> SolveResult<()> {
-        if self.h_first.is_nan() {
-            self.h_first = self.h;
-        }
         self.st.jacobian_stale();
         self.st.start_step(mode, t, y);
         Ok(())

@@ -3,7 +3,8 @@
 //!
 //! Guns are drawn with a seeded SplitMix64 generator (the same seed, the
 //! same guns) around the RS2 file: chamber bore and stroke, seal cavity and
-//! transfer channel (zero in part of the draws), ports up to the chamber
+//! transfer channel (zero in part of the draws; both zero, a chamber with no
+//! clearance, the model refuses: `MODEL.md` choice 14), ports up to the chamber
 //! bore, wire or catalogue springs (catalogue springs up to five times
 //! heavier than the piston), smooth and rifled bores, pellets and darts from
 //! 0.1 to 5 g, heat loss on and off, 40 or 400 elements. A draw the model
@@ -14,6 +15,9 @@ use airgun::integrator::{self, Options};
 use airgun::{fire, Integrator, Outcome, Setup, ShotSettings};
 use rayon::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// The campaign's seed (`just campaign`, `airgun campaign --show`).
+pub const SEED: u64 = 15;
 
 /// SplitMix64: a small, fast, seeded generator (enough for drawing guns).
 #[derive(Clone, Debug)]
@@ -275,7 +279,7 @@ impl Plan {
     /// few guns, the native NDF and diffsol's BDF.
     pub fn small() -> Self {
         Self {
-            seed: 15,
+            seed: SEED,
             integrators: vec![("ndf", 8), ("bdf", 4)],
             tolerances: vec![1e-3, 1e-5, 1e-7],
             elements: vec![40],

@@ -158,6 +158,18 @@ struct CampaignArgs {
     /// The small version CI runs (a few guns; ignores --guns).
     #[arg(long)]
     small: bool,
+    /// Print the `--set` arguments of gun GUN (as numbered in the campaign's
+    /// failure list) at --elements elements, to replay it with `airgun shot`,
+    /// and fire nothing.
+    #[arg(long, value_name = "GUN")]
+    show: Option<usize>,
+    /// Element count of the gun --show prints (40 or 400 in the campaign).
+    #[arg(long, default_value_t = 40)]
+    elements: usize,
+    /// Fire only these integrators (catalogue names, comma-separated; the
+    /// summary then covers only them).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
 }
 
 #[derive(clap::Args)]
@@ -351,13 +363,23 @@ fn init(a: InitArgs) -> Result<()> {
 }
 
 fn campaign(a: CampaignArgs) -> Result<()> {
-    use airgun_validation::campaign::{run, Plan};
+    use airgun_validation::campaign::{draw, run, Plan, SEED};
+    if let Some(gun) = a.show {
+        let (guns, _) = draw(SEED ^ a.elements as u64, gun + 1, a.elements);
+        let sets: Vec<String> = guns[gun]
+            .sets
+            .iter()
+            .map(|s| format!("--set {s}"))
+            .collect();
+        println!("{}", sets.join(" "));
+        return Ok(());
+    }
     let plan = if a.small {
         Plan::small()
     } else {
         let slow = (a.guns / 10).max(1);
         Plan {
-            seed: 15,
+            seed: SEED,
             integrators: vec![
                 ("ndf", a.guns),
                 ("native-bdf", a.guns),
@@ -371,6 +393,16 @@ fn campaign(a: CampaignArgs) -> Result<()> {
             elements: vec![40, 400],
         }
     };
+    let mut plan = plan;
+    if !a.only.is_empty() {
+        for name in &a.only {
+            if airgun::integrator::entry(name).is_none() {
+                anyhow::bail!("--only: no integrator named '{name}'");
+            }
+        }
+        plan.integrators
+            .retain(|(name, _)| a.only.iter().any(|o| o == name));
+    }
     let c = run(&plan)?;
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
@@ -478,6 +510,68 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
     Ok((setup, settings))
 }
 
+/// What would make a failed shot fire, tried before it is advised: the same
+/// integrator at the default tolerances (if looser), the default integrator
+/// (native NDF) at the default tolerances, and the partitioned scheme.
+fn advice(model: &airgun::model::Model, failed: &ShotSettings) -> String {
+    let (rtol, atol) = (airgun::DEFAULT_RTOL, airgun::DEFAULT_ATOL);
+    let fires = |integrator: Integrator| {
+        let s = ShotSettings {
+            integrator,
+            ..failed.clone()
+        };
+        fire(model, &s).ok()
+    };
+    let said = |shot: &airgun::Shot| match shot.outcome {
+        airgun::Outcome::MuzzleExit => format!("muzzle velocity {:.2} m/s", shot.muzzle_velocity),
+        _ => "the shot completes".to_string(),
+    };
+    match &failed.integrator {
+        Integrator::Euler { dt } => {
+            for smaller in [dt / 10.0, airgun::DEFAULT_EULER_DT] {
+                // Three significant digits, trailing zeros dropped.
+                let short = format!("{smaller:.2e}")
+                    .replace(".00e", "e")
+                    .replace("0e", "e");
+                if smaller < *dt {
+                    if let Some(shot) = fires(Integrator::Euler { dt: smaller }) {
+                        return format!("with --dt {short} it fires: {}", said(&shot));
+                    }
+                }
+            }
+        }
+        other => {
+            if let Some((r, a)) = other.tolerances() {
+                if r > rtol || a > atol {
+                    if let Some(shot) = fires(other.with_tolerances(rtol, atol)) {
+                        return format!(
+                            "at the default tolerances --rtol {rtol:e} --atol {atol:e} it fires: {}",
+                            said(&shot)
+                        );
+                    }
+                }
+            }
+        }
+    }
+    for (flag, integrator) in [
+        ("--integrator ndf", Integrator::ndf(rtol)),
+        ("--integrator partitioned", Integrator::partitioned(rtol)),
+    ] {
+        if integrator.describe() == failed.integrator.describe() {
+            continue;
+        }
+        if let Some(shot) = fires(integrator) {
+            return format!(
+                "with {flag} at --rtol {rtol:e} --atol {atol:e} it fires: {}",
+                said(&shot)
+            );
+        }
+    }
+    "neither tighter tolerances nor the native NDF or the partitioned scheme fire this gun; \
+     please report it with its input files"
+        .to_string()
+}
+
 fn shot(a: ShotArgs) -> Result<()> {
     if a.trace.is_some() && !(a.trace_interval.is_finite() && a.trace_interval > 0.0) {
         anyhow::bail!(
@@ -487,20 +581,16 @@ fn shot(a: ShotArgs) -> Result<()> {
     }
     let (setup, settings) = build(&a.common, a.trace.as_ref().map(|_| a.trace_interval))?;
     let model = setup.model()?;
-    let shot = fire(&model, &settings).with_context(|| match settings.integrator {
-        Integrator::Euler { dt } => format!(
-            "the shot failed (explicit Euler is only stable for small steps; \
-             dt = {dt:e} s may be too large, the default is {:e} s)",
-            airgun::DEFAULT_EULER_DT
-        ),
-        ref other => format!(
-            "the shot failed with {} (try tighter tolerances, e.g. the defaults --rtol {:e} \
-             --atol {:e}, or another --integrator)",
-            other.describe(),
-            airgun::DEFAULT_RTOL,
-            airgun::DEFAULT_ATOL
-        ),
-    })?;
+    let shot = match fire(&model, &settings) {
+        Ok(shot) => shot,
+        Err(e) => {
+            let advice = advice(&model, &settings);
+            return Err(anyhow::Error::new(e).context(format!(
+                "the shot failed with {} ({advice})",
+                settings.integrator.describe()
+            )));
+        }
+    };
     if let Some(path) = &a.trace {
         let text = if path.extension().is_some_and(|e| e == "json") {
             airgun::trace_json(&model, &shot.trace, a.trace_state)

@@ -64,11 +64,6 @@ fn bad_input_exits_non_zero_with_a_clear_message() {
         (vec!["shot", "--gun", "nope"], "unknown gun preset"),
         (vec!["shot", "--integrator", "euler", "--dt=-1"], "dt = -1"),
         (vec!["shot", "--rtol=-1"], "rtol = -1"),
-        // Still a failure (issue 15): the native NDF at 1e-2.
-        (
-            vec!["shot", "--rtol", "1e-2", "--atol", "1e-2"],
-            "step size underflow",
-        ),
         (vec!["sweep"], "nothing to sweep"),
         (
             vec!["sweep", "--range", "chamber.port_diameter_mm=1:2"],
@@ -76,7 +71,7 @@ fn bad_input_exits_non_zero_with_a_clear_message() {
         ),
         (
             vec!["shot", "--integrator", "euler", "--dt", "1e-5"],
-            "dt = 1e-5 s may be too large",
+            "(with --dt 1e-6 it fires: muzzle velocity",
         ),
         (vec!["shot", "--elements", "0"], "model.elements = 0"),
         (

@@ -172,9 +172,9 @@ impl MeasuredShot {
 
 /// Read a measurement file.
 pub fn read(path: &Path) -> Result<Vec<MeasuredShot>> {
-    let text = std::fs::read_to_string(path).map_err(|source| FitError::Io {
+    let text = std::fs::read_to_string(path).map_err(|cause| FitError::Io {
         path: path.display().to_string(),
-        source,
+        cause,
     })?;
     let mut rows = parse(&path.display().to_string(), &text)?;
     let dir = path.parent().map(Path::to_path_buf);

@@ -6,12 +6,13 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum FitError {
     /// The data file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}: {cause}")]
     Io {
         /// The path.
         path: String,
-        /// The operating system's error.
-        source: std::io::Error,
+        /// The operating system's error (in the message, not a `source()`:
+        /// printing the error chain would state it twice).
+        cause: std::io::Error,
     },
     /// The header of the data file is unusable.
     #[error("{path}: header: {message}")]
@@ -48,12 +49,12 @@ pub enum FitError {
         message: String,
     },
     /// A shot needed by the fit failed.
-    #[error("{origin}: {source}")]
+    #[error("{origin}: {cause}")]
     Shot {
         /// Which row and parameter values.
         origin: String,
-        /// The cause.
-        source: airgun::Error,
+        /// The cause (in the message, not a `source()`, as for `Io`).
+        cause: airgun::Error,
     },
 }
 

@@ -135,7 +135,7 @@ impl Problem {
         let all: Vec<usize> = (0..problem.rows.len()).collect();
         for (i, v) in all.iter().zip(problem.velocities(&x0, &all)) {
             v.map_err(|e| match e {
-                FitError::Shot { source, .. } => {
+                FitError::Shot { cause: source, .. } => {
                     let r = &problem.rows[*i];
                     let column = if matches!(source, airgun::Error::Solve(_)) {
                         "row"
@@ -179,14 +179,14 @@ impl Problem {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        let shot_err = |source| FitError::Shot {
+        let shot_err = |cause| FitError::Shot {
             origin: format!(
                 "line {} ({}) at {}",
                 self.rows[i].line,
                 self.rows[i].name(),
                 name(x)
             ),
-            source,
+            cause,
         };
         for (j, (p, v)) in self.parameters.iter().zip(x).enumerate() {
             if self.applies(i, j) {

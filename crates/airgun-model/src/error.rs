@@ -20,6 +20,24 @@ pub enum ModelError {
     /// Parameters that are individually valid but inconsistent with each other.
     #[error("inconsistent parameters: {0}")]
     Inconsistent(String),
+    /// The chamber keeps (almost) no gas volume at the end of the stroke
+    /// (`MODEL.md`, reference choice 14).
+    #[error(
+        "the chamber keeps {volume:e} m^3 of gas volume at the end of the stroke \
+         (seal cavity plus transfer channel), below {ratio:e} of its swept volume {swept:e} m^3: \
+         as the volume goes to zero the gas state is undefined; set \
+         chamber.seal_cavity_depth >= {min_depth:e} m"
+    )]
+    NoClearance {
+        /// Gas volume left at the end of the stroke, m^3.
+        volume: f64,
+        /// Swept volume `A_p L`, m^3.
+        swept: f64,
+        /// The smallest accepted ratio of the two.
+        ratio: f64,
+        /// The smallest seal-cavity depth that gives it, m.
+        min_depth: f64,
+    },
     /// A state that the physics cannot represent (negative gas mass, NaN, ...).
     #[error("invalid state at t = {t:.6e} s: {what}")]
     InvalidState {

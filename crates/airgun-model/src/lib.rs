@@ -18,7 +18,7 @@ pub use error::{describe, Bound, ModelError, Result};
 pub use events::{root, Dir, EventKind, Mode, PelletMode, PistonMode, Transition};
 pub use layout::{Layout, Lumped, Quad, NLUMPED, NQUAD};
 pub use ledger::{Ledger, LedgerGroup, LedgerRow};
-pub use model::Model;
+pub use model::{Model, MIN_CLEARANCE_RATIO};
 pub use params::{
     Air, Barrel, Chamber, ChannelApprox, DeadSpace, Gun, Options, Pellet, Piston, SkirtPressure,
     SpringModel, MAX_ELEMENTS,

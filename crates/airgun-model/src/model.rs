@@ -1,10 +1,17 @@
 //! The model: validated parameters turned into the constants of the equations.
 
-use crate::error::Result;
+use crate::error::{ModelError, Result};
 use crate::layout::{Layout, Lumped, Quad};
 use crate::params::{Air, ChannelApprox, Gun, Options, Pellet, SkirtPressure, SpringModel};
 use crate::port::PortLaw;
 use std::f64::consts::PI;
+
+/// The smallest gas volume the chamber may keep at the end of the stroke,
+/// as a fraction of its swept volume (a compression ratio of 10^4; springers
+/// have 20 to a few hundred). `MODEL.md`, reference choice 14: below it the
+/// gas state is undefined as the piston arrives, and the robustness campaign
+/// (`validation/CAMPAIGN.md`) found shots that no integrator finishes.
+pub const MIN_CLEARANCE_RATIO: f64 = 1e-4;
 
 /// Tavella's spring-piston airgun model for one gun, pellet and set of options.
 ///
@@ -116,6 +123,22 @@ impl Model {
         };
         let nf = n as f64;
         let ch = &gun.chamber;
+        let v_ch = if options.channel == ChannelApprox::Neglected {
+            0.0
+        } else {
+            ch.channel_volume()
+        };
+        // MODEL.md choice 14: a chamber with (almost) no clearance is refused.
+        let swept = ch.area() * ch.stroke;
+        let clearance = ch.area() * ch.seal_cavity_depth + v_ch;
+        if clearance < MIN_CLEARANCE_RATIO * swept {
+            return Err(ModelError::NoClearance {
+                volume: clearance,
+                swept,
+                ratio: MIN_CLEARANCE_RATIO,
+                min_depth: (MIN_CLEARANCE_RATIO * swept - v_ch) / ch.area(),
+            });
+        }
         let br = &gun.barrel;
         let tr = br.twist_rate;
         let i_b = pellet.inertia;
@@ -137,11 +160,7 @@ impl Model {
             a_p: ch.area(),
             stroke: ch.stroke,
             delta: ch.seal_cavity_depth,
-            v_ch: if options.channel == ChannelApprox::Neglected {
-                0.0
-            } else {
-                ch.channel_volume()
-            },
+            v_ch,
             d_p: ch.diameter,
             mu_h: ch.heat_transfer,
             port: PortLaw::new(

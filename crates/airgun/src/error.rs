@@ -8,12 +8,13 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum Error {
     /// A file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}: {cause}")]
     Io {
         /// The path.
         path: String,
-        /// The cause.
-        source: std::io::Error,
+        /// The operating system's error (in the message, not a `source()`:
+        /// printing the error chain would state it twice).
+        cause: std::io::Error,
     },
     /// Malformed TOML or unknown or mistyped keys.
     #[error("{origin}: {message}")]

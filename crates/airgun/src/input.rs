@@ -5,6 +5,7 @@
 
 use crate::error::{Error, Result};
 use crate::keys::{by_field, Key, Kind, Values};
+use crate::units::MM;
 use airgun_model::{
     describe, Air, Barrel, Chamber, ChannelApprox, DeadSpace, Gun, ModelError, Options, Pellet,
     Piston, SkirtPressure, Spring, SpringModel, SpringSpec,
@@ -44,6 +45,39 @@ pub fn localise(err: ModelError, gun_origin: &str, pellet_origin: &str) -> Error
                     lo,
                     hi,
                 }),
+            }
+        }
+        ModelError::NoClearance {
+            volume,
+            swept,
+            ratio,
+            min_depth,
+        } => {
+            // Rounded up to two significant digits, so that the value named
+            // is accepted.
+            let mm = min_depth / MM;
+            let digits = 1 - mm.log10().floor() as i32;
+            let step = 10f64.powi(-digits);
+            let mm = format!("{:.*}", digits.max(0) as usize, (mm / step).ceil() * step);
+            let left = volume / 1e-9;
+            let left = if left == 0.0 {
+                "0".to_string()
+            } else if left >= 1e-3 {
+                format!("{left:.3}")
+            } else {
+                format!("{left:.1e}")
+            };
+            Error::Invalid {
+                origin: gun_origin.into(),
+                message: format!(
+                    "the chamber keeps {left} mm^3 of gas volume at the end of the stroke (seal \
+                     cavity plus transfer channel), below {ratio:e} of its swept volume {:.0} mm^3: \
+                     with no clearance the remaining gas has no volume to be in as the piston \
+                     arrives, and the model's gas state is undefined (MODEL.md, reference choice \
+                     14); set chamber.seal_cavity_depth_mm >= {mm} (or a longer \
+                     chamber.port_length_mm)",
+                    swept / 1e-9,
+                ),
             }
         }
         ModelError::Inconsistent(m) => Error::Invalid {

@@ -103,6 +103,38 @@ impl Integrator {
         }
     }
 
+    /// The same method at tolerances `rtol` and `atol` (explicit Euler,
+    /// which has none, unchanged).
+    pub fn with_tolerances(&self, rtol: f64, atol: f64) -> Self {
+        let mut out = self.clone();
+        match &mut out {
+            Self::Euler { .. } => {}
+            Self::Adaptive {
+                rtol: r, atol: a, ..
+            }
+            | Self::Ndf {
+                rtol: r, atol: a, ..
+            }
+            | Self::Partitioned {
+                rtol: r, atol: a, ..
+            } => {
+                *r = rtol;
+                *a = atol;
+            }
+        }
+        out
+    }
+
+    /// The tolerances `(rtol, atol)`, `None` for explicit Euler.
+    pub fn tolerances(&self) -> Option<(f64, f64)> {
+        match *self {
+            Self::Euler { .. } => None,
+            Self::Adaptive { rtol, atol, .. }
+            | Self::Ndf { rtol, atol, .. }
+            | Self::Partitioned { rtol, atol, .. } => Some((rtol, atol)),
+        }
+    }
+
     /// A short human-readable description.
     pub fn describe(&self) -> String {
         match self {

@@ -56,6 +56,22 @@ pub struct Key {
     pub kind: Kind,
     /// Its default.
     pub default: DefaultValue,
+    /// The plausible range of a number key in its input unit, inclusive:
+    /// generous bounds (from toy guns to magnums, with room beyond) outside
+    /// of which a value is refused as a typo or a unit slip (a 1e300 kg
+    /// piston). Values at or below zero are left to the model's own range
+    /// checks. `None`: only the model's checks apply.
+    pub plausible: Option<(f64, f64)>,
+}
+
+impl Key {
+    /// This key with plausible range `lo..=hi` (input units).
+    const fn within(self, lo: f64, hi: f64) -> Key {
+        Key {
+            plausible: Some((lo, hi)),
+            ..self
+        }
+    }
 }
 
 const fn num(key: &'static str, field: &'static str, si: f64, default: DefaultValue) -> Key {
@@ -64,6 +80,7 @@ const fn num(key: &'static str, field: &'static str, si: f64, default: DefaultVa
         field,
         kind: Kind::Number { si },
         default,
+        plausible: None,
     }
 }
 
@@ -73,6 +90,7 @@ const fn text(key: &'static str) -> Key {
         field: "",
         kind: Kind::Text,
         default: DefaultValue::Optional,
+        plausible: None,
     }
 }
 
@@ -86,44 +104,44 @@ const OPT: Options = Options::REFERENCE;
 pub const GUN_KEYS: &[Key] = &[
     text("name"),
     text("source"),
-    num("spring.free_length_mm", "spring.free_length", MM, Required),
-    num("spring.precompression_mm", "spring.precompression", MM, Required),
-    num("spring.guide_friction_kgf", "spring.guide_friction", KGF, DefaultValue::Number(0.0)),
-    num("spring.total_coils", "spring.total_coils", 1.0, Optional),
-    num("spring.outside_diameter_mm", "spring.outside_diameter", MM, Optional),
-    num("spring.wire_diameter_mm", "spring.wire_diameter", MM, Optional),
-    num("spring.shear_modulus_gpa", "spring.shear_modulus", GPA, Optional),
-    num("spring.density_kg_m3", "spring.density", 1.0, Optional),
-    num("spring.rate_n_per_m", "spring.rate", 1.0, Optional),
-    num("spring.mass_kg", "spring.mass", 1.0, Optional),
-    num("spring.solid_length_mm", "spring.solid_length", MM, Optional),
-    num("piston.mass_kg", "piston.mass", 1.0, Required),
-    num("piston.seal_friction_kgf", "piston.seal_friction", KGF, Required),
-    num("chamber.diameter_mm", "chamber.diameter", MM, Required),
-    num("chamber.stroke_mm", "chamber.stroke", MM, Required),
-    num("chamber.seal_cavity_depth_mm", "chamber.seal_cavity_depth", MM, DefaultValue::Number(0.0)),
-    num("chamber.port_diameter_mm", "chamber.port_diameter", MM, Required),
-    num("chamber.port_length_mm", "chamber.port_length", MM, Required),
+    num("spring.free_length_mm", "spring.free_length", MM, Required).within(10.0, 3000.0),
+    num("spring.precompression_mm", "spring.precompression", MM, Required).within(0.0, 1000.0),
+    num("spring.guide_friction_kgf", "spring.guide_friction", KGF, DefaultValue::Number(0.0)).within(0.0, 100.0),
+    num("spring.total_coils", "spring.total_coils", 1.0, Optional).within(1.0, 500.0),
+    num("spring.outside_diameter_mm", "spring.outside_diameter", MM, Optional).within(1.0, 300.0),
+    num("spring.wire_diameter_mm", "spring.wire_diameter", MM, Optional).within(0.1, 30.0),
+    num("spring.shear_modulus_gpa", "spring.shear_modulus", GPA, Optional).within(1.0, 300.0),
+    num("spring.density_kg_m3", "spring.density", 1.0, Optional).within(100.0, 30000.0),
+    num("spring.rate_n_per_m", "spring.rate", 1.0, Optional).within(1.0, 10000000.0),
+    num("spring.mass_kg", "spring.mass", 1.0, Optional).within(1e-05, 50.0),
+    num("spring.solid_length_mm", "spring.solid_length", MM, Optional).within(0.0, 3000.0),
+    num("piston.mass_kg", "piston.mass", 1.0, Required).within(0.001, 100.0),
+    num("piston.seal_friction_kgf", "piston.seal_friction", KGF, Required).within(0.0, 1000.0),
+    num("chamber.diameter_mm", "chamber.diameter", MM, Required).within(1.0, 500.0),
+    num("chamber.stroke_mm", "chamber.stroke", MM, Required).within(1.0, 2000.0),
+    num("chamber.seal_cavity_depth_mm", "chamber.seal_cavity_depth", MM, DefaultValue::Number(0.0)).within(0.0, 100.0),
+    num("chamber.port_diameter_mm", "chamber.port_diameter", MM, Required).within(0.01, 500.0),
+    num("chamber.port_length_mm", "chamber.port_length", MM, Required).within(0.0, 2000.0),
     num("chamber.discharge_coefficient", "chamber.discharge_coefficient", 1.0, DefaultValue::Number(1.0)),
-    num("chamber.heat_transfer_w_m2k", "chamber.heat_transfer", 1.0, DefaultValue::Number(0.0)),
-    num("barrel.bore_mm", "barrel.bore", MM, Required),
-    num("barrel.length_m", "barrel.length", 1.0, Required),
-    num("barrel.twist_m_per_turn", "", 1.0, Optional),
-    num("barrel.breech_gap_mm", "barrel.breech_gap", MM, Optional),
-    num("barrel.dead_volume_mm3", "barrel.dead_volume", 1e-9, Optional),
-    num("air.pressure_pa", "air.pressure", 1.0, DefaultValue::Number(AIR.pressure)),
-    num("air.temperature_k", "air.temperature", 1.0, DefaultValue::Number(AIR.temperature)),
-    num("air.gas_constant_j_kgk", "air.gas_constant", 1.0, DefaultValue::Number(AIR.gas_constant)),
+    num("chamber.heat_transfer_w_m2k", "chamber.heat_transfer", 1.0, DefaultValue::Number(0.0)).within(0.0, 100000.0),
+    num("barrel.bore_mm", "barrel.bore", MM, Required).within(0.5, 100.0),
+    num("barrel.length_m", "barrel.length", 1.0, Required).within(0.001, 10.0),
+    num("barrel.twist_m_per_turn", "", 1.0, Optional).within(0.01, 100.0),
+    num("barrel.breech_gap_mm", "barrel.breech_gap", MM, Optional).within(0.0, 1000.0),
+    num("barrel.dead_volume_mm3", "barrel.dead_volume", 1e-9, Optional).within(0.0, 100000000.0),
+    num("air.pressure_pa", "air.pressure", 1.0, DefaultValue::Number(AIR.pressure)).within(1e-3, 1e8),
+    num("air.temperature_k", "air.temperature", 1.0, DefaultValue::Number(AIR.temperature)).within(50.0, 2000.0),
+    num("air.gas_constant_j_kgk", "air.gas_constant", 1.0, DefaultValue::Number(AIR.gas_constant)).within(50.0, 10000.0),
     num("air.gamma", "air.gamma", 1.0, DefaultValue::Number(AIR.gamma)),
-    Key { key: "model.spring_model", field: "", kind: Kind::Choice(&["fe", "finite-element", "mass-corrected", "massless"]), default: DefaultValue::Choice("fe") },
-    Key { key: "model.elements", field: "options.elements", kind: Kind::Integer, default: DefaultValue::Integer(SpringModel::REFERENCE_ELEMENTS as i64) },
-    Key { key: "model.channel", field: "", kind: Kind::Choice(&["lumped", "discharge", "neglected"]), default: DefaultValue::Choice("lumped") },
+    Key { key: "model.spring_model", field: "", kind: Kind::Choice(&["fe", "finite-element", "mass-corrected", "massless"]), default: DefaultValue::Choice("fe"), plausible: None },
+    Key { key: "model.elements", field: "options.elements", kind: Kind::Integer, default: DefaultValue::Integer(SpringModel::REFERENCE_ELEMENTS as i64), plausible: None },
+    Key { key: "model.channel", field: "", kind: Kind::Choice(&["lumped", "discharge", "neglected"]), default: DefaultValue::Choice("lumped"), plausible: None },
     num("model.restitution", "options.restitution", 1.0, DefaultValue::Number(OPT.restitution)),
-    Key { key: "model.breech_kinetic_energy", field: "", kind: Kind::Bool, default: DefaultValue::Bool(OPT.breech_kinetic_energy) },
-    Key { key: "model.skirt_pressure", field: "", kind: Kind::Choice(&["absolute", "gauge"]), default: DefaultValue::Choice("absolute") },
+    Key { key: "model.breech_kinetic_energy", field: "", kind: Kind::Bool, default: DefaultValue::Bool(OPT.breech_kinetic_energy), plausible: None },
+    Key { key: "model.skirt_pressure", field: "", kind: Kind::Choice(&["absolute", "gauge"]), default: DefaultValue::Choice("absolute"), plausible: None },
     num("model.flow_regularisation", "options.flow_regularisation", 1.0, DefaultValue::Number(OPT.flow_regularisation)),
     num("model.spring_friction_velocity_m_s", "options.spring_friction_velocity", 1.0, DefaultValue::Number(OPT.spring_friction_velocity)),
-    Key { key: "model.vented_chamber", field: "", kind: Kind::Bool, default: DefaultValue::Bool(OPT.vented_chamber) },
+    Key { key: "model.vented_chamber", field: "", kind: Kind::Bool, default: DefaultValue::Bool(OPT.vented_chamber), plausible: None },
 ];
 
 /// The keys of a pellet file.
@@ -131,11 +149,11 @@ pub const GUN_KEYS: &[Key] = &[
 pub const PELLET_KEYS: &[Key] = &[
     text("name"),
     text("source"),
-    num("mass_g", "pellet.mass", GRAM, Required),
-    num("moment_of_inertia_kg_m2", "pellet.inertia", 1.0, Required),
-    num("breaking_force_kgf", "pellet.breaking_force", KGF, Required),
-    num("elastic_friction_kgf", "pellet.elastic_friction", KGF, Required),
-    num("skirt_depth_mm", "pellet.skirt_depth", MM, Required),
+    num("mass_g", "pellet.mass", GRAM, Required).within(0.001, 1000.0),
+    num("moment_of_inertia_kg_m2", "pellet.inertia", 1.0, Required).within(1e-15, 0.001),
+    num("breaking_force_kgf", "pellet.breaking_force", KGF, Required).within(0.0, 1000.0),
+    num("elastic_friction_kgf", "pellet.elastic_friction", KGF, Required).within(0.0, 1000.0),
+    num("skirt_depth_mm", "pellet.skirt_depth", MM, Required).within(0.0, 100.0),
     num("skirt_friction", "pellet.skirt_friction", 1.0, Required),
     num("rifling_friction", "pellet.rifling_friction", 1.0, Optional),
 ];
@@ -279,6 +297,30 @@ pub fn decode(table: &Table, keys: &'static [Key], origin: &str) -> Result<Value
                 Kind::Text => "a quoted string".to_string(),
             };
             return Err(bad(format!("`{name}` = {v} must be {wanted}")));
+        }
+        if let (Some((lo, hi)), Kind::Number { .. }) = (k.plausible, k.kind) {
+            let x = number(v);
+            let show = |x: f64| {
+                if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
+                    format!("{x:e}")
+                } else {
+                    format!("{x}")
+                }
+            };
+            // Zero, negative and non-finite values are left to the model's
+            // range checks, whose messages say what the field must be.
+            if x > 0.0 && x.is_finite() && !(lo..=hi).contains(&x) {
+                return Err(Error::Invalid {
+                    origin: origin.into(),
+                    message: format!(
+                        "{name} = {} is outside the plausible range {} to {} of an airgun \
+                         (refused as a likely typo or unit slip; the key's unit is in its name)",
+                        show(x),
+                        show(lo),
+                        show(hi)
+                    ),
+                });
+            }
         }
         values.insert(k.key, v.clone());
     }

@@ -88,9 +88,9 @@ fn load(kind: &'static str, presets: &[(&str, &str)], spec: &str) -> Result<Sour
             known: presets.iter().map(|p| p.0).collect::<Vec<_>>().join(", "),
         });
     }
-    let text = std::fs::read_to_string(spec).map_err(|source| Error::Io {
+    let text = std::fs::read_to_string(spec).map_err(|cause| Error::Io {
         path: spec.into(),
-        source,
+        cause,
     })?;
     Ok(Source {
         table: parse(spec, &text)?,

@@ -220,9 +220,23 @@ fn regression_pellet_with_sliding_friction_above_its_breaking_force() {
 /// piston starts at the wall, the pellet never starts, and it takes a few steps.
 #[test]
 fn regression_a_stroke_below_position_resolution_is_a_piston_at_the_wall() {
+    // The input files now refuse such a stroke as implausible (issue 15)...
     let mut s = airgun::Setup::benchmark();
+    let m = s.model().unwrap();
     s.set("chamber.stroke_mm=5.7178550306677e-309").unwrap();
-    let shot = fire(&s.model().unwrap(), &ShotSettings::default()).unwrap();
+    let err = s.model().unwrap_err();
+    assert!(err.to_string().contains("plausible range"), "{err}");
+    // ... and the model, built directly, still fires it.
+    let mut gun = m.gun().clone();
+    gun.chamber.stroke = 5.7178550306677e-312;
+    let m = airgun::model::Model::new(
+        gun,
+        m.pellet().clone(),
+        m.air().clone(),
+        m.options().clone(),
+    )
+    .unwrap();
+    let shot = fire(&m, &ShotSettings::default()).unwrap();
     assert_eq!(shot.outcome, airgun::Outcome::PelletNeverStarted);
     assert!(shot.events.is_empty(), "{:?}", shot.events);
     assert!(shot.stats.steps < 1000, "{} steps", shot.stats.steps);

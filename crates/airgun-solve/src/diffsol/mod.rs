@@ -26,6 +26,11 @@ use ::diffsol::{
 };
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+/// Restarts after a diffsol error before the error is final.
+const MAX_SOLVER_ERRORS: i32 = 6;
+/// Each restart after a diffsol error takes this fraction of the step before.
+const SOLVER_ERROR_STEP_FACTOR: f64 = 0.25;
+
 /// An adaptive integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
@@ -202,6 +207,8 @@ struct DiffsolStepper<'a, S: HybridSystem, M: JacMatrix, Solver> {
     refusals: u64,
     /// The run's first step, s (with the time, it sets the smallest step).
     h_first: f64,
+    /// The last accepted step (the first step before any), s.
+    last_h: f64,
     stats: Stats,
 }
 
@@ -224,6 +231,7 @@ where
             g_a: Vec::new(),
             refusals: 0,
             h_first,
+            last_h: h_first,
             stats: Stats::default(),
         }
     }
@@ -285,22 +293,55 @@ where
     }
 
     /// One diffsol step; a step whose end state the system refuses is
-    /// taken again from `(t, y)` with [`REFUSED_STEP_FACTOR`] of its size
-    /// (the solver restarts at order one from the given state).
+    /// taken again from `(t, y)` with [`REFUSED_STEP_FACTOR`] of its size,
+    /// and a step diffsol itself gives up on from `(t, y)` with a smaller
+    /// step (the solver restarts at order one from the given state).
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], _: f64) -> SolveResult<f64> {
+        // Solver errors in a row since the last accepted step.
+        let mut errors = 0;
         loop {
             // diffsol 0.19 can panic inside its root finder
             // (`InterpolationTimeOutsideCurrentStep`, found by the campaign):
             // an error here, not a crash.
             let stepped = catch_unwind(AssertUnwindSafe(|| self.solver.step()));
             let context = || format!("last accepted state: {}", sys.describe(mode, t, y));
-            let reason = match stepped {
-                Ok(r) => r.map_err(|e| SolveError::Integrator {
-                    t: self.solver.state().t,
-                    steps: self.steps(),
-                    what: e.to_string(),
-                    context: context(),
-                })?,
+            let (why, h) = match stepped {
+                Ok(Ok(reason)) => {
+                    self.root = match reason {
+                        OdeSolverStopReason::RootFound(t_root, which) => Some((t_root, which)),
+                        _ => None,
+                    };
+                    let state = self.solver.state();
+                    self.y_new = state.y.clone_as_vec();
+                    let t_new = state.t;
+                    self.update_stats();
+                    let Err(what) = sys.check(mode, t_new, &self.y_new) else {
+                        self.last_h = t_new - t;
+                        return Ok(t_new);
+                    };
+                    (
+                        format!("the state at t = {t_new:.6e} s was refused: {what}"),
+                        (t_new - t) * REFUSED_STEP_FACTOR,
+                    )
+                }
+                // diffsol's own failure (its Newton iteration failing at
+                // every step size it tried, typically): taken again from the
+                // step's start at order one with the last accepted step
+                // times SOLVER_ERROR_STEP_FACTOR^k at the k-th restart in a
+                // row, at most MAX_SOLVER_ERRORS times.
+                Ok(Err(e)) if errors < MAX_SOLVER_ERRORS => {
+                    errors += 1;
+                    let h = self.last_h * SOLVER_ERROR_STEP_FACTOR.powi(errors);
+                    (format!("diffsol failed: {e}"), h)
+                }
+                Ok(Err(e)) => {
+                    return Err(SolveError::Integrator {
+                        t: self.solver.state().t,
+                        steps: self.steps(),
+                        what: format!("{e} ({MAX_SOLVER_ERRORS} restarts from t = {t:.6e} s at smaller steps failed too)"),
+                        context: context(),
+                    })
+                }
                 Err(panic) => {
                     let what = panic
                         .downcast_ref::<String>()
@@ -315,22 +356,9 @@ where
                     });
                 }
             };
-            self.root = match reason {
-                OdeSolverStopReason::RootFound(t_root, which) => Some((t_root, which)),
-                _ => None,
-            };
-            let state = self.solver.state();
-            self.y_new = state.y.clone_as_vec();
-            let t_new = state.t;
-            self.update_stats();
-            let Err(what) = sys.check(mode, t_new, &self.y_new) else {
-                return Ok(t_new);
-            };
             self.refusals += 1;
             self.stats.rejected_steps += 1;
-            let h = (t_new - t) * REFUSED_STEP_FACTOR;
             if h < min_step(t, self.h_first) {
-                let why = format!("the state at t = {t_new:.6e} s was refused: {what}");
                 return Err(SolveError::Integrator {
                     t,
                     steps: self.steps(),

@@ -205,7 +205,22 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
             continue;
         };
         std::mem::swap(&mut y, &mut y_root);
-        chatter.record(t, t_root, which)?;
+        chatter.record(t, t_root, which).map_err(|e| match e {
+            SolveError::Event { t, what } => {
+                let last: Vec<String> = events
+                    .iter()
+                    .rev()
+                    .take(6)
+                    .rev()
+                    .map(|e: &Event<S::Event>| format!("{:?} at {:.9e} s", e.kind, e.t))
+                    .collect();
+                SolveError::Event {
+                    t,
+                    what: format!("{what}; the last events: {}", last.join(", ")),
+                }
+            }
+            other => other,
+        })?;
         t = t_root;
         if let Some(kind) = apply_event(sys, &mut mode, which, t, &mut y, &mut events)? {
             observe(t, &y, &mode);

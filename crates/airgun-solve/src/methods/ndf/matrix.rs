@@ -21,6 +21,11 @@ pub(super) struct NewtonMatrix {
     pub jv: Vec<f64>,
     /// The Jacobian was evaluated in the current step.
     pub jac_current: bool,
+    /// The stored Jacobian must be evaluated again before the next
+    /// factorisation: it failed to factorise (a non-finite value, from a
+    /// state outside the domain) or full Newton left it at a rejected
+    /// iterate.
+    pub renew: bool,
     /// Newton contraction rate carried between corrector solves (CVODE's
     /// `crate`), reset to 1 with each new matrix.
     pub rate_est: f64,
@@ -68,6 +73,7 @@ impl NewtonMatrix {
             n,
             jv: vec![0.0; np],
             jac_current: false,
+            renew: false,
             rate_est: 1.0,
             jac_age: 0,
             lu_age: 0,
@@ -115,6 +121,7 @@ impl NewtonMatrix {
             }
         };
         self.lu_c = if ok { c } else { f64::NAN };
+        self.renew |= !ok;
         ok
     }
 

@@ -28,6 +28,8 @@ const NEWTON_MAXITER: usize = 4;
 const FULL_NEWTON_MAXITER: usize = 8;
 /// Halvings of a Newton increment allowed per corrector solve.
 const NEWTON_BACKTRACKS: usize = 2;
+/// Halvings of a full-Newton increment that fails the monotonicity test.
+const FULL_NEWTON_HALVINGS: usize = 4;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 /// A step may grow by less than this without a change (CVODE's 1.5 is coarser).
@@ -237,7 +239,9 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             let (converged, iters) = loop {
                 let stale = self.matrix.stale(c);
                 if stale {
-                    if !self.matrix.jac_current && self.matrix.jac_age >= JAC_MAX_AGE {
+                    if self.matrix.renew
+                        || (!self.matrix.jac_current && self.matrix.jac_age >= JAC_MAX_AGE)
+                    {
                         self.eval_jacobian(mode, t_new);
                     }
                     if !self.refactor(c) {
@@ -414,7 +418,8 @@ struct Scratch {
     dy: Vec<f64>,
     /// The last Newton increment.
     last_dy: Vec<f64>,
-    /// Rescaled differences of a step-size change.
+    /// Rescaled differences of a step-size change; the trial point,
+    /// correction and simplified increment of damped full Newton.
     tmp: Vec<f64>,
 }
 

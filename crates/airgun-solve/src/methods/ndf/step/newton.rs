@@ -1,7 +1,9 @@
 //! The corrector solves of the NDF step: modified Newton with the carried
 //! contraction rate and backtracking, and the full-Newton rescue.
 
-use super::{NdfCore, FULL_NEWTON_MAXITER, NEWTON_BACKTRACKS, NEWTON_MAXITER};
+use super::{
+    NdfCore, FULL_NEWTON_HALVINGS, FULL_NEWTON_MAXITER, NEWTON_BACKTRACKS, NEWTON_MAXITER,
+};
 use crate::hybrid::HybridSystem;
 
 impl<S: HybridSystem> NdfCore<'_, S> {
@@ -14,6 +16,7 @@ impl<S: HybridSystem> NdfCore<'_, S> {
     pub(super) fn eval_jacobian(&mut self, mode: &S::Mode, t: f64) {
         let y = std::mem::take(&mut self.scratch.y_pred);
         self.eval_jacobian_at(mode, t, &y);
+        self.matrix.renew = false;
         self.scratch.y_pred = y;
     }
 
@@ -144,55 +147,106 @@ impl<S: HybridSystem> NdfCore<'_, S> {
     /// tolerance. For the corrector near a kink of the right-hand side (the
     /// regularised port law near equal pressures), where the slope at the
     /// predictor is not the slope at the solution.
+    ///
+    /// Damped (Deuflhard's natural monotonicity test): an increment is taken
+    /// whole only if the simplified increment at the new point (same factors)
+    /// is smaller than it; otherwise it is halved, at most
+    /// [`FULL_NEWTON_HALVINGS`] times. Far outside the port law's regularised
+    /// zone the residual goes like `sign(x) sqrt|x|`, on which undamped Newton
+    /// jumps from `x` to `-x` forever (seen at loose tolerances with ports as
+    /// wide as the chamber: thousands of failed steps a shot).
     pub(super) fn newton_full(&mut self, mode: &S::Mode, t_new: f64, c: f64) -> (bool, usize) {
         self.scratch.y_new.copy_from_slice(&self.scratch.y_pred);
         self.scratch.corr.fill(0.0);
         let mut f = std::mem::take(&mut self.scratch.f);
         let mut dy = std::mem::take(&mut self.scratch.dy);
+        // Residual at the current iterate, and the trial increment.
+        let mut res = std::mem::take(&mut self.scratch.last_dy);
+        let mut trial = std::mem::take(&mut self.scratch.tmp);
+        let n = self.n;
         let mut result = (false, FULL_NEWTON_MAXITER);
+        // Residual c f - psi - corr at the iterate y_new into `res`.
+        let residual =
+            |core: &mut Self, f: &mut Vec<f64>, res: &mut [f64], y: &[f64], corr: &[f64]| {
+                core.rhs(mode, t_new, y, f);
+                core.stats.newton_iterations += 1;
+                for (((o, &fi), &p), &d) in res
+                    .iter_mut()
+                    .zip(f.iter())
+                    .zip(&core.scratch.psi)
+                    .zip(corr)
+                {
+                    *o = c * fi - p - d;
+                }
+            };
+        {
+            let (y, corr) = (self.scratch.y_new.clone(), self.scratch.corr.clone());
+            residual(self, &mut f, &mut res, &y, &corr);
+        }
         for k in 0..FULL_NEWTON_MAXITER {
-            let y = std::mem::take(&mut self.scratch.y_new);
-            self.rhs(mode, t_new, &y, &mut f);
             if k > 0 {
+                let y = std::mem::take(&mut self.scratch.y_new);
                 self.eval_jacobian_at(mode, t_new, &y);
+                self.scratch.y_new = y;
+                if !self.refactor(c) {
+                    result = (false, k + 1);
+                    break;
+                }
             }
-            self.scratch.y_new = y;
-            self.stats.newton_iterations += 1;
-            if k > 0 && !self.refactor(c) {
-                result = (false, k + 1);
-                break;
-            }
-            for (((o, &fi), &p), &d) in dy
-                .iter_mut()
-                .zip(&f)
-                .zip(&self.scratch.psi)
-                .zip(&self.scratch.corr)
-            {
-                *o = c * fi - p - d;
-            }
+            dy.copy_from_slice(&res);
             self.matrix.solve(&mut dy);
             let dy_norm = self.rms(&dy);
             if !dy_norm.is_finite() {
                 result = (false, k + 1);
                 break;
             }
-            for ((y, cr), &d) in self
-                .scratch
-                .y_new
-                .iter_mut()
-                .zip(self.scratch.corr.iter_mut())
-                .zip(&dy)
-            {
-                *y += d;
-                *cr += d;
-            }
             if dy_norm <= self.newton_tol {
+                for ((y, cr), &d) in self
+                    .scratch
+                    .y_new
+                    .iter_mut()
+                    .zip(self.scratch.corr.iter_mut())
+                    .zip(&dy)
+                {
+                    *y += d;
+                    *cr += d;
+                }
                 result = (true, k + 1);
                 break;
             }
+            if k + 1 == FULL_NEWTON_MAXITER {
+                break;
+            }
+
+            // The trial point y + lambda dy, halved until the simplified
+            // increment there (these factors) is smaller than dy.
+            let mut lambda = 1.0;
+            let (y_t, rest) = trial.split_at_mut(n);
+            let (corr_t, rest) = rest.split_at_mut(n);
+            let simplified = &mut rest[..n];
+            for halving in 0..=FULL_NEWTON_HALVINGS {
+                for i in 0..n {
+                    y_t[i] = self.scratch.y_new[i] + lambda * dy[i];
+                    corr_t[i] = self.scratch.corr[i] + lambda * dy[i];
+                }
+                residual(self, &mut f, &mut res, y_t, corr_t);
+                simplified.copy_from_slice(&res);
+                self.matrix.solve(simplified);
+                let s_norm = self.rms(simplified);
+                if (s_norm.is_finite() && s_norm < dy_norm) || halving == FULL_NEWTON_HALVINGS {
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            self.scratch.y_new.copy_from_slice(y_t);
+            self.scratch.corr.copy_from_slice(corr_t);
         }
         self.scratch.f = f;
         self.scratch.dy = dy;
+        self.scratch.last_dy = res;
+        self.scratch.tmp = trial;
+        // A failed full Newton leaves the Jacobian of its last iterate.
+        self.matrix.renew |= !result.0 && result.1 > 1;
         result
     }
 }

@@ -1,0 +1,157 @@
+//! Issue 15: guns from the robustness campaign (`validation/CAMPAIGN.md`,
+//! seed 15) that used to fail mid-shot, and the input checks that replaced
+//! failures with refusals.
+
+mod common;
+
+use airgun::{fire, Integrator, Outcome, Setup, ShotSettings};
+use approx::assert_relative_eq;
+use common::setup_with;
+
+/// Campaign gun 0 (40 elements): 28 mm port in a 35 mm chamber. The native
+/// NDF at 1e-2 halved its step to underflow: a failed factorisation (a
+/// Jacobian evaluated at a rejected full-Newton iterate, with non-finite
+/// entries) was reused for every smaller step.
+const GUN_0: &str = "chamber.diameter_mm=35.157753902544755 chamber.stroke_mm=110.368557642334 chamber.seal_cavity_depth_mm=0.6322153198082716 chamber.port_diameter_mm=28.158138186770657 chamber.port_length_mm=6.700298393301156 chamber.heat_transfer_w_m2k=124.53606286116137 piston.mass_kg=0.4734875906827099 piston.seal_friction_kgf=4.110263900450056 spring.precompression_mm=8.558318124778957 spring.free_length_mm=309.01739224312325 spring.rate_n_per_m=7345.045282082335 spring.mass_kg=0.9665552706902326 barrel.bore_mm=5.5 barrel.length_m=0.3597298240516942 barrel.breech_gap_mm=0.8459285420474291 pellet.mass_g=0.24837466155037743 pellet.moment_of_inertia_kg_m2=0.0000000007513333511898918 pellet.breaking_force_kgf=4.934664295004713 pellet.elastic_friction_kgf=0.24284508788069004 pellet.skirt_depth_mm=0.6180145534473348 pellet.skirt_friction=0.2556643488553533 spring.total_coils=none spring.outside_diameter_mm=none spring.wire_diameter_mm=none spring.shear_modulus_gpa=none spring.density_kg_m3=none barrel.twist_m_per_turn=none model.elements=40";
+
+/// Campaign gun 10 (40 elements): diffsol's BDF at 1e-2 stopped with "too
+/// many nonlinear solver failures within one step".
+const GUN_10: &str = "chamber.diameter_mm=27.205715337583687 chamber.stroke_mm=69.83585102108935 chamber.seal_cavity_depth_mm=0 chamber.port_diameter_mm=26.61871107001105 chamber.port_length_mm=22.073099951455436 chamber.heat_transfer_w_m2k=124.98326667947907 piston.mass_kg=0.6821218822385401 piston.seal_friction_kgf=1.2164819642494167 spring.precompression_mm=22.28133919761464 spring.free_length_mm=186.27696377478955 spring.rate_n_per_m=6023.592458315099 spring.mass_kg=2.7724504996555868 barrel.bore_mm=6.35 barrel.length_m=0.14803161763487124 barrel.breech_gap_mm=0.3621881788032153 pellet.mass_g=0.2159384740800388 pellet.moment_of_inertia_kg_m2=0.0000000008707179121092363 pellet.breaking_force_kgf=0.5289371460391048 pellet.elastic_friction_kgf=0.10422122031803627 pellet.skirt_depth_mm=0.057859038199903456 pellet.skirt_friction=0.07582171773897779 spring.total_coils=none spring.outside_diameter_mm=none spring.wire_diameter_mm=none spring.shear_modulus_gpa=none spring.density_kg_m3=none barrel.twist_m_per_turn=none model.elements=40";
+
+/// Campaign gun 28 (at 40 elements; 31 mm port in a 36 mm chamber, the flow
+/// always near equal pressures): undamped full Newton two-cycled on the
+/// port law's square root, 49,402 steps and 76,690 Newton failures at 1e-3
+/// (3.4 s) for a shot of about a thousand steps.
+const GUN_28: &str = "chamber.diameter_mm=35.61932200324054 chamber.stroke_mm=58.854052156733715 chamber.seal_cavity_depth_mm=0.3452994453222188 chamber.port_diameter_mm=30.918866716211234 chamber.port_length_mm=0 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.2039075898933661 piston.seal_friction_kgf=0.8530321182015804 spring.precompression_mm=51.07048049174547 spring.free_length_mm=223.87346567758613 spring.rate_n_per_m=2933.7691335369686 spring.mass_kg=0.16934087127682484 barrel.bore_mm=6.35 barrel.length_m=0.5790552321886011 barrel.breech_gap_mm=0.13594151714035638 pellet.mass_g=4.25445786270558 pellet.moment_of_inertia_kg_m2=0.000000017155037716894576 pellet.breaking_force_kgf=4.469926801779569 pellet.elastic_friction_kgf=0.035228376452031585 pellet.skirt_depth_mm=0.028885121336579167 pellet.skirt_friction=0.2799456143465705 spring.total_coils=none spring.outside_diameter_mm=none spring.wire_diameter_mm=none spring.shear_modulus_gpa=none spring.density_kg_m3=none barrel.twist_m_per_turn=0.267856316653329 model.elements=40";
+
+/// Campaign gun 17 (400 elements): no seal cavity, no channel, a 1.24 mm
+/// port: no integrator finished it at any tolerance (chamber gas mass
+/// negative as the piston arrived).
+const GUN_17: &str = "chamber.diameter_mm=22.59044958327526 chamber.stroke_mm=30.328873717228287 chamber.seal_cavity_depth_mm=0 chamber.port_diameter_mm=1.2370094594715448 chamber.port_length_mm=0 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.09224732140655863 piston.seal_friction_kgf=1.9188805539913867 spring.precompression_mm=47.72039570244657 spring.free_length_mm=216.58631940558664 spring.rate_n_per_m=6807.998775831644 spring.mass_kg=0.15085746954238366 barrel.bore_mm=5.5 barrel.length_m=0.5578436991540922 barrel.breech_gap_mm=0.9083913000353298 pellet.mass_g=0.3480005040435923 pellet.moment_of_inertia_kg_m2=0.0000000010527015247318667 pellet.breaking_force_kgf=0.09121591205753907 pellet.elastic_friction_kgf=0.9042368490385623 pellet.skirt_depth_mm=0.8555097805915071 pellet.skirt_friction=0.040920751893284424 spring.total_coils=none spring.outside_diameter_mm=none spring.wire_diameter_mm=none spring.shear_modulus_gpa=none spring.density_kg_m3=none barrel.twist_m_per_turn=none model.elements=400";
+
+fn setup(sets: &str, extra: &[&str]) -> Setup {
+    let mut all: Vec<&str> = sets.split(' ').collect();
+    all.extend_from_slice(extra);
+    setup_with(&all)
+}
+
+fn shoot(s: &Setup, integrator: Integrator) -> airgun::Result<airgun::Shot> {
+    let settings = ShotSettings {
+        integrator,
+        ..ShotSettings::default()
+    };
+    fire(&s.model()?, &settings)
+}
+
+#[test]
+fn loose_ndf_renews_a_jacobian_that_failed_to_factorise() {
+    let s = setup(GUN_0, &[]);
+    let loose = shoot(&s, Integrator::ndf(1e-2)).expect("fires at 1e-2");
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    assert_eq!(loose.outcome, Outcome::MuzzleExit);
+    // A loose answer, not an error: within 10 x rtol of the tight one.
+    assert_relative_eq!(
+        loose.muzzle_velocity,
+        tight.muzzle_velocity,
+        max_relative = 0.1
+    );
+}
+
+#[test]
+fn diffsol_bdf_restarts_after_its_own_newton_gives_up() {
+    let s = setup(GUN_10, &[]);
+    let shot = shoot(&s, Integrator::bdf(1e-2)).expect("fires at 1e-2");
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    assert_eq!(shot.outcome, tight.outcome);
+    assert_relative_eq!(
+        shot.muzzle_velocity,
+        tight.muzzle_velocity,
+        max_relative = 0.1
+    );
+}
+
+#[test]
+fn damped_full_newton_keeps_a_wide_port_cheap_at_loose_tolerance() {
+    let s = setup(GUN_28, &[]);
+    for tol in [1e-2, 1e-3, 1e-4] {
+        let shot = shoot(&s, Integrator::ndf(tol)).expect("fires");
+        let st = &shot.stats;
+        assert!(
+            st.steps < 3_000 && st.newton_failures < 500,
+            "rtol {tol:e}: {} steps, {} Newton failures",
+            st.steps,
+            st.newton_failures
+        );
+    }
+}
+
+#[test]
+fn a_chamber_without_clearance_is_refused_with_the_depth_that_works() {
+    let s = setup(GUN_17, &[]);
+    let err = s.model().expect_err("no clearance").to_string();
+    assert!(err.contains("end of the stroke"), "{err}");
+    let depth = err
+        .split("chamber.seal_cavity_depth_mm >= ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .expect("the message names a depth");
+    let depth: f64 = depth.parse().expect("a number");
+    // The named depth is accepted, and is 1e-4 of the stroke (30.33 mm).
+    let at = format!("chamber.seal_cavity_depth_mm={depth}");
+    let fixed = setup(GUN_17, &[&at]);
+    assert_relative_eq!(depth, 1e-4 * 30.328873717228287, max_relative = 0.05);
+    let shot = shoot(&fixed, Integrator::ndf(1e-7)).expect("fires");
+    assert!(shot.energy.closure.abs() < 1e-5 * shot.energy.start_total);
+    // Just below it, refused.
+    let below = format!("chamber.seal_cavity_depth_mm={}", 0.9 * depth);
+    assert!(setup(GUN_17, &[&below]).model().is_err());
+}
+
+#[test]
+fn absurd_magnitudes_are_refused_with_the_plausible_range() {
+    let mut s = Setup::benchmark();
+    let err = s
+        .set("piston.mass_kg=1e300")
+        .and_then(|_| s.model().map(|_| ()));
+    let msg = err.expect_err("refused").to_string();
+    assert!(msg.contains("piston.mass_kg = 1e300"), "{msg}");
+    assert!(msg.contains("plausible range 0.001 to 100"), "{msg}");
+    // The RS2 and every bundled preset stay inside.
+    for (gun, _) in airgun::GUN_PRESETS {
+        for (pellet, _) in airgun::PELLET_PRESETS {
+            let s = Setup::load(gun, pellet).expect("presets are plausible");
+            s.model().expect("presets are valid");
+        }
+    }
+}
+
+#[test]
+fn a_missing_file_states_the_os_error_once() {
+    let err = Setup::load("/nonexistent/gun.toml", "jsb-0.670").expect_err("missing");
+    // The message states it, and it is not also the error's source (which
+    // an error-chain printer such as anyhow's `{:#}` would print again).
+    let msg = err.to_string();
+    assert_eq!(msg.matches("os error").count(), 1, "{msg}");
+    assert!(std::error::Error::source(&err).is_none());
+}
+
+/// Issue 15's first report: at rtol = atol 1e-3 (and 1e-2) the benchmark
+/// failed with every implicit integrator. Every adaptive method of the
+/// catalogue now fires it, within 10 % of the tight answer (the accuracy
+/// against the tolerance is the campaign's table, not asserted here).
+#[test]
+fn every_adaptive_integrator_fires_the_benchmark_at_loose_tolerances() {
+    use airgun::integrator::{Options, CATALOGUE};
+    let s = Setup::benchmark();
+    let tight = shoot(&s, Integrator::ndf(1e-10))
+        .expect("reference")
+        .muzzle_velocity;
+    for entry in CATALOGUE.iter().filter(|e| e.name != "euler") {
+        for tol in [1e-2, 1e-3] {
+            let shot = shoot(&s, (entry.build)(&Options::at(tol)))
+                .unwrap_or_else(|e| panic!("{} at {tol:e}: {e}", entry.name));
+            assert_eq!(shot.outcome, Outcome::MuzzleExit, "{}", entry.name);
+            assert_relative_eq!(shot.muzzle_velocity, tight, max_relative = 0.1);
+        }
+    }
+}

@@ -216,9 +216,16 @@ pub struct Trial {
 }
 
 /// Fire `setup` with `integrator`.
-fn trial(d: &Draw, name: &'static str, integrator: Integrator, tol: f64) -> Trial {
+fn trial(
+    d: &Draw,
+    name: &'static str,
+    integrator: Integrator,
+    tol: f64,
+    max_steps: Option<u64>,
+) -> Trial {
     let settings = ShotSettings {
         integrator,
+        max_steps,
         ..ShotSettings::default()
     };
     let start = std::time::Instant::now();
@@ -266,12 +273,16 @@ fn trial(d: &Draw, name: &'static str, integrator: Integrator, tol: f64) -> Tria
 pub struct Plan {
     /// Seed of the draws.
     pub seed: u64,
-    /// Guns per element count, per integrator: `(catalogue name, guns)`.
-    pub integrators: Vec<(&'static str, usize)>,
+    /// Per integrator (catalogue name): the guns at each element count of
+    /// [`Plan::elements`], in that order.
+    pub integrators: Vec<(&'static str, Vec<usize>)>,
     /// Tolerances (rtol = atol).
     pub tolerances: Vec<f64>,
     /// Element counts.
     pub elements: Vec<usize>,
+    /// Step limit of every shot (`None`: the methods' own, 10^7): explicit
+    /// methods on the stiffest guns need 10^7 steps and minutes a shot.
+    pub max_steps: Option<u64>,
 }
 
 impl Plan {
@@ -280,23 +291,50 @@ impl Plan {
     pub fn small() -> Self {
         Self {
             seed: SEED,
-            integrators: vec![("ndf", 8), ("bdf", 4)],
+            integrators: vec![("ndf", vec![8]), ("bdf", vec![4])],
             tolerances: vec![1e-3, 1e-5, 1e-7],
             elements: vec![40],
+            max_steps: None,
+        }
+    }
+
+    /// The full campaign at `guns` guns: the native NDF and BDF and diffsol's
+    /// BDF at `guns` guns with 40 elements and a tenth at 400; the partitioned
+    /// scheme, TR-BDF2, ESDIRK34 and Tsit45 at a tenth and a hundredth;
+    /// every tolerance from 1e-2 to 1e-9; at most 10^6 steps a shot.
+    pub fn full(guns: usize) -> Self {
+        let tenth = (guns / 10).max(1);
+        let hundredth = (guns / 100).max(1);
+        let fast = vec![guns, tenth];
+        let slow = vec![tenth, hundredth];
+        Self {
+            seed: SEED,
+            integrators: vec![
+                ("ndf", fast.clone()),
+                ("native-bdf", fast.clone()),
+                ("bdf", fast),
+                ("partitioned", slow.clone()),
+                ("trbdf2", slow.clone()),
+                ("esdirk34", slow.clone()),
+                ("tsit45", slow),
+            ],
+            tolerances: vec![1e-2, 1e-3, 1e-5, 1e-7, 1e-9],
+            elements: vec![40, 400],
+            max_steps: Some(1_000_000),
         }
     }
 }
 
-/// The campaign's results: every trial, with the reference velocity of each
-/// gun (native NDF at 1e-10, `NaN` where it did not exit).
+/// The campaign's results: every trial, with the reference shot of each gun
+/// (native NDF at 1e-10).
 #[derive(Clone, Debug)]
 pub struct Campaign {
     /// The plan.
     pub plan: Plan,
     /// Draws the model refused, per element count.
     pub refused: Vec<(usize, usize)>,
-    /// Per element count: the reference muzzle velocity of each gun.
-    pub references: Vec<(usize, Vec<f64>)>,
+    /// Per element count: the reference shot of each gun.
+    pub references: Vec<(usize, Vec<Trial>)>,
     /// Every shot, with its element count.
     pub trials: Vec<(usize, Trial)>,
     /// Wall time, s.
@@ -306,33 +344,45 @@ pub struct Campaign {
 /// Run `plan`.
 pub fn run(plan: &Plan) -> Result<Campaign> {
     let start = std::time::Instant::now();
-    let most = plan.integrators.iter().map(|p| p.1).max().unwrap_or(0);
     let mut refused = Vec::new();
     let mut references = Vec::new();
     let mut trials = Vec::new();
-    for &n in &plan.elements {
+    for (k, &n) in plan.elements.iter().enumerate() {
+        let count = |guns: &Vec<usize>| guns.get(k).copied().unwrap_or(0);
+        let most = plan
+            .integrators
+            .iter()
+            .map(|p| count(&p.1))
+            .max()
+            .unwrap_or(0);
         let (guns, r) = draw(plan.seed ^ n as u64, most, n);
         refused.push((n, r));
-        let reference: Vec<f64> = guns
+        let reference: Vec<Trial> = guns
             .par_iter()
-            .map(|d| trial(d, "ndf", Integrator::ndf(1e-10), 1e-10).velocity)
+            .map(|d| trial(d, "ndf", Integrator::ndf(1e-10), 1e-10, None))
             .collect();
         references.push((n, reference));
         let jobs: Vec<(&Draw, &'static str, f64)> = plan
             .integrators
             .iter()
-            .flat_map(|&(name, count)| {
-                let guns = &guns[..count];
+            .flat_map(|(name, counts)| {
+                let guns = &guns[..count(counts)];
                 plan.tolerances
                     .iter()
-                    .flat_map(move |&tol| guns.iter().map(move |d| (d, name, tol)))
+                    .flat_map(move |&tol| guns.iter().map(move |d| (d, *name, tol)))
             })
             .collect();
         let done: Vec<Trial> = jobs
             .par_iter()
             .map(|&(d, name, tol)| {
                 let entry = integrator::entry(name).expect("a catalogue name");
-                trial(d, name, (entry.build)(&Options::at(tol)), tol)
+                trial(
+                    d,
+                    name,
+                    (entry.build)(&Options::at(tol)),
+                    tol,
+                    plan.max_steps,
+                )
             })
             .collect();
         trials.extend(done.into_iter().map(|t| (n, t)));

@@ -1,12 +1,12 @@
-//! The robustness campaign's CI version: a few random guns, the default
-//! integrator at two tolerances; no shot may panic or give a non-finite
-//! result (integrator failures are counted by `just campaign`, not here:
-//! issue 15 is not finished).
+//! The robustness campaign's CI version: a few random guns, the native NDF
+//! and BDF and diffsol's BDF from loose to tight tolerances; no shot may
+//! fail, panic or give a non-finite result (`just campaign` counts the
+//! outcomes of many more).
 
 use airgun_validation::campaign::{draw, run, Class, Plan};
 
 #[test]
-fn random_guns_are_drawn_reproducibly_and_never_panic() {
+fn random_guns_are_drawn_reproducibly_and_every_shot_finishes() {
     let (a, _) = draw(7, 3, 40);
     let (b, _) = draw(7, 3, 40);
     assert_eq!(
@@ -15,21 +15,23 @@ fn random_guns_are_drawn_reproducibly_and_never_panic() {
     );
     let plan = Plan {
         seed: 15,
-        integrators: vec![("ndf", 3)],
-        tolerances: vec![1e-5, 1e-7],
+        integrators: vec![("ndf", vec![6]), ("native-bdf", vec![6]), ("bdf", vec![6])],
+        tolerances: vec![1e-2, 1e-3, 1e-5, 1e-7],
         elements: vec![40],
+        max_steps: None,
     };
     let c = run(&plan).unwrap();
-    assert_eq!(c.trials.len(), 6);
+    assert_eq!(c.trials.len(), 72);
     for (_, t) in &c.trials {
         assert!(
-            !matches!(t.class, Class::Panic | Class::NonFinite),
-            "gun {} at {}: {:?}",
+            !matches!(t.class, Class::Panic | Class::NonFinite | Class::Failure(_)),
+            "gun {} with {} at {}: {:?}",
             t.gun,
+            t.integrator,
             t.tol,
             t.class
         );
     }
     let md = airgun_validation::campaign_markdown(&c);
-    assert!(md.contains("| 40 | ndf | 1e-5 | 3 |"), "{md}");
+    assert!(md.contains("| 40 | ndf | 1e-5 | 6 |"), "{md}");
 }

@@ -151,8 +151,9 @@ struct CampaignArgs {
     /// Directory for CAMPAIGN.md.
     #[arg(long, default_value = "validation")]
     out: std::path::PathBuf,
-    /// Guns per integrator for the native NDF, native BDF and diffsol's BDF
-    /// (the others, which take longer a shot, get a tenth).
+    /// Guns per integrator at 40 elements for the native NDF, native BDF and
+    /// diffsol's BDF; a tenth at 400 elements, and a tenth and a hundredth
+    /// for the methods that take longer a shot.
     #[arg(long, default_value_t = 1000)]
     guns: usize,
     /// The small version CI runs (a few guns; ignores --guns).
@@ -377,21 +378,7 @@ fn campaign(a: CampaignArgs) -> Result<()> {
     let plan = if a.small {
         Plan::small()
     } else {
-        let slow = (a.guns / 10).max(1);
-        Plan {
-            seed: SEED,
-            integrators: vec![
-                ("ndf", a.guns),
-                ("native-bdf", a.guns),
-                ("bdf", a.guns),
-                ("partitioned", slow),
-                ("trbdf2", slow),
-                ("esdirk34", slow),
-                ("tsit45", slow),
-            ],
-            tolerances: vec![1e-2, 1e-3, 1e-5, 1e-7, 1e-9],
-            elements: vec![40, 400],
-        }
+        Plan::full(a.guns)
     };
     let mut plan = plan;
     if !a.only.is_empty() {
@@ -506,6 +493,7 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
         integrator,
         t_end: a.t_end,
         sample_interval,
+        max_steps: None,
     };
     Ok((setup, settings))
 }

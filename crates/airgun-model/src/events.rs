@@ -149,6 +149,10 @@ pub mod root {
 /// Rebound speeds below this are treated as a plastic impact, m/s.
 const MIN_REBOUND: f64 = 1e-4;
 
+/// The pellet-stop root fires at `v_b = -STOP_MARGIN`, m/s (a velocity far
+/// below any the integrators resolve; the edit sets `v_b = 0`).
+const STOP_MARGIN: f64 = 1e-9;
+
 impl Model {
     /// Initial mode: pellet seated, piston released by the sear.
     pub fn initial_mode(&self, y: &[f64]) -> Mode {
@@ -255,7 +259,11 @@ impl Model {
                 g[root::PELLET_START] = self.start_resistance(p_b) - c.a_b * (p_b - c.p_a);
             }
             PelletMode::Moving => {
-                g[root::PELLET_STOP] = y[l.v_b()];
+                // Offset by STOP_MARGIN so that the root is positive when the
+                // pellet starts (v_b = 0): a state error that sends the
+                // pellet backwards at once still stops it, where a root
+                // starting at exactly zero would never be seen to cross.
+                g[root::PELLET_STOP] = y[l.v_b()] + STOP_MARGIN;
                 g[root::MUZZLE] = c.l_m - y[l.x_b()];
             }
         }

@@ -79,12 +79,20 @@ pub(crate) fn require(
 }
 
 /// The checks every adaptive method shares: `0 < rtol < 1`, `atol > 0`,
-/// `t_end > 0` and `0 < h0 < t_end`.
-pub(crate) fn require_adaptive(rtol: f64, atol: f64, t_end: f64, h0: f64) -> SolveResult<()> {
+/// `t_end > 0` and, if given, `0 < h0 < t_end`.
+pub(crate) fn require_adaptive(
+    rtol: f64,
+    atol: f64,
+    t_end: f64,
+    h0: Option<f64>,
+) -> SolveResult<()> {
     require("rtol", rtol, "> 0 and < 1", rtol > 0.0 && rtol < 1.0)?;
     require("atol", atol, "> 0", atol > 0.0)?;
     require("t_end", t_end, "> 0 s", t_end > 0.0)?;
-    require("h0", h0, "> 0 s and < t_end", h0 > 0.0 && h0 < t_end)
+    match h0 {
+        Some(h0) => require("h0", h0, "> 0 s and < t_end", h0 > 0.0 && h0 < t_end),
+        None => Ok(()),
+    }
 }
 
 /// Result alias of this crate.

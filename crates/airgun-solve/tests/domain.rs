@@ -83,11 +83,73 @@ fn the_smallest_ndf_step_does_not_grow_with_the_final_time() {
         rtol: 1e-6,
         atol: 1e-6,
         t_end: 1e11,
-        h0: 1e-3,
+        h0: Some(1e-3),
         ..NdfSettings::default()
     };
     let sol = ndf(&Osc, 0.0, &[1.0, 0.0, 1.0], (), &s, |_, _, _| {}).unwrap();
     assert_eq!(sol.stop, StopReason::Terminal("zero"));
     let exact = std::f64::consts::FRAC_PI_2 / W;
     assert!((sol.t - exact).abs() < 1e-4, "{} vs {exact}", sol.t);
+}
+
+/// `y' = -y / T` with `T = 1e10 s`, a problem whose time scale is its span.
+struct Slow;
+
+impl HybridSystem for Slow {
+    type Mode = ();
+    type Event = &'static str;
+    fn dim(&self) -> usize {
+        1
+    }
+    fn num_roots(&self) -> usize {
+        0
+    }
+    fn rhs(&self, _: &(), _t: f64, y: &[f64], dy: &mut [f64]) {
+        dy[0] = -y[0] / 1e10;
+    }
+    fn roots(&self, _: &(), _t: f64, _y: &[f64], _g: &mut [f64]) {}
+    fn on_root(
+        &self,
+        _: &(),
+        _: usize,
+        _t: f64,
+        _y: &mut [f64],
+    ) -> Result<Jump<(), &'static str>, String> {
+        Err("no roots".into())
+    }
+    fn check(&self, _: &(), _t: f64, _y: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        vec![(0, 0)]
+    }
+    fn jacobian(&self, _: &(), _t: f64, _y: &[f64], vals: &mut [f64]) {
+        vals[0] = -1e-10;
+    }
+}
+
+#[test]
+fn the_first_step_bound_is_relative_to_the_span() {
+    // By default the first step is bounded by 2e-6 of the span (1e-7 s for
+    // the 0.05 s shot), not by an absolute 1e-7 s: on a problem living on
+    // 1e10 s the absolute bound cost the steps of growing from it.
+    let run = |h0| {
+        let s = NdfSettings {
+            rtol: 1e-6,
+            atol: 1e-6,
+            t_end: 1e11,
+            h0,
+            ..NdfSettings::default()
+        };
+        ndf(&Slow, 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap()
+    };
+    let relative = run(None);
+    let absolute = run(Some(1e-7));
+    assert!((relative.y[0] - (-10.0f64).exp()).abs() < 1e-4);
+    assert!(
+        relative.stats.steps + 10 < absolute.stats.steps,
+        "{} steps against {}",
+        relative.stats.steps,
+        absolute.stats.steps
+    );
 }

@@ -15,7 +15,7 @@ fn settings(formula: Formula, tol: f64, t_end: f64) -> NdfSettings {
         rtol: tol,
         atol: tol,
         t_end,
-        h0: 1e-4,
+        h0: Some(1e-4),
         ..NdfSettings::default()
     }
 }
@@ -166,7 +166,7 @@ fn bad_settings_are_refused_with_the_field_and_range() {
         ),
         (
             NdfSettings {
-                h0: 1.0,
+                h0: Some(1.0),
                 t_end: 0.5,
                 ..d()
             },

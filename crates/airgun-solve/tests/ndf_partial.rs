@@ -98,7 +98,7 @@ fn run(sys: &Chain, tol: f64, non_stiff_rate: f64, t_end: f64) -> (Vec<f64>, u64
         rtol: tol,
         atol: tol,
         t_end,
-        h0: 1e-5,
+        h0: Some(1e-5),
         non_stiff_rate,
         ..NdfSettings::default()
     };

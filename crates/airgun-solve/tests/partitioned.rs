@@ -14,7 +14,7 @@ fn run(tol: f64) -> airgun_solve::Solution<(), &'static str> {
         rtol: tol,
         atol: tol,
         t_end: 10.0,
-        h0: 1e-4,
+        h0: Some(1e-4),
         ..PartitionedSettings::default()
     };
     partitioned(&Osc, 0.0, &[1.0, 0.0, 1.0], (), &s, |_, _, _| {}).unwrap()
@@ -114,7 +114,7 @@ fn bad_settings_are_refused_with_the_field_and_range() {
         ),
         (
             PartitionedSettings {
-                h0: 1.0,
+                h0: Some(1.0),
                 t_end: 0.5,
                 ..PartitionedSettings::default()
             },

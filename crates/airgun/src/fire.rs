@@ -19,6 +19,9 @@ pub struct ShotSettings {
     /// Record a [`Sample`] at most this often, s (and at every mode change);
     /// `None` records nothing. Default `None`.
     pub sample_interval: Option<f64>,
+    /// Step limit; `None` (the default) is the method's own, 10^7. Reaching
+    /// it is an error naming the time reached.
+    pub max_steps: Option<u64>,
 }
 
 impl Default for ShotSettings {
@@ -27,6 +30,7 @@ impl Default for ShotSettings {
             integrator: Integrator::default(),
             t_end: 0.05,
             sample_interval: None,
+            max_steps: None,
         }
     }
 }
@@ -63,9 +67,12 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
             peaks.port_mach.update(model.port_mach(p_c, p_b), t);
         }
     };
-    let sol = settings
-        .integrator
-        .run(&Hybrid(model), (&y0, mode0), settings.t_end, observe)?;
+    let sol = settings.integrator.run(
+        &Hybrid(model),
+        (&y0, mode0),
+        (settings.t_end, settings.max_steps),
+        observe,
+    )?;
     let outcome = match sol.stop {
         StopReason::Terminal(EventKind::MuzzleExit) => Outcome::MuzzleExit,
         StopReason::Terminal(_) => Outcome::PelletStopped,

@@ -209,12 +209,13 @@ impl Default for Integrator {
 
 impl Integrator {
     /// Integrate the model from `(y0, mode0)` at t = 0 until `t_end` (s) or a
-    /// terminal event; `observe` sees every accepted state.
+    /// terminal event, in at most `max_steps` steps (`None`: the method's
+    /// default, 10^7); `observe` sees every accepted state.
     pub fn run(
         &self,
         sys: &Hybrid<'_>,
         (y0, mode0): (&[f64], Mode),
-        t_end: f64,
+        (t_end, max_steps): (f64, Option<u64>),
         observe: impl FnMut(f64, &[f64], &Mode),
     ) -> SolveResult<Solution<Mode, EventKind>> {
         match *self {
@@ -222,7 +223,7 @@ impl Integrator {
                 let s = EulerSettings {
                     dt,
                     t_end,
-                    ..EulerSettings::default()
+                    max_steps: max_steps.unwrap_or(EulerSettings::default().max_steps),
                 };
                 euler(sys, 0.0, y0, mode0, &s, observe)
             }
@@ -232,13 +233,15 @@ impl Integrator {
                 rtol,
                 atol,
             } => {
+                let d = AdaptiveSettings::default();
                 let s = AdaptiveSettings {
                     method,
                     linear_solver,
                     rtol,
                     atol,
                     t_end,
-                    ..AdaptiveSettings::default()
+                    max_steps: max_steps.unwrap_or(d.max_steps),
+                    ..d
                 };
                 adaptive(sys, 0.0, y0, mode0, &s, observe)
             }
@@ -254,6 +257,7 @@ impl Integrator {
                     rtol,
                     atol,
                     t_end,
+                    max_steps: max_steps.unwrap_or(d.max_steps),
                     non_stiff_rate: if partial_newton {
                         d.non_stiff_rate
                     } else {
@@ -269,13 +273,15 @@ impl Integrator {
                 monitor_spring,
                 stability_safety,
             } => {
+                let d = PartitionedSettings::default();
                 let s = PartitionedSettings {
                     rtol,
                     atol,
                     t_end,
+                    max_steps: max_steps.unwrap_or(d.max_steps),
                     monitor_all: monitor_spring,
                     stability_safety,
-                    ..PartitionedSettings::default()
+                    ..d
                 };
                 partitioned(sys, 0.0, y0, mode0, &s, observe)
             }

@@ -17,8 +17,8 @@ pub use self::jac_matrix::JacMatrix;
 
 use crate::error::{require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
-    integrate, min_step, underflow_message, HybridSystem, Limits, SolutionOf, Stats, Stepper,
-    REFUSED_STEP_FACTOR,
+    first_step_bound, integrate, min_step, underflow_message, HybridSystem, Limits, SolutionOf,
+    Stats, Stepper, REFUSED_STEP_FACTOR,
 };
 use ::diffsol::{
     FaerSparseLU, FaerSparseMat, LinearSolver, NalgebraLU, NalgebraMat, OdeBuilder,
@@ -77,8 +77,10 @@ pub struct AdaptiveSettings {
     pub atol: f64,
     /// Final time, s. Default 0.05.
     pub t_end: f64,
-    /// Initial step, s. Default 1e-7.
-    pub h0: f64,
+    /// Initial step, s; `None` (the default) is
+    /// [`crate::hybrid::FIRST_STEP_OF_SPAN`] of the span (1e-7 s for the
+    /// 0.05 s shot).
+    pub h0: Option<f64>,
     /// Step-count cap (diffsol's default of 5000 is far too low). Default 10 million.
     pub max_steps: u64,
 }
@@ -91,7 +93,7 @@ impl Default for AdaptiveSettings {
             rtol: 1e-6,
             atol: 1e-6,
             t_end: 0.05,
-            h0: 1e-7,
+            h0: None,
             max_steps: 10_000_000,
         }
     }
@@ -156,7 +158,7 @@ macro_rules! runner {
                 .rtol(settings.rtol)
                 .atol(atol)
                 .t0(t0)
-                .h0(settings.h0)
+                .h0(first_step_bound(settings.h0, t0, settings.t_end))
                 .build_from_eqn(eqn)
                 .map_err(|e| diffsol_err(t0, 0, e))?;
             problem.ode_options.max_number_timesteps = settings.max_steps as usize;

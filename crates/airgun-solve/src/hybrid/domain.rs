@@ -8,6 +8,18 @@
 /// end (negative gas mass or energy, ...).
 pub const REFUSED_STEP_FACTOR: f64 = 0.5;
 
+/// The largest first step, as a fraction of the span `t_end - t0`, when a
+/// method's settings give none (`h0: None`): 1e-7 s for the 0.05 s shot.
+/// The methods' starting-step estimates usually choose less.
+pub const FIRST_STEP_OF_SPAN: f64 = 2e-6;
+
+/// The first step's bound: `h0` if given, else [`FIRST_STEP_OF_SPAN`] of the
+/// span from `t0` to `t_end`.
+#[inline]
+pub fn first_step_bound(h0: Option<f64>, t0: f64, t_end: f64) -> f64 {
+    h0.unwrap_or(FIRST_STEP_OF_SPAN * (t_end - t0))
+}
+
 /// Smallest step as a fraction of the run's first step (the method's
 /// estimate of the problem's time scale at the start).
 pub const MIN_STEP_OF_FIRST: f64 = 1e-6;

@@ -9,7 +9,10 @@ mod solution;
 mod structure;
 mod system;
 
-pub use domain::{min_step, underflow_message, MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR};
+pub use domain::{
+    first_step_bound, min_step, underflow_message, FIRST_STEP_OF_SPAN, MIN_STEP_OF_FIRST,
+    REFUSED_STEP_FACTOR,
+};
 pub use executor::{integrate, ChatterGuard, Limits, Stepper};
 pub use roots::{crossing, first_crossing, locate_root};
 pub use solution::{Event, Solution, SolutionOf, Stats, StopReason};

@@ -25,7 +25,9 @@ mod step;
 use self::coefficients::MAX_ORDER;
 use self::step::NdfCore;
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
-use crate::hybrid::{integrate, locate_root, HybridSystem, Limits, SolutionOf, Stats, Stepper};
+use crate::hybrid::{
+    first_step_bound, integrate, locate_root, HybridSystem, Limits, SolutionOf, Stats, Stepper,
+};
 
 /// Which multistep formulas.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -52,8 +54,10 @@ pub struct NdfSettings {
     pub t_end: f64,
     /// Largest first step, s; the starting-step estimate usually picks a
     /// smaller one (after an event the first step is at most the last one
-    /// before it). Default 1e-7.
-    pub h0: f64,
+    /// before it). `None` (the default):
+    /// [`crate::hybrid::FIRST_STEP_OF_SPAN`] of the span (1e-7 s for the
+    /// 0.05 s shot).
+    pub h0: Option<f64>,
     /// Newton stops once its estimated remaining error is below this, in
     /// the weighted RMS norm of the error test (1 = the tolerance). Default
     /// 0.03 (SciPy's `BDF` at loose tolerances; it tightens to
@@ -82,7 +86,7 @@ impl Default for NdfSettings {
             rtol: 1e-6,
             atol: 1e-6,
             t_end: 0.05,
-            h0: 1e-7,
+            h0: None,
             newton_tol: 0.03,
             non_stiff_rate: 0.25,
             max_steps: 10_000_000,
@@ -138,7 +142,7 @@ pub fn ndf<S: HybridSystem>(
 /// first step's bound and the root search on its interpolant.
 pub struct NdfStepper<'a, S: HybridSystem> {
     core: NdfCore<'a, S>,
-    h0: f64,
+    h0: Option<f64>,
     started: bool,
 }
 
@@ -160,7 +164,7 @@ impl<S: HybridSystem> Stepper<S> for NdfStepper<'_, S> {
         let h_max = if self.started {
             self.core.last.1
         } else {
-            self.h0
+            first_step_bound(self.h0, t, t_end)
         };
         self.started = true;
         self.core.start(mode, t, y, h_max.min(t_end - t));

@@ -28,8 +28,8 @@ mod step;
 use self::step::VerletSdirk;
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
-    integrate, locate_root, min_step, underflow_message, HybridSystem, Limits, SolutionOf, Stats,
-    Stepper, REFUSED_STEP_FACTOR,
+    first_step_bound, integrate, locate_root, min_step, underflow_message, HybridSystem, Limits,
+    SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
 };
 
 /// Settings of the partitioned integrator.
@@ -41,8 +41,10 @@ pub struct PartitionedSettings {
     pub atol: f64,
     /// Final time, s. Default 0.05.
     pub t_end: f64,
-    /// Initial step, s. Default 1e-7.
-    pub h0: f64,
+    /// Initial step, s; `None` (the default) is
+    /// [`crate::hybrid::FIRST_STEP_OF_SPAN`] of the span (1e-7 s for the
+    /// 0.05 s shot).
+    pub h0: Option<f64>,
     /// Safety factor applied to [`crate::Partition::max_step`]. Default 0.9.
     pub stability_safety: f64,
     /// Put every component in the error norm, ignoring
@@ -58,7 +60,7 @@ impl Default for PartitionedSettings {
             rtol: 1e-6,
             atol: 1e-6,
             t_end: 0.05,
-            h0: 1e-7,
+            h0: None,
             stability_safety: 0.5,
             monitor_all: false,
             max_steps: 10_000_000,
@@ -133,7 +135,8 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
             part.max_step > 0.0,
         )?;
         let h_max = part.max_step * settings.stability_safety;
-        let h = settings.h0.min(h_max);
+        // Set from the span at the first restart, unless given.
+        let h = settings.h0.map_or(f64::NAN, |h0| h0.min(h_max));
         Ok(Self {
             st: VerletSdirk::new(sys, &part, settings),
             h,
@@ -148,7 +151,11 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
 
 impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
     /// The derivative at `(t, y)`; after an event the Jacobian is stale.
-    fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], _: f64) -> SolveResult<()> {
+    fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<()> {
+        if self.h_first.is_nan() {
+            self.h = first_step_bound(None, t, t_end).min(self.h_max);
+            self.h_first = self.h;
+        }
         self.st.jacobian_stale();
         self.st.start_step(mode, t, y);
         Ok(())

@@ -40,9 +40,10 @@ study-quick:
     cargo run --release -p airgun-cli -- study --out target/study-quick --preset quick
 
 # Regenerate validation/CAMPAIGN.md: random valid guns, every integrator, rtol = atol
-# in {1e-2, 1e-3, 1e-5, 1e-7, 1e-9}, 40 and 400 elements (issue 15; GUNS per fast
-# integrator, a tenth for the slow ones).
-campaign GUNS="30":
+# in {1e-2, 1e-3, 1e-5, 1e-7, 1e-9}, 40 and 400 elements (issue 15): GUNS guns at 40
+# elements for the native NDF/BDF and diffsol's BDF, a tenth at 400 elements; a tenth
+# and a hundredth for the slower methods (about 10 minutes at 300 guns on 2 cores).
+campaign GUNS="300":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --out validation
 
 # The small campaign (a few seconds), written to target/campaign-small.

@@ -19,11 +19,21 @@ fn failure_class(message: &str) -> String {
         .and_then(|s| s.split_once(": ").map(|p| p.1))
         .unwrap_or(message);
     let what = what.split(';').next().unwrap_or(what);
-    what.chars()
+    let class = what
+        .chars()
         .take_while(|c| !c.is_ascii_digit() && *c != '(')
         .collect::<String>()
         .trim()
-        .to_string()
+        .to_string();
+    if !class.is_empty() {
+        return class;
+    }
+    // A message that starts with a number: its first words without digits.
+    what.split_whitespace()
+        .filter(|w| !w.chars().any(|c| c.is_ascii_digit()))
+        .take(6)
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// The summary: per element count, integrator and tolerance, the outcome

@@ -29,6 +29,12 @@ const GUN_28: &str = "chamber.diameter_mm=35.61932200324054 chamber.stroke_mm=58
 /// negative as the piston arrived).
 const GUN_17: &str = "chamber.diameter_mm=22.59044958327526 chamber.stroke_mm=30.328873717228287 chamber.seal_cavity_depth_mm=0 chamber.port_diameter_mm=1.2370094594715448 chamber.port_length_mm=0 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.09224732140655863 piston.seal_friction_kgf=1.9188805539913867 spring.precompression_mm=47.72039570244657 spring.free_length_mm=216.58631940558664 spring.rate_n_per_m=6807.998775831644 spring.mass_kg=0.15085746954238366 barrel.bore_mm=5.5 barrel.length_m=0.5578436991540922 barrel.breech_gap_mm=0.9083913000353298 pellet.mass_g=0.3480005040435923 pellet.moment_of_inertia_kg_m2=0.0000000010527015247318667 pellet.breaking_force_kgf=0.09121591205753907 pellet.elastic_friction_kgf=0.9042368490385623 pellet.skirt_depth_mm=0.8555097805915071 pellet.skirt_friction=0.040920751893284424 spring.total_coils=none spring.outside_diameter_mm=none spring.wire_diameter_mm=none spring.shear_modulus_gpa=none spring.density_kg_m3=none barrel.twist_m_per_turn=none model.elements=400";
 
+/// Campaign gun 269 (40 elements): at 1e-2 the native NDF ended in "100
+/// events in a row ... the events chatter", piston bounces 2e-11 s apart
+/// with the piston at the wall and the spring ringing: each long implicit
+/// step after a release drove the piston back into the wall at once.
+const GUN_269: &str = "chamber.diameter_mm=15.117344330201972 chamber.stroke_mm=61.17082476673447 chamber.seal_cavity_depth_mm=0.3621474141886434 chamber.port_diameter_mm=9.027456429123118 chamber.port_length_mm=37.7358843411117 chamber.heat_transfer_w_m2k=403.28877787708484 piston.mass_kg=0.12005626423748204 piston.seal_friction_kgf=3.1696248360313413 spring.precompression_mm=53.84647909085493 spring.total_coils=30 spring.wire_diameter_mm=1.9081457203159178 spring.outside_diameter_mm=9.39518364941104 spring.free_length_mm=184.97063992380572 barrel.bore_mm=5.5 barrel.length_m=0.35568925119866635 barrel.breech_gap_mm=0.7725214622283584 pellet.mass_g=0.4439075344646295 pellet.moment_of_inertia_kg_m2=0.000000001342820291755504 pellet.breaking_force_kgf=1.3554052869881401 pellet.elastic_friction_kgf=0.5008902669402004 pellet.skirt_depth_mm=1.2756082546721244 pellet.skirt_friction=0.13704617052285126 barrel.twist_m_per_turn=none model.elements=40";
+
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
     all.extend_from_slice(extra);
@@ -154,4 +160,13 @@ fn every_adaptive_integrator_fires_the_benchmark_at_loose_tolerances() {
             assert_relative_eq!(shot.muzzle_velocity, tight, max_relative = 0.1);
         }
     }
+}
+
+#[test]
+fn close_events_shorten_the_next_step_instead_of_chattering() {
+    let s = setup(GUN_269, &[]);
+    let loose = shoot(&s, Integrator::ndf(1e-2)).expect("fires at 1e-2");
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    assert_eq!(loose.outcome, tight.outcome);
+    assert_relative_eq!(loose.pellet_travel, tight.pellet_travel, max_relative = 0.1);
 }

@@ -211,6 +211,8 @@ struct DiffsolStepper<'a, S: HybridSystem, M: JacMatrix, Solver> {
     h_first: f64,
     /// The last accepted step (the first step before any), s.
     last_h: f64,
+    /// Bound on the first step after the next restart ([`Stepper::limit_next_step`]).
+    cap: f64,
     stats: Stats,
 }
 
@@ -234,6 +236,7 @@ where
             refusals: 0,
             h_first,
             last_h: h_first,
+            cap: f64::INFINITY,
             stats: Stats::default(),
         }
     }
@@ -291,7 +294,15 @@ where
         let ctx = st.y.context().clone();
         st.y.copy_from(&M::V::from_slice(y, ctx.clone()));
         st.dy.copy_from(&M::V::from_slice(&self.dy, ctx));
+        if self.cap.is_finite() {
+            *st.h = st.h.abs().min(self.cap);
+            self.cap = f64::INFINITY;
+        }
         Ok(())
+    }
+
+    fn limit_next_step(&mut self, h: f64) {
+        self.cap = h;
     }
 
     /// One diffsol step; a step whose end state the system refuses is

@@ -89,6 +89,13 @@ pub trait Stepper<S: HybridSystem> {
     /// next step starts from). Default: nothing.
     fn accept(&mut self, _sys: &S, _mode: &S::Mode, _t: f64, _y: &[f64]) {}
 
+    /// Events have been firing in close succession ([`ChatterGuard`]): take
+    /// the step after the coming [`Stepper::restart`] no longer than `h` s,
+    /// so that an edit a long implicit step undoes at once (a piston
+    /// released from the wall whose end-of-step force drives it back into
+    /// it) is resolved. Default: nothing (fixed-step methods).
+    fn limit_next_step(&mut self, _h: f64) {}
+
     /// For methods that find roots themselves (diffsol): replaces the
     /// executor's root evaluation, its test [`crossing`] and
     /// [`Stepper::locate`] for the last step, from `(t, y)`. `None` (the
@@ -227,6 +234,9 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
             break StopReason::Terminal(kind);
         }
         check_state(sys, &mode, t, &y, stepper.stats().steps)?;
+        if chatter.suspect() {
+            stepper.limit_next_step(chatter.span);
+        }
         stepper.restart(sys, &mode, t, &y, t_end)?;
         sys.roots(&mode, t, &y, &mut g_a);
         root_evals += 1;
@@ -297,6 +307,9 @@ pub struct ChatterGuard {
 impl ChatterGuard {
     /// Consecutive close events allowed.
     pub const MAX: usize = 100;
+    /// Consecutive close events after which the next step is limited to
+    /// the span ([`Stepper::limit_next_step`]).
+    pub const SUSPECT: usize = 10;
     /// Events closer than this fraction of the final time count as close.
     pub const SPAN: f64 = 1e-9;
 
@@ -306,6 +319,12 @@ impl ChatterGuard {
             span: Self::SPAN * t_end.abs(),
             count: 0,
         }
+    }
+
+    /// Whether the last [`ChatterGuard::SUSPECT`] events or more came in
+    /// close succession.
+    pub fn suspect(&self) -> bool {
+        self.count >= Self::SUSPECT
     }
 
     /// Record an event of root `which` at `t_event`, the step having started

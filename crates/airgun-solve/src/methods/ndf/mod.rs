@@ -144,6 +144,8 @@ pub struct NdfStepper<'a, S: HybridSystem> {
     core: NdfCore<'a, S>,
     h0: Option<f64>,
     started: bool,
+    /// Bound on the first step after the next restart ([`Stepper::limit_next_step`]).
+    cap: f64,
 }
 
 impl<'a, S: HybridSystem> NdfStepper<'a, S> {
@@ -153,6 +155,7 @@ impl<'a, S: HybridSystem> NdfStepper<'a, S> {
             core: NdfCore::new(sys, settings),
             h0: settings.h0,
             started: false,
+            cap: f64::INFINITY,
         }
     }
 }
@@ -162,13 +165,20 @@ impl<S: HybridSystem> Stepper<S> for NdfStepper<'_, S> {
     /// most the last one before an event.
     fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<()> {
         let h_max = if self.started {
-            self.core.last.1
+            self.core
+                .last
+                .1
+                .min(std::mem::replace(&mut self.cap, f64::INFINITY))
         } else {
             first_step_bound(self.h0, t, t_end)
         };
         self.started = true;
         self.core.start(mode, t, y, h_max.min(t_end - t));
         Ok(())
+    }
+
+    fn limit_next_step(&mut self, h: f64) {
+        self.cap = h;
     }
 
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {

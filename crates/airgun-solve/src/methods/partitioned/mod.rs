@@ -163,6 +163,10 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
 
     /// Steps rejected by the error test, by Newton or because the system
     /// refuses their end state shrink and retry.
+    fn limit_next_step(&mut self, h: f64) {
+        self.h = self.h.min(h);
+    }
+
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
         loop {
             let h_try = self.h.min(t_end - t);

@@ -149,8 +149,9 @@ pub mod root {
 /// Rebound speeds below this are treated as a plastic impact, m/s.
 const MIN_REBOUND: f64 = 1e-4;
 
-/// The pellet-stop root fires at `v_b = -STOP_MARGIN`, m/s (a velocity far
-/// below any the integrators resolve; the edit sets `v_b = 0`).
+/// The pellet-stop and piston-reversal roots fire at a velocity of
+/// `-STOP_MARGIN` in the direction of motion, m/s (far below any velocity
+/// the integrators resolve; the edits set it to zero).
 const STOP_MARGIN: f64 = 1e-9;
 
 impl Model {
@@ -269,8 +270,15 @@ impl Model {
         }
         match mode.piston {
             PistonMode::Moving(dir) => {
+                // The reversal root is offset by a margin, as the pellet
+                // stop: a piston released from the wall (or from sticking)
+                // starts with it at exactly zero, and a state error that
+                // sends it the other way at once would otherwise never cross
+                // it (the campaign found pistons 16 mm through the chamber
+                // end). The wall root has none: past the end the chamber
+                // volume is negative where the seal cavity is empty.
                 g[root::WALL] = c.stroke - self.piston_travel(y[l.x(l.n)]);
-                g[root::REVERSAL] = dir.sign() * y[l.v(l.n)];
+                g[root::REVERSAL] = dir.sign() * y[l.v(l.n)] + STOP_MARGIN;
             }
             PistonMode::AtWall => g[root::RELEASE] = self.piston_net_force(y) + c.seal,
             PistonMode::Stuck => g[root::RELEASE] = c.seal - self.piston_net_force(y).abs(),

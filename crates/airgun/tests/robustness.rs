@@ -35,6 +35,12 @@ const GUN_17: &str = "chamber.diameter_mm=22.59044958327526 chamber.stroke_mm=30
 /// step after a release drove the piston back into the wall at once.
 const GUN_269: &str = "chamber.diameter_mm=15.117344330201972 chamber.stroke_mm=61.17082476673447 chamber.seal_cavity_depth_mm=0.3621474141886434 chamber.port_diameter_mm=9.027456429123118 chamber.port_length_mm=37.7358843411117 chamber.heat_transfer_w_m2k=403.28877787708484 piston.mass_kg=0.12005626423748204 piston.seal_friction_kgf=3.1696248360313413 spring.precompression_mm=53.84647909085493 spring.total_coils=30 spring.wire_diameter_mm=1.9081457203159178 spring.outside_diameter_mm=9.39518364941104 spring.free_length_mm=184.97063992380572 barrel.bore_mm=5.5 barrel.length_m=0.35568925119866635 barrel.breech_gap_mm=0.7725214622283584 pellet.mass_g=0.4439075344646295 pellet.moment_of_inertia_kg_m2=0.000000001342820291755504 pellet.breaking_force_kgf=1.3554052869881401 pellet.elastic_friction_kgf=0.5008902669402004 pellet.skirt_depth_mm=1.2756082546721244 pellet.skirt_friction=0.13704617052285126 barrel.twist_m_per_turn=none model.elements=40";
 
+/// Campaign gun 127 (40 elements): at 1e-5 the native NDF drove the piston,
+/// just released from the wall, 16 mm through the chamber end (the reversal
+/// root started at exactly zero and was never seen to cross), then stopped
+/// on a negative chamber gas mass.
+const GUN_127: &str = "chamber.diameter_mm=16.003714508901414 chamber.stroke_mm=110.3102012328696 chamber.seal_cavity_depth_mm=0.45090269899042734 chamber.port_diameter_mm=13.097847245000779 chamber.port_length_mm=23.80739235743302 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.09536137065151684 piston.seal_friction_kgf=2.784857359790326 spring.precompression_mm=68.3316181796717 spring.free_length_mm=368.627625411321 spring.rate_n_per_m=16826.46966203629 spring.mass_kg=0.27738329377107124 barrel.bore_mm=5.5 barrel.length_m=0.41740613248139935 barrel.breech_gap_mm=1.242363627136628 pellet.mass_g=3.5709680047868813 pellet.moment_of_inertia_kg_m2=0.000000010802178214480315 pellet.breaking_force_kgf=1.1842598477422124 pellet.elastic_friction_kgf=0.6025937898500462 pellet.skirt_depth_mm=1.9369479750391947 pellet.skirt_friction=0.025647064182882196 spring.total_coils=none spring.outside_diameter_mm=none spring.wire_diameter_mm=none spring.shear_modulus_gpa=none spring.density_kg_m3=none barrel.twist_m_per_turn=0.7904286242145422 model.elements=40";
+
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
     all.extend_from_slice(extra);
@@ -169,4 +175,24 @@ fn close_events_shorten_the_next_step_instead_of_chattering() {
     let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
     assert_eq!(loose.outcome, tight.outcome);
     assert_relative_eq!(loose.pellet_travel, tight.pellet_travel, max_relative = 0.1);
+}
+
+#[test]
+fn a_piston_released_from_the_wall_cannot_pass_through_it() {
+    let s = setup(GUN_127, &[]);
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    for tol in [1e-3, 1e-5] {
+        let shot = shoot(&s, Integrator::ndf(tol)).expect("fires");
+        assert_eq!(shot.outcome, tight.outcome);
+        assert!(
+            shot.piston_travel <= 0.110310201232869 * 1.000001,
+            "{}",
+            shot.piston_travel
+        );
+        assert_relative_eq!(
+            shot.muzzle_velocity,
+            tight.muzzle_velocity,
+            max_relative = 10.0 * tol
+        );
+    }
 }

@@ -47,7 +47,7 @@ campaign GUNS="300":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --out validation
 
 # The campaign of the default integrator (native NDF) alone at GUNS guns at 40 elements
-# and a tenth at 400, written to validation/campaign-fast/CAMPAIGN.md (about 10 minutes
+# and a tenth at 400, written to validation/campaign-fast/CAMPAIGN.md (about 9 minutes
 # at 10^4 guns on 2 cores; add ,native-bdf,bdf to --only for the other fast methods,
 # about three times as long).
 campaign-fast GUNS="10000":

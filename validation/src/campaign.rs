@@ -52,6 +52,15 @@ impl SplitMix {
         (lo.ln() + (hi.ln() - lo.ln()) * self.unit()).exp()
     }
 
+    /// Zero with probability `p`, else uniform on `[lo, hi)`.
+    pub fn zero_or_uniform(&mut self, p: f64, lo: f64, hi: f64) -> f64 {
+        if self.chance(p) {
+            0.0
+        } else {
+            self.uniform(lo, hi)
+        }
+    }
+
     /// `true` with probability `p`.
     pub fn chance(&mut self, p: f64) -> bool {
         self.unit() < p
@@ -78,24 +87,12 @@ fn draw_one(rng: &mut SplitMix, index: usize, elements: usize) -> Option<Draw> {
     let stroke = rng.uniform(25.0, 120.0);
     num("chamber.diameter_mm", bore);
     num("chamber.stroke_mm", stroke);
-    let cavity = if rng.chance(0.3) {
-        0.0
-    } else {
-        rng.uniform(0.0, 1.0)
-    };
+    let cavity = rng.zero_or_uniform(0.3, 0.0, 1.0);
     num("chamber.seal_cavity_depth_mm", cavity);
     num("chamber.port_diameter_mm", rng.uniform(1.0, bore));
-    let channel = if rng.chance(0.3) {
-        0.0
-    } else {
-        rng.uniform(0.0, 40.0)
-    };
+    let channel = rng.zero_or_uniform(0.3, 0.0, 40.0);
     num("chamber.port_length_mm", channel);
-    let heat = if rng.chance(0.5) {
-        0.0
-    } else {
-        rng.uniform(0.0, 500.0)
-    };
+    let heat = rng.zero_or_uniform(0.5, 0.0, 500.0);
     num("chamber.heat_transfer_w_m2k", heat);
     let piston = rng.log_uniform(0.05, 1.0);
     num("piston.mass_kg", piston);

@@ -11,9 +11,9 @@ mod common;
 
 use common::{Osc, W};
 
-/// `y' = -K y`, refused below zero (a gas mass, say): explicit Euler with
-/// `h K > 1` steps across zero.
-struct Decay;
+/// `y' = -k y`, refused below zero (a gas mass, say): explicit Euler with
+/// `h k > 1` steps across zero.
+struct Decay(f64);
 
 const K: f64 = 1e3;
 
@@ -27,7 +27,7 @@ impl HybridSystem for Decay {
         0
     }
     fn rhs(&self, _: &(), _t: f64, y: &[f64], dy: &mut [f64]) {
-        dy[0] = -K * y[0];
+        dy[0] = -self.0 * y[0];
     }
     fn roots(&self, _: &(), _t: f64, _y: &[f64], _g: &mut [f64]) {}
     fn on_root(
@@ -50,7 +50,7 @@ impl HybridSystem for Decay {
         vec![(0, 0)]
     }
     fn jacobian(&self, _: &(), _t: f64, _y: &[f64], vals: &mut [f64]) {
-        vals[0] = -K;
+        vals[0] = -self.0;
     }
 }
 
@@ -61,7 +61,7 @@ fn euler_leaving_the_domain_names_a_step_that_stays_in_it() {
         t_end: 0.1,
         ..EulerSettings::default()
     };
-    let err = euler(&Decay, 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap_err();
+    let err = euler(&Decay(K), 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, SolveError::Integrator { .. }), "{msg}");
     assert!(msg.contains("mass = "), "{msg}");
@@ -69,7 +69,7 @@ fn euler_leaving_the_domain_names_a_step_that_stays_in_it() {
     assert!(msg.contains("a step of 7.500e-4 s stays in it"), "{msg}");
     // With that step the run goes through.
     let s = EulerSettings { dt: 7.5e-4, ..s };
-    let sol = euler(&Decay, 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap();
+    let sol = euler(&Decay(K), 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap();
     assert_eq!(sol.stop, StopReason::TimeLimit);
     assert!(sol.y[0] >= 0.0);
 }
@@ -92,42 +92,6 @@ fn the_smallest_ndf_step_does_not_grow_with_the_final_time() {
     assert!((sol.t - exact).abs() < 1e-4, "{} vs {exact}", sol.t);
 }
 
-/// `y' = -y / T` with `T = 1e10 s`, a problem whose time scale is its span.
-struct Slow;
-
-impl HybridSystem for Slow {
-    type Mode = ();
-    type Event = &'static str;
-    fn dim(&self) -> usize {
-        1
-    }
-    fn num_roots(&self) -> usize {
-        0
-    }
-    fn rhs(&self, _: &(), _t: f64, y: &[f64], dy: &mut [f64]) {
-        dy[0] = -y[0] / 1e10;
-    }
-    fn roots(&self, _: &(), _t: f64, _y: &[f64], _g: &mut [f64]) {}
-    fn on_root(
-        &self,
-        _: &(),
-        _: usize,
-        _t: f64,
-        _y: &mut [f64],
-    ) -> Result<Jump<(), &'static str>, String> {
-        Err("no roots".into())
-    }
-    fn check(&self, _: &(), _t: f64, _y: &[f64]) -> Result<(), String> {
-        Ok(())
-    }
-    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
-        vec![(0, 0)]
-    }
-    fn jacobian(&self, _: &(), _t: f64, _y: &[f64], vals: &mut [f64]) {
-        vals[0] = -1e-10;
-    }
-}
-
 #[test]
 fn the_first_step_bound_is_relative_to_the_span() {
     // By default the first step is bounded by 2e-6 of the span (1e-7 s for
@@ -141,7 +105,8 @@ fn the_first_step_bound_is_relative_to_the_span() {
             h0,
             ..NdfSettings::default()
         };
-        ndf(&Slow, 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap()
+        // `y' = -y / 1e10 s`: a problem whose time scale is its span.
+        ndf(&Decay(1e-10), 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap()
     };
     let relative = run(None);
     let absolute = run(Some(1e-7));

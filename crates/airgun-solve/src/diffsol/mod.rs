@@ -245,6 +245,16 @@ where
         self.solver.get_statistics().number_of_steps as u64
     }
 
+    /// Put `y` and its derivative at `t` into the solver's state (diffsol then
+    /// restarts at order one from it).
+    fn load_state(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64]) {
+        sys.rhs(mode, t, y, &mut self.dy);
+        let st = self.solver.state_mut();
+        let ctx = st.y.context().clone();
+        st.y.copy_from(&M::V::from_slice(y, ctx.clone()));
+        st.dy.copy_from(&M::V::from_slice(&self.dy, ctx));
+    }
+
     /// The counters from diffsol's statistics and the equations', plus the
     /// steps refused by the system.
     fn update_stats(&mut self) {
@@ -289,12 +299,9 @@ where
                 .map_err(|e| diffsol_err(t, steps, e));
         }
         self.problem.eqn.mode.set(*mode);
-        sys.rhs(mode, t, y, &mut self.dy);
-        let st = self.solver.state_mut();
-        let ctx = st.y.context().clone();
-        st.y.copy_from(&M::V::from_slice(y, ctx.clone()));
-        st.dy.copy_from(&M::V::from_slice(&self.dy, ctx));
+        self.load_state(sys, mode, t, y);
         if self.cap.is_finite() {
+            let st = self.solver.state_mut();
             *st.h = st.h.abs().min(self.cap);
             self.cap = f64::INFINITY;
         }
@@ -370,7 +377,7 @@ where
                 }
             };
             self.refusals += 1;
-            self.stats.rejected_steps += 1;
+            self.update_stats();
             if h < min_step(t, self.h_first) {
                 return Err(SolveError::Integrator {
                     t,
@@ -379,11 +386,8 @@ where
                     context: sys.describe(mode, t, y),
                 });
             }
-            sys.rhs(mode, t, y, &mut self.dy);
+            self.load_state(sys, mode, t, y);
             let st = self.solver.state_mut();
-            let ctx = st.y.context().clone();
-            st.y.copy_from(&M::V::from_slice(y, ctx.clone()));
-            st.dy.copy_from(&M::V::from_slice(&self.dy, ctx));
             *st.t = t;
             *st.h = h;
             self.root = None;

@@ -212,22 +212,7 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
             continue;
         };
         std::mem::swap(&mut y, &mut y_root);
-        chatter.record(t, t_root, which).map_err(|e| match e {
-            SolveError::Event { t, what } => {
-                let last: Vec<String> = events
-                    .iter()
-                    .rev()
-                    .take(6)
-                    .rev()
-                    .map(|e: &Event<S::Event>| format!("{:?} at {:.9e} s", e.kind, e.t))
-                    .collect();
-                SolveError::Event {
-                    t,
-                    what: format!("{what}; the last events: {}", last.join(", ")),
-                }
-            }
-            other => other,
-        })?;
+        chatter.record(t, t_root, which, &events)?;
         t = t_root;
         if let Some(kind) = apply_event(sys, &mut mode, which, t, &mut y, &mut events)? {
             observe(t, &y, &mode);
@@ -328,8 +313,15 @@ impl ChatterGuard {
     }
 
     /// Record an event of root `which` at `t_event`, the step having started
-    /// at `t_prev`; an error once the events chatter.
-    pub fn record(&mut self, t_prev: f64, t_event: f64, which: usize) -> SolveResult<()> {
+    /// at `t_prev`; an error once the events chatter, naming the last of
+    /// `events` (the run's events so far).
+    pub fn record<E: std::fmt::Debug>(
+        &mut self,
+        t_prev: f64,
+        t_event: f64,
+        which: usize,
+        events: &[Event<E>],
+    ) -> SolveResult<()> {
         if t_event - t_prev > self.span {
             self.count = 0;
             return Ok(());
@@ -338,13 +330,21 @@ impl ChatterGuard {
         if self.count < Self::MAX {
             return Ok(());
         }
+        let last: Vec<String> = events
+            .iter()
+            .rev()
+            .take(6)
+            .rev()
+            .map(|e| format!("{:?} at {:.9e} s", e.kind, e.t))
+            .collect();
         Err(SolveError::Event {
             t: t_event,
             what: format!(
                 "{} events in a row, each within {:.1e} s of the last (root {which}): \
-                 the events chatter",
+                 the events chatter; the last events: {}",
                 Self::MAX,
-                self.span
+                self.span,
+                last.join(", ")
             ),
         })
     }

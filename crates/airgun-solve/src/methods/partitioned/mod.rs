@@ -113,8 +113,14 @@ pub struct PartitionedStepper<'a, S: HybridSystem> {
     h_newton: f64,
     /// Size of the last accepted step, s.
     h_last: f64,
-    /// The run's first step, s (with the time, it sets the smallest step).
+    /// The run's first step, s (with the time, it sets the smallest step);
+    /// set with the first attempt `h` at the first restart, from the
+    /// settings' `h0` and the span.
     h_first: f64,
+    /// The settings' first-step bound.
+    h0: Option<f64>,
+    /// The first restart has been made.
+    started: bool,
     y_new: Vec<f64>,
 }
 
@@ -135,15 +141,15 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
             part.max_step > 0.0,
         )?;
         let h_max = part.max_step * settings.stability_safety;
-        // Set from the span at the first restart, unless given.
-        let h = settings.h0.map_or(f64::NAN, |h0| h0.min(h_max));
         Ok(Self {
             st: VerletSdirk::new(sys, &part, settings),
-            h,
+            h: 0.0,
             h_max,
             h_newton: f64::INFINITY,
             h_last: 0.0,
-            h_first: h,
+            h_first: 0.0,
+            h0: settings.h0,
+            started: false,
             y_new: vec![0.0; sys.dim()],
         })
     }
@@ -152,8 +158,9 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
 impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
     /// The derivative at `(t, y)`; after an event the Jacobian is stale.
     fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<()> {
-        if self.h_first.is_nan() {
-            self.h = first_step_bound(None, t, t_end).min(self.h_max);
+        if !self.started {
+            self.started = true;
+            self.h = first_step_bound(self.h0, t, t_end).min(self.h_max);
             self.h_first = self.h;
         }
         self.st.jacobian_stale();

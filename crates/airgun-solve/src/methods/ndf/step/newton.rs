@@ -57,14 +57,7 @@ impl<S: HybridSystem> NdfCore<'_, S> {
             self.stats.newton_iterations += 1;
             k += 1;
             result = (false, k);
-            for (((o, &fi), &p), &d) in dy
-                .iter_mut()
-                .zip(&f)
-                .zip(&self.scratch.psi)
-                .zip(&self.scratch.corr)
-            {
-                *o = c * fi - p - d;
-            }
+            residual_into(&mut dy, c, &f, &self.scratch.psi, &self.scratch.corr);
             self.matrix.solve(&mut dy);
             if c != self.matrix.lu_c {
                 // Factors of I - c' J for I - c J: scale the stiff part of the
@@ -165,23 +158,21 @@ impl<S: HybridSystem> NdfCore<'_, S> {
         let mut trial = std::mem::take(&mut self.scratch.tmp);
         let n = self.n;
         let mut result = (false, FULL_NEWTON_MAXITER);
-        // Residual c f - psi - corr at the iterate y_new into `res`.
+        // The residual at the iterate `y` with correction `corr` into `res`.
         let residual =
             |core: &mut Self, f: &mut Vec<f64>, res: &mut [f64], y: &[f64], corr: &[f64]| {
                 core.rhs(mode, t_new, y, f);
                 core.stats.newton_iterations += 1;
-                for (((o, &fi), &p), &d) in res
-                    .iter_mut()
-                    .zip(f.iter())
-                    .zip(&core.scratch.psi)
-                    .zip(corr)
-                {
-                    *o = c * fi - p - d;
-                }
+                residual_into(res, c, f, &core.scratch.psi, corr);
             };
         {
-            let (y, corr) = (self.scratch.y_new.clone(), self.scratch.corr.clone());
+            // At the predictor (the correction is zero).
+            let (y, corr) = (
+                std::mem::take(&mut self.scratch.y_new),
+                std::mem::take(&mut self.scratch.corr),
+            );
             residual(self, &mut f, &mut res, &y, &corr);
+            (self.scratch.y_new, self.scratch.corr) = (y, corr);
         }
         for k in 0..FULL_NEWTON_MAXITER {
             if k > 0 {
@@ -248,5 +239,13 @@ impl<S: HybridSystem> NdfCore<'_, S> {
         // A failed full Newton leaves the Jacobian of its last iterate.
         self.matrix.renew |= !result.0 && result.1 > 1;
         result
+    }
+}
+
+/// The corrector residual `c f - psi - corr` into `out`.
+#[inline(always)]
+fn residual_into(out: &mut [f64], c: f64, f: &[f64], psi: &[f64], corr: &[f64]) {
+    for (((o, &fi), &p), &d) in out.iter_mut().zip(f).zip(psi).zip(corr) {
+        *o = c * fi - p - d;
     }
 }

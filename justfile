@@ -46,12 +46,12 @@ study-quick:
 campaign GUNS="300":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --out validation
 
-# The campaign of the default integrator (native NDF) alone at GUNS guns at 40 elements
-# and a tenth at 400, written to validation/campaign-fast/CAMPAIGN.md (about 9 minutes
-# at 10^4 guns on 2 cores; add ,native-bdf,bdf to --only for the other fast methods,
-# about three times as long).
-campaign-fast GUNS="10000":
-    cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only ndf --out validation/campaign-fast
+# The campaign of the fast implicit integrators (the default native NDF, the native BDF
+# and diffsol's BDF) at GUNS guns at 40 elements and a tenth at 400, written to
+# validation/campaign-fast/CAMPAIGN.md (about half an hour at 10^4 guns on 2 cores;
+# ONLY=ndf for the default alone, about 9 minutes).
+campaign-fast GUNS="10000" ONLY="ndf,native-bdf,bdf":
+    cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-fast
 
 # The small campaign (a few seconds), written to target/campaign-small.
 campaign-small:

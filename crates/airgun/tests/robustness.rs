@@ -41,6 +41,11 @@ const GUN_269: &str = "chamber.diameter_mm=15.117344330201972 chamber.stroke_mm=
 /// on a negative chamber gas mass.
 const GUN_127: &str = "chamber.diameter_mm=16.003714508901414 chamber.stroke_mm=110.3102012328696 chamber.seal_cavity_depth_mm=0.45090269899042734 chamber.port_diameter_mm=13.097847245000779 chamber.port_length_mm=23.80739235743302 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.09536137065151684 piston.seal_friction_kgf=2.784857359790326 spring.precompression_mm=68.3316181796717 spring.free_length_mm=368.627625411321 spring.rate_n_per_m=16826.46966203629 spring.mass_kg=0.27738329377107124 barrel.bore_mm=5.5 barrel.length_m=0.41740613248139935 barrel.breech_gap_mm=1.242363627136628 pellet.mass_g=3.5709680047868813 pellet.moment_of_inertia_kg_m2=0.000000010802178214480315 pellet.breaking_force_kgf=1.1842598477422124 pellet.elastic_friction_kgf=0.6025937898500462 pellet.skirt_depth_mm=1.9369479750391947 pellet.skirt_friction=0.025647064182882196 spring.total_coils=none spring.outside_diameter_mm=none spring.wire_diameter_mm=none spring.shear_modulus_gpa=none spring.density_kg_m3=none barrel.twist_m_per_turn=0.7904286242145422 model.elements=40";
 
+/// Campaign gun 3292 of `just campaign-fast` (40 elements): at 1e-2 the
+/// native NDF located a piston reversal inside a step whose interpolated
+/// state had a breech gas mass of -2e-12 kg, and the run stopped there.
+const GUN_3292: &str = "chamber.diameter_mm=34.701154123932994 chamber.stroke_mm=112.5198775815782 chamber.seal_cavity_depth_mm=0.99464686226636 chamber.port_diameter_mm=2.1196487042954626 chamber.port_length_mm=33.43736852210628 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.182385376060673 piston.seal_friction_kgf=3.201426942728649 spring.precompression_mm=18.291691858165233 spring.total_coils=50 spring.wire_diameter_mm=1.948919863559235 spring.outside_diameter_mm=14.80697951840352 spring.free_length_mm=261.3922309604442 barrel.bore_mm=6.35 barrel.length_m=0.2326485176716305 barrel.breech_gap_mm=0.7959065887536403 pellet.mass_g=0.26215426910758277 pellet.moment_of_inertia_kg_m2=0.0000000010570715516090506 pellet.breaking_force_kgf=1.7082941751867813 pellet.elastic_friction_kgf=0.9206604659169683 pellet.skirt_depth_mm=2.8285666364621393 pellet.skirt_friction=0.13682672894237388 barrel.twist_m_per_turn=none model.elements=40";
+
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
     all.extend_from_slice(extra);
@@ -195,4 +200,13 @@ fn a_piston_released_from_the_wall_cannot_pass_through_it() {
             max_relative = 10.0 * tol
         );
     }
+}
+
+#[test]
+fn a_refused_state_at_a_located_root_retakes_the_step_shorter() {
+    let s = setup(GUN_3292, &[]);
+    let loose = shoot(&s, Integrator::ndf(1e-2)).expect("fires at 1e-2");
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    assert_eq!(loose.outcome, tight.outcome);
+    assert_relative_eq!(loose.piston_travel, tight.piston_travel, max_relative = 0.1);
 }

@@ -14,6 +14,15 @@ use super::system::HybridSystem;
 use crate::error::{require, SolveError, SolveResult};
 use std::time::Instant;
 
+/// Retries of one step whose state at a located root the system refuses
+/// (each from the step's start, see [`LOCATION_RETRY_FACTOR`]) before the
+/// run fails.
+pub const MAX_RELOCATIONS: usize = 8;
+
+/// A step whose located root state was refused is retaken no longer than
+/// this fraction of the time from its start to the root.
+pub const LOCATION_RETRY_FACTOR: f64 = 0.5;
+
 /// Where and how long an integration may run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
@@ -166,6 +175,8 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
     let mut events = Vec::new();
     let mut chatter = ChatterGuard::new(t_end);
     let mut root_evals = 0;
+    // Retries of the current step because its located root state was refused.
+    let mut relocations = 0;
     stepper.restart(sys, &mode, t, &y, t_end)?;
     sys.roots(&mode, t, &y, &mut g_a);
     root_evals += 1;
@@ -203,6 +214,7 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
                 }
             }
             t = t_new;
+            relocations = 0;
             stepper.take_y_new(&mut y);
             if executor_tested {
                 std::mem::swap(&mut g_a, &mut g_b);
@@ -211,6 +223,27 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
             observe(t, &y, &mode);
             continue;
         };
+        if let Err(what) = sys.check(&mode, t_root, &y_root) {
+            // The state at the root, inside the step, is outside the domain
+            // (interpolated, it can be even where the step's end is not):
+            // the step is void, retaken from its start at most half as long.
+            if relocations < MAX_RELOCATIONS {
+                relocations += 1;
+                stepper.limit_next_step(LOCATION_RETRY_FACTOR * (t_root - t));
+                stepper.restart(sys, &mode, t, &y, t_end)?;
+                continue;
+            }
+            return Err(SolveError::InvalidState {
+                t: t_root,
+                steps: stepper.stats().steps,
+                context: sys.describe(&mode, t_root, &y_root),
+                what: format!(
+                    "{what} (the state where root {which} was located, after {MAX_RELOCATIONS} \
+                     retries of the step from t = {t:.6e} s, each at most half as long)"
+                ),
+            });
+        }
+        relocations = 0;
         std::mem::swap(&mut y, &mut y_root);
         chatter.record(t, t_root, which, &events)?;
         t = t_root;

@@ -13,7 +13,9 @@ pub use domain::{
     first_step_bound, min_step, underflow_message, FIRST_STEP_OF_SPAN, MIN_STEP_OF_FIRST,
     REFUSED_STEP_FACTOR,
 };
-pub use executor::{integrate, ChatterGuard, Limits, Stepper};
+pub use executor::{
+    integrate, ChatterGuard, Limits, Stepper, LOCATION_RETRY_FACTOR, MAX_RELOCATIONS,
+};
 pub use roots::{crossing, first_crossing, locate_root};
 pub use solution::{Event, Solution, SolutionOf, Stats, StopReason};
 pub use structure::{NonStiffBlock, Partition};

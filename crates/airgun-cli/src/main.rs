@@ -5,7 +5,7 @@ mod report;
 mod sweep;
 
 use airgun::solve::LinearSolverKind;
-use airgun::{fire, Integrator, Setup, ShotSettings};
+use airgun::{fire, Setup, ShotSettings};
 use anyhow::{Context, Result};
 use clap::builder::{PossibleValue, PossibleValuesParser};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -38,6 +38,10 @@ enum Command {
     /// Sweep input keys over a grid or list of values, in parallel, and write CSV
     /// (one row per point; a failed point reports its error in its row).
     Sweep(SweepArgs),
+    /// Merge the parts of a sharded sweep (`airgun sweep --shard K/N`) into the
+    /// table one run writes, checking that every grid point is present exactly
+    /// once.
+    Merge(MergeArgs),
     /// Fit input keys to measured muzzle velocities (weighted least squares):
     /// fitted values with standard errors and correlations, residuals,
     /// chi-squared and leave-one-out cross-validation.
@@ -107,6 +111,22 @@ struct SweepArgs {
     /// Print one JSON object (the points and their results) instead of CSV.
     #[arg(long)]
     json: bool,
+    /// Run only part K of N of the grid (1 <= K <= N; contiguous, disjoint
+    /// blocks of grid points, e.g. `--shard $SLURM_ARRAY_TASK_ID/8` in a job
+    /// array `1-8`): the CSV starts with the columns point (grid index) and
+    /// points (grid size); `airgun merge` joins the parts.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+}
+
+#[derive(clap::Args)]
+struct MergeArgs {
+    /// The shard tables written by `airgun sweep --shard K/N`, in any order.
+    #[arg(required = true, value_name = "FILE")]
+    parts: Vec<std::path::PathBuf>,
+    /// Write the merged CSV to this file instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    out: Option<std::path::PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -291,6 +311,7 @@ fn main() {
         Command::Campaign(args) => campaign(args),
         Command::Fit(args) => fit::run(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Merge(args) => sweep::merge(args),
         Command::Init(args) => init(args),
         Command::Paper(args) => paper(args),
         Command::Study(args) => study(args),
@@ -498,68 +519,6 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
     Ok((setup, settings))
 }
 
-/// What would make a failed shot fire, tried before it is advised: the same
-/// integrator at the default tolerances (if looser), the default integrator
-/// (native NDF) at the default tolerances, and the partitioned scheme.
-fn advice(model: &airgun::model::Model, failed: &ShotSettings) -> String {
-    let (rtol, atol) = (airgun::DEFAULT_RTOL, airgun::DEFAULT_ATOL);
-    let fires = |integrator: Integrator| {
-        let s = ShotSettings {
-            integrator,
-            ..failed.clone()
-        };
-        fire(model, &s).ok()
-    };
-    let said = |shot: &airgun::Shot| match shot.outcome {
-        airgun::Outcome::MuzzleExit => format!("muzzle velocity {:.2} m/s", shot.muzzle_velocity),
-        _ => "the shot completes".to_string(),
-    };
-    match &failed.integrator {
-        Integrator::Euler { dt } => {
-            for smaller in [dt / 10.0, airgun::DEFAULT_EULER_DT] {
-                // Three significant digits, trailing zeros dropped.
-                let short = format!("{smaller:.2e}")
-                    .replace(".00e", "e")
-                    .replace("0e", "e");
-                if smaller < *dt {
-                    if let Some(shot) = fires(Integrator::Euler { dt: smaller }) {
-                        return format!("with --dt {short} it fires: {}", said(&shot));
-                    }
-                }
-            }
-        }
-        other => {
-            if let Some((r, a)) = other.tolerances() {
-                if r > rtol || a > atol {
-                    if let Some(shot) = fires(other.with_tolerances(rtol, atol)) {
-                        return format!(
-                            "at the default tolerances --rtol {rtol:e} --atol {atol:e} it fires: {}",
-                            said(&shot)
-                        );
-                    }
-                }
-            }
-        }
-    }
-    for (flag, integrator) in [
-        ("--integrator ndf", Integrator::ndf(rtol)),
-        ("--integrator partitioned", Integrator::partitioned(rtol)),
-    ] {
-        if integrator.describe() == failed.integrator.describe() {
-            continue;
-        }
-        if let Some(shot) = fires(integrator) {
-            return format!(
-                "with {flag} at --rtol {rtol:e} --atol {atol:e} it fires: {}",
-                said(&shot)
-            );
-        }
-    }
-    "neither tighter tolerances nor the native NDF or the partitioned scheme fire this gun; \
-     please report it with its input files"
-        .to_string()
-}
-
 fn shot(a: ShotArgs) -> Result<()> {
     if a.trace.is_some() && !(a.trace_interval.is_finite() && a.trace_interval > 0.0) {
         anyhow::bail!(
@@ -572,11 +531,7 @@ fn shot(a: ShotArgs) -> Result<()> {
     let shot = match fire(&model, &settings) {
         Ok(shot) => shot,
         Err(e) => {
-            let advice = advice(&model, &settings);
-            return Err(anyhow::Error::new(e).context(format!(
-                "the shot failed with {} ({advice})",
-                settings.integrator.describe()
-            )));
+            return Err(anyhow::Error::new(e).context(airgun::failure_context(&model, &settings)))
         }
     };
     if let Some(path) = &a.trace {
@@ -588,7 +543,12 @@ fn shot(a: ShotArgs) -> Result<()> {
         std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
     }
     if a.json {
-        println!("{}", report::json(&setup, &model, &settings, &shot)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&airgun::report::shot_json(
+                &setup, &model, &settings, &shot
+            )?)?
+        );
     } else {
         print!("{}", report::text(&setup, &model, &settings, &shot));
     }

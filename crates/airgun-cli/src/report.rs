@@ -1,17 +1,10 @@
 //! Human-readable and JSON reports of a shot.
 
-use airgun::model::{LedgerRow, Model, SpringModel};
+use airgun::model::{LedgerRow, Model};
+use airgun::report::spring_name;
 use airgun::units::{to_fps, to_ft_lbf, KPA};
 use airgun::{Outcome, Setup, Shot, ShotSettings, GUN_PRESETS, PELLET_PRESETS};
 use std::fmt::Write;
-
-fn spring_name(m: &Model) -> String {
-    match m.options().spring_model {
-        SpringModel::Massless => "massless".into(),
-        SpringModel::MassCorrected => "mass-corrected".into(),
-        SpringModel::FiniteElement(n) => format!("finite elements (n = {n})"),
-    }
-}
 
 fn integrator_name(s: &ShotSettings) -> String {
     s.integrator.describe()
@@ -157,25 +150,6 @@ pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) 
         s.steps, s.rhs_evals, s.wall_time_s
     );
     o
-}
-
-/// The JSON report.
-pub fn json(
-    setup: &Setup,
-    model: &Model,
-    settings: &ShotSettings,
-    shot: &Shot,
-) -> serde_json::Result<String> {
-    let (gun, pellet) = setup.names();
-    let mut v = serde_json::to_value(shot)?;
-    let obj = v.as_object_mut().expect("object");
-    obj.insert("gun".into(), gun.into());
-    obj.insert("pellet".into(), pellet.into());
-    obj.insert("barrel_length".into(), model.gun().barrel.length.into());
-    obj.insert("spring_model".into(), spring_name(model).into());
-    obj.insert("elements".into(), model.nodes().into());
-    obj.insert("integrator".into(), integrator_name(settings).into());
-    serde_json::to_string_pretty(&v)
 }
 
 /// List the presets.

@@ -1,7 +1,9 @@
-//! `airgun sweep`: parameter sweeps on all cores with a progress bar on a terminal.
+//! `airgun sweep`: parameter sweeps on all cores with a progress bar on a
+//! terminal, whole or one shard of the grid; `airgun merge`: the shards
+//! joined.
 
-use crate::{build, SweepArgs};
-use airgun::sweep::{csv, sweep, Axis};
+use crate::{build, MergeArgs, SweepArgs};
+use airgun::sweep::{csv_rows, grid_size, header, sweep_range, Axis, Shard};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
@@ -28,7 +30,10 @@ pub fn run(a: SweepArgs) -> Result<()> {
             }
         }
     }
-    let n: usize = axes.iter().map(|a| a.values.len()).product();
+    let total = grid_size(&axes);
+    let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
+    let range = shard.map_or(0..total, |s| s.range(total));
+    let n = range.len();
     let bar = ProgressBar::new(n as u64);
     if std::io::stderr().is_terminal() {
         bar.set_style(
@@ -41,7 +46,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
         bar.set_draw_target(ProgressDrawTarget::hidden());
     }
     let start = std::time::Instant::now();
-    let points = sweep(&setup, &axes, &settings, || bar.inc(1));
+    let points = sweep_range(&setup, &axes, &settings, range, || bar.inc(1));
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let failed = points.iter().filter(|p| p.result.is_err()).count();
@@ -56,6 +61,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
                     .collect();
                 match &p.result {
                     Ok(r) => serde_json::json!({
+                        "point": p.index,
                         "values": values,
                         "ok": true,
                         "outcome": r.outcome.as_str(),
@@ -68,17 +74,21 @@ pub fn run(a: SweepArgs) -> Result<()> {
                         "closure": r.closure,
                         "steps": r.steps,
                     }),
-                    Err(e) => serde_json::json!({ "values": values, "ok": false, "error": e }),
+                    Err(e) => {
+                        serde_json::json!({ "point": p.index, "values": values, "ok": false, "error": e })
+                    }
                 }
             })
             .collect();
         serde_json::to_string_pretty(&serde_json::json!({
             "points": pts,
+            "grid_size": total,
             "failed": failed,
             "wall_time_s": wall,
         }))? + "\n"
     } else {
-        csv(&axes, &points)
+        let indexed = shard.map(|_| total);
+        header(&axes, indexed.is_some()) + &csv_rows(&points, indexed)
     };
     match &a.out {
         Some(p) => {
@@ -87,5 +97,24 @@ pub fn run(a: SweepArgs) -> Result<()> {
         None => print!("{text}"),
     }
     eprintln!("{n} shots ({failed} failed) in {wall:.2} s");
+    Ok(())
+}
+
+pub fn merge(a: MergeArgs) -> Result<()> {
+    let mut parts = Vec::new();
+    for p in &a.parts {
+        let text =
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+        parts.push((p.display().to_string(), text));
+    }
+    let merged = airgun::sweep::merge(&parts)?;
+    let rows = merged.lines().count() - 1;
+    match &a.out {
+        Some(p) => {
+            std::fs::write(p, merged).with_context(|| format!("cannot write {}", p.display()))?
+        }
+        None => print!("{merged}"),
+    }
+    eprintln!("{rows} points from {} parts", a.parts.len());
     Ok(())
 }

@@ -5,18 +5,21 @@
 
 #![warn(missing_docs)]
 
+mod advice;
 mod error;
 mod fire;
 mod hybrid;
 pub mod input;
 pub mod integrator;
 pub mod keys;
+pub mod report;
 mod setup;
 mod shot;
 pub mod sweep;
 mod trace;
 pub mod units;
 
+pub use advice::{advice, failure_context};
 pub use airgun_model as model;
 pub use airgun_solve as solve;
 pub use error::{Error, Result};

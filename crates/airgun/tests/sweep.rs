@@ -31,3 +31,31 @@ fn a_failed_point_is_reported_in_its_row_and_the_rest_complete() {
     assert!(lines[0].starts_with("chamber.port_diameter_mm,outcome,muzzle_velocity_m_s"));
     assert!(lines[2].starts_with("30,") && lines[2].contains(",false,"));
 }
+
+#[test]
+fn shards_fired_apart_merge_into_the_table_of_one_run() {
+    use airgun::sweep::{csv_rows, grid_size, header, merge, sweep_range, Shard};
+    let base = Setup::benchmark();
+    let axes = [
+        Axis::range("chamber.port_diameter_mm=2.5:3.5:4").unwrap(),
+        // 30 mm fails: its error message (with commas) must survive the merge.
+        Axis::list("barrel.bore_mm=4.5,30").unwrap(),
+    ];
+    let s = ShotSettings::default();
+    let whole = csv(&axes, &sweep(&base, &axes, &s, || {}));
+    let total = grid_size(&axes);
+    // Three parts, merged out of order.
+    let mut parts: Vec<(String, String)> = (1..=3)
+        .map(|k| {
+            let shard = Shard { k, n: 3 };
+            let points = sweep_range(&base, &axes, &s, shard.range(total), || {});
+            let text = header(&axes, true) + &csv_rows(&points, Some(total));
+            (format!("part {k}"), text)
+        })
+        .collect();
+    parts.reverse();
+    assert_eq!(merge(&parts).unwrap(), whole);
+    parts.pop();
+    let err = merge(&parts).unwrap_err().to_string();
+    assert!(err.contains("points missing (the first: 0"), "{err}");
+}

@@ -1,6 +1,14 @@
 //! Parameter sweeps: a grid or list of values over any input key, fired in
 //! parallel on all cores. A failed point is reported in its row; it never
-//! aborts the sweep.
+//! aborts the sweep. A grid can be split into disjoint shards ([`Shard`]) run
+//! anywhere (job arrays, a Dask cluster) and merged back ([`merge`]) into
+//! the table one run would have written.
+
+mod csv;
+mod shard;
+
+pub use csv::{csv, csv_rows, header, COLUMNS};
+pub use shard::{merge, Shard};
 
 use crate::error::{Error, Result};
 use crate::fire::{fire, ShotSettings};
@@ -102,6 +110,8 @@ pub struct PointResult {
 /// One point: its values (one per axis) and its result or error message.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Point {
+    /// Its index in the grid ([`point_values`]).
+    pub index: usize,
     /// The value of each axis at this point.
     pub values: Vec<String>,
     /// The shot, or why it failed.
@@ -110,20 +120,28 @@ pub struct Point {
 
 /// Every combination of the axes' values (the first axis varies slowest).
 pub fn grid(axes: &[Axis]) -> Vec<Vec<String>> {
-    let mut pts: Vec<Vec<String>> = vec![vec![]];
-    for a in axes {
-        pts = pts
-            .into_iter()
-            .flat_map(|p| {
-                a.values.iter().map(move |v| {
-                    let mut q = p.clone();
-                    q.push(v.clone());
-                    q
-                })
-            })
-            .collect();
+    (0..grid_size(axes))
+        .map(|i| point_values(axes, i))
+        .collect()
+}
+
+/// Number of points in the grid of `axes` (the product of their lengths).
+pub fn grid_size(axes: &[Axis]) -> usize {
+    axes.iter().map(|a| a.values.len()).product()
+}
+
+/// The values of grid point `index` (`0 <= index < grid_size(axes)`), one per
+/// axis, the first axis varying slowest: the `index`-th entry of [`grid`],
+/// without building the grid.
+pub fn point_values(axes: &[Axis], index: usize) -> Vec<String> {
+    let mut rest = index;
+    let mut values = vec![String::new(); axes.len()];
+    for (a, v) in axes.iter().zip(values.iter_mut()).rev() {
+        let n = a.values.len();
+        *v = a.values[rest % n].clone();
+        rest /= n;
     }
-    pts
+    values
 }
 
 fn one(
@@ -161,70 +179,32 @@ pub fn sweep(
     settings: &ShotSettings,
     progress: impl Fn() + Sync,
 ) -> Vec<Point> {
-    grid(axes)
+    sweep_range(base, axes, settings, 0..grid_size(axes), progress)
+}
+
+/// Fire the grid points with indices in `range` (clipped to the grid), in
+/// parallel on the threads of the current rayon pool; results in grid order.
+pub fn sweep_range(
+    base: &Setup,
+    axes: &[Axis],
+    settings: &ShotSettings,
+    range: std::ops::Range<usize>,
+    progress: impl Fn() + Sync,
+) -> Vec<Point> {
+    let n = grid_size(axes);
+    (range.start.min(n)..range.end.min(n))
         .into_par_iter()
-        .map(|values| {
+        .map(|index| {
+            let values = point_values(axes, index);
             let result = one(base, axes, &values, settings);
             progress();
-            Point { values, result }
+            Point {
+                index,
+                values,
+                result,
+            }
         })
         .collect()
-}
-
-/// Column names of [`csv`] after the axis keys.
-pub const COLUMNS: [&str; 11] = [
-    "outcome",
-    "muzzle_velocity_m_s",
-    "muzzle_energy_j",
-    "exit_time_s",
-    "peak_chamber_pressure_pa",
-    "peak_breech_pressure_pa",
-    "peak_chamber_temperature_k",
-    "closure_j",
-    "steps",
-    "ok",
-    "error",
-];
-
-fn quote(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// The sweep as CSV: one column per axis, then [`COLUMNS`].
-pub fn csv(axes: &[Axis], points: &[Point]) -> String {
-    let mut out: Vec<String> = axes.iter().map(|a| quote(&a.key)).collect();
-    out.extend(COLUMNS.iter().map(|c| c.to_string()));
-    let mut text = out.join(",") + "\n";
-    for p in points {
-        let mut row: Vec<String> = p.values.iter().map(|v| quote(v)).collect();
-        match &p.result {
-            Ok(r) => {
-                row.extend([
-                    r.outcome.as_str().to_string(),
-                    format!("{:.9e}", r.muzzle_velocity),
-                    format!("{:.9e}", r.muzzle_energy),
-                    format!("{:.9e}", r.exit_time),
-                    format!("{:.9e}", r.peak_chamber_pressure),
-                    format!("{:.9e}", r.peak_breech_pressure),
-                    format!("{:.9e}", r.peak_chamber_temperature),
-                    format!("{:.9e}", r.closure),
-                    r.steps.to_string(),
-                    "true".into(),
-                    String::new(),
-                ]);
-            }
-            Err(e) => {
-                row.extend(std::iter::repeat_n(String::new(), COLUMNS.len() - 2));
-                row.extend(["false".into(), quote(e)]);
-            }
-        }
-        text += &(row.join(",") + "\n");
-    }
-    text
 }
 
 #[cfg(test)]
@@ -242,5 +222,25 @@ mod tests {
         assert!(Axis::range("x=1:2").is_err());
         assert!(Axis::range("x=1:2:1").is_err());
         assert!(Axis::list("x=1,,2").is_err());
+    }
+
+    #[test]
+    fn point_values_index_the_grid_without_building_it() {
+        let axes = [
+            Axis::list("a=1,2").unwrap(),
+            Axis::list("b=x,y,z").unwrap(),
+            Axis::list("c=p,q").unwrap(),
+        ];
+        let g = grid(&axes);
+        assert_eq!(g.len(), grid_size(&axes));
+        assert_eq!(g.len(), 12);
+        assert_eq!(g[0], ["1", "x", "p"]);
+        assert_eq!(g[1], ["1", "x", "q"]);
+        assert_eq!(g[2], ["1", "y", "p"]);
+        assert_eq!(g[11], ["2", "z", "q"]);
+        let mut unique = g.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), 12);
     }
 }

@@ -479,9 +479,9 @@ fn validate(a: ValidateArgs) -> Result<()> {
 
 /// The setup and shot settings the common options describe.
 fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSettings)> {
-    let mut setup = Setup::load(&a.gun, &a.pellet)?;
+    let mut sets = Vec::new();
     if let Some(l) = a.barrel_length {
-        setup.set(&format!("barrel.length_m={l}"))?;
+        sets.push(format!("barrel.length_m={l}"));
     }
     if let Some(s) = a.spring {
         let name = match s {
@@ -489,34 +489,31 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
             SpringArg::MassCorrected => "mass-corrected",
             SpringArg::Massless => "massless",
         };
-        setup.set(&format!("model.spring_model=\"{name}\""))?;
+        sets.push(format!("model.spring_model=\"{name}\""));
     }
     if let Some(n) = a.elements {
-        setup.set(&format!("model.elements={n}"))?;
+        sets.push(format!("model.elements={n}"));
     }
-    for s in &a.set {
-        setup.set(s)?;
-    }
-    let entry = airgun::integrator::entry(&a.integrator).expect("clap checked the name");
-    let options = airgun::integrator::Options {
-        rtol: a.rtol,
-        atol: a.atol,
-        dt: a.dt,
-        linear_solver: match a.linear_solver {
-            LinearArg::Dense => LinearSolverKind::Dense,
-            LinearArg::Sparse => LinearSolverKind::Sparse,
-            LinearArg::Bordered => LinearSolverKind::Bordered,
+    sets.extend(a.set.iter().cloned());
+    let request = airgun::Request {
+        gun: a.gun.clone(),
+        pellet: a.pellet.clone(),
+        sets,
+        integrator: a.integrator.clone(),
+        options: airgun::integrator::Options {
+            rtol: a.rtol,
+            atol: a.atol,
+            dt: a.dt,
+            linear_solver: match a.linear_solver {
+                LinearArg::Dense => LinearSolverKind::Dense,
+                LinearArg::Sparse => LinearSolverKind::Sparse,
+                LinearArg::Bordered => LinearSolverKind::Bordered,
+            },
+            partial_newton: !a.full_newton,
         },
-        partial_newton: !a.full_newton,
-    };
-    let integrator = (entry.build)(&options);
-    let settings = ShotSettings {
-        integrator,
         t_end: a.t_end,
-        sample_interval,
-        max_steps: None,
     };
-    Ok((setup, settings))
+    Ok((request.setup()?, request.settings(sample_interval)?))
 }
 
 fn shot(a: ShotArgs) -> Result<()> {

@@ -72,13 +72,10 @@ fn parse(origin: &str, text: &str) -> Result<Table> {
     })
 }
 
-fn load(kind: &'static str, presets: &[(&str, &str)], spec: &str) -> Result<Source> {
+/// The text of a preset or file, with the name errors give it.
+fn read(kind: &'static str, presets: &[(&str, &str)], spec: &str) -> Result<(String, String)> {
     if let Some((name, text)) = presets.iter().find(|p| p.0 == spec) {
-        let origin = format!("{kind} preset `{name}`");
-        return Ok(Source {
-            table: parse(&origin, text)?,
-            origin,
-        });
+        return Ok((format!("{kind} preset `{name}`"), text.to_string()));
     }
     let looks_like_path = spec.contains('/') || spec.contains('\\') || spec.ends_with(".toml");
     if !looks_like_path {
@@ -92,9 +89,14 @@ fn load(kind: &'static str, presets: &[(&str, &str)], spec: &str) -> Result<Sour
         path: spec.into(),
         cause,
     })?;
+    Ok((spec.into(), text))
+}
+
+fn load(kind: &'static str, presets: &[(&str, &str)], spec: &str) -> Result<Source> {
+    let (origin, text) = read(kind, presets, spec)?;
     Ok(Source {
-        table: parse(spec, &text)?,
-        origin: spec.into(),
+        table: parse(&origin, &text)?,
+        origin,
     })
 }
 
@@ -105,6 +107,17 @@ impl Setup {
             gun: load("gun", GUN_PRESETS, gun)?,
             pellet: load("pellet", PELLET_PRESETS, pellet)?,
         })
+    }
+
+    /// The texts [`Setup::load`] would parse, each `(origin, TOML text)`:
+    /// gun and pellet, each a preset name or a path to a TOML file (read
+    /// now). With [`Setup::from_text`] they make the same setup; a caller
+    /// can key a cache of models on them.
+    pub fn read(gun: &str, pellet: &str) -> Result<[(String, String); 2]> {
+        Ok([
+            read("gun", GUN_PRESETS, gun)?,
+            read("pellet", PELLET_PRESETS, pellet)?,
+        ])
     }
 
     /// A gun and a pellet from TOML text; `*_origin` names them in errors.

@@ -1,0 +1,75 @@
+"""Sweeps on a Dask cluster: the grid split into chunks of grid points, each
+chunk one task that fires its shots in Rust (one thread per task, the GIL
+released), the rows gathered in grid order into the table ``airgun sweep``
+writes for the same grid, failures kept in their rows.
+
+    from dask.distributed import Client, LocalCluster
+    import airgun, airgun.dask
+
+    with LocalCluster(n_workers=2, threads_per_worker=1) as cluster, Client(cluster) as client:
+        text = airgun.dask.sweep(client, axes={"chamber.port_diameter_mm": airgun.range_values(2, 4, 2001)},
+                                 chunk=500, out="sweep.parquet")
+
+On a real cluster the same call runs on every worker the client reaches
+(``Client("scheduler-address:8786")``, dask-jobqueue on Slurm); each worker
+needs the package installed (``pip install ./crates/airgun-py``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union
+
+from . import _airgun, _axes, _common, table
+
+Axes = Union[Mapping[str, Sequence[Any]], Sequence[Tuple[str, Sequence[Any]]]]
+
+
+def _chunk(args: Tuple[Any, ...], axes: List[Tuple[str, List[str]]], start: int, stop: int) -> str:
+    """One task: the rows of grid points start..stop, without header."""
+    text, _failed = _airgun.sweep(*args, axes, start, stop, False, 1, False)
+    return text
+
+
+def sweep(
+    client: Any,
+    gun: str = "rs2",
+    pellet: str = "jsb-0.670",
+    set: Optional[Mapping[str, Any]] = None,  # noqa: A002
+    *,
+    axes: Axes,
+    chunk: int = 1000,
+    out: Optional[str] = None,
+    frame: bool = False,
+    integrator: str = "ndf",
+    rtol: float = _airgun.DEFAULT_RTOL,
+    atol: float = _airgun.DEFAULT_ATOL,
+    dt: float = _airgun.DEFAULT_EULER_DT,
+    t_end: float = _airgun.DEFAULT_T_END,
+    linear_solver: str = "bordered",
+    full_newton: bool = False,
+):
+    """Fire the grid of ``axes`` on the Dask cluster of ``client`` (a
+    ``dask.distributed.Client``) in tasks of ``chunk`` grid points.
+
+    Returns the CSV text of ``airgun sweep`` for the same grid (byte for
+    byte), or with ``frame=True`` a pandas DataFrame. ``out`` also writes the
+    table: Parquet if the name ends in ``.parquet`` (needs pyarrow), else CSV.
+    Keywords as for `airgun.sweep_csv`."""
+    if chunk < 1:
+        raise _airgun.InputError(f"chunk = {chunk} is out of range: must be >= 1")
+    args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end)
+    ax = _axes(axes)
+    total = _airgun.grid_points(ax)
+    # The header (and the input checked once, before any task is sent).
+    head, _ = _airgun.sweep(*args, ax, 0, 0, False, 1, True)
+    starts = list(range(0, total, chunk))
+    stops = [min(s + chunk, total) for s in starts]
+    futures = client.map(_chunk, [args] * len(starts), [ax] * len(starts), starts, stops, pure=False)
+    text = head + "".join(client.gather(futures))
+    if out is not None:
+        if out.endswith(".parquet"):
+            table(text, frame=True).to_parquet(out)
+        else:
+            with open(out, "w", encoding="utf-8") as f:
+                f.write(text)
+    return table(text, frame=True) if frame else text

@@ -8,6 +8,22 @@ shot *ARGS:
 test:
     cargo test --workspace
 
+# The Python package's test command of the README (what CI runs after `test`): build
+# the CLI it is compared with, install the package as a user would, run pytest.
+test-python:
+    cargo build --release -p airgun-cli
+    python3 -m pip install ./crates/airgun-py
+    python3 -m pytest -q crates/airgun-py/tests
+
+# Regenerate validation/python/SCALING.md: Python overhead per shot and the Dask sweep
+# (LocalCluster of 1 and 2 workers) against airgun sweep on about SHOTS benchmark-like
+# shots (about 6 minutes at 10^5 on 2 cores; needs pip install ./crates/airgun-py and
+# dask[distributed]).
+python-scaling SHOTS="100000":
+    cargo build --release -p airgun-cli
+    python3 -m pip install ./crates/airgun-py
+    python3 crates/airgun-py/bench/scaling.py --shots {{SHOTS}} --out validation/python/SCALING.md
+
 # Regenerate validation/REPORT.md and validation/figures/ from the data and the model
 # (the paper's protocol, the joint fit with cross-validation, the reconciliation; about 40 s).
 validate:

@@ -45,3 +45,15 @@ def test_dask_sweep_refuses_bad_input_before_sending_tasks(client):
         airgun.dask.sweep(client, axes={"pellet.mass_g": [0.5]}, chunk=0)
     with pytest.raises(airgun.InputError, match="no-such-gun"):
         airgun.dask.sweep(client, gun="no-such-gun", axes={"pellet.mass_g": [0.5]})
+
+
+def test_dask_parts_merge_into_the_cli_table(client, tmp_path):
+    axes = {"chamber.port_diameter_mm": airgun.range_values(2.5, 3.5, 7)}
+    parts = airgun.dask.sweep(client, axes=axes, chunk=3, parts_dir=str(tmp_path / "parts"))
+    assert [p[1] for p in parts] == [3, 3, 1]
+    assert sum(p[2] for p in parts) == 0
+    texts = [open(p[0]).read() for p in parts]
+    cli = run_cli("sweep", "--range", "chamber.port_diameter_mm=2.5:3.5:7").stdout
+    assert airgun.merge(texts) == cli
+    merged = run_cli("merge", *[p[0] for p in parts]).stdout
+    assert merged == cli

@@ -64,3 +64,15 @@ def test_scipy_reproduces_the_muzzle_velocity(method):
     assert abs(ours.muzzle_velocity / tight.muzzle_velocity - 1) < 100 * tol
     for a, b in zip(ours.events, tight.events):
         assert abs(a["time"] - b.time) < 1e-6 * b.time
+
+
+def test_the_scipy_example_runs_and_follows_the_tolerance():
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).parents[1] / "examples" / "scipy_benchmark.py"
+    spec = importlib.util.spec_from_file_location("scipy_benchmark", path)
+    ex = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ex)
+    for method, tol, err in ex.main(tolerances=(1e-6,), methods=("BDF",)):
+        assert abs(err) < 100 * tol, (method, tol, err)

@@ -30,6 +30,17 @@ def _chunk(args: Tuple[Any, ...], axes: List[Tuple[str, List[str]]], start: int,
     return text
 
 
+def _part(
+    args: Tuple[Any, ...], axes: List[Tuple[str, List[str]]], start: int, stop: int, path: str
+) -> Tuple[str, int, int]:
+    """One task writing its shard table (as `airgun sweep --shard`) to
+    ``path``: (path, points, failed points)."""
+    text, failed = _airgun.sweep(*args, axes, start, stop, True, 1, True)
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text)
+    return path, stop - start, failed
+
+
 def sweep(
     client: Any,
     gun: str = "rs2",
@@ -40,6 +51,7 @@ def sweep(
     chunk: int = 1000,
     out: Optional[str] = None,
     frame: bool = False,
+    parts_dir: Optional[str] = None,
     integrator: str = "ndf",
     rtol: float = _airgun.DEFAULT_RTOL,
     atol: float = _airgun.DEFAULT_ATOL,
@@ -54,7 +66,14 @@ def sweep(
     Returns the CSV text of ``airgun sweep`` for the same grid (byte for
     byte), or with ``frame=True`` a pandas DataFrame. ``out`` also writes the
     table: Parquet if the name ends in ``.parquet`` (needs pyarrow), else CSV.
-    Keywords as for `airgun.sweep_csv`."""
+    Keywords as for `airgun.sweep_csv`.
+
+    For grids too large to gather in one process (10^8 points are tens of
+    GB of table), ``parts_dir`` (a directory every worker can write) makes
+    each task write its shard table there (``part-<first point>.csv``, the
+    format of ``airgun sweep --shard``; ``airgun merge`` joins them) and
+    return only its counts: the call then returns a list of (path, points,
+    failed points)."""
     if chunk < 1:
         raise _airgun.InputError(f"chunk = {chunk} is out of range: must be >= 1")
     args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end)
@@ -64,6 +83,15 @@ def sweep(
     head, _ = _airgun.sweep(*args, ax, 0, 0, False, 1, True)
     starts = list(range(0, total, chunk))
     stops = [min(s + chunk, total) for s in starts]
+    if parts_dir is not None:
+        import os
+
+        os.makedirs(parts_dir, exist_ok=True)
+        width = len(str(total))
+        paths = [os.path.join(parts_dir, f"part-{s:0{width}d}.csv") for s in starts]
+        n = len(starts)
+        futures = client.map(_part, [args] * n, [ax] * n, starts, stops, paths, pure=False)
+        return client.gather(futures)
     futures = client.map(_chunk, [args] * len(starts), [ax] * len(starts), starts, stops, pure=False)
     text = head + "".join(client.gather(futures))
     if out is not None:

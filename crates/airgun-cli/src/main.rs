@@ -274,6 +274,11 @@ struct Common {
     /// Time limit of the shot, s.
     #[arg(long, default_value_t = 0.05)]
     t_end: f64,
+    /// Integrate the gas masses and energies as logarithms (positive by
+    /// construction; the mass and energy balances are then not kept
+    /// exactly: for numerical studies).
+    #[arg(long)]
+    log_gas: bool,
     /// Override any input field, e.g. `--set chamber.port_diameter_mm=3.0` or
     /// `--set pellet.mass_g=0.6` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -512,6 +517,11 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
             partial_newton: !a.full_newton,
         },
         t_end: a.t_end,
+        formulation: if a.log_gas {
+            airgun::Formulation::LogGas
+        } else {
+            airgun::Formulation::Conservative
+        },
     };
     Ok((request.setup()?, request.settings(sample_interval)?))
 }

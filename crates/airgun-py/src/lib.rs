@@ -78,6 +78,7 @@ fn request(
             partial_newton: !full_newton,
         },
         t_end,
+        formulation: airgun::Formulation::Conservative,
     })
 }
 

@@ -75,9 +75,9 @@ pub use crate::diffsol::{
 pub use error::{SolveError, SolveResult};
 pub use hybrid::{
     crossing, first_crossing, first_step_bound, integrate, locate_root, min_step,
-    underflow_message, ChatterGuard, Event, HybridSystem, Jump, Limits, NonStiffBlock, Partition,
-    Solution, SolutionOf, Stats, Stepper, StopReason, FIRST_STEP_OF_SPAN, LOCATION_RETRY_FACTOR,
-    MAX_RELOCATIONS, MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR,
+    underflow_message, ChatterGuard, Event, HybridSystem, Jump, Limits, LogPositive, NonStiffBlock,
+    Partition, Solution, SolutionOf, Stats, Stepper, StopReason, FIRST_STEP_OF_SPAN,
+    LOCATION_RETRY_FACTOR, MAX_RELOCATIONS, MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR,
 };
 pub use linalg::bordered_factor::BorderedFactor;
 pub use linalg::reduced::ReducedFactor;

@@ -3,7 +3,7 @@
 
 use crate::error::Result;
 use crate::hybrid::Hybrid;
-use crate::integrator::Integrator;
+use crate::integrator::{Formulation, Integrator};
 use crate::shot::{Budget, EventRecord, Outcome, Peaks, Shot, ShotStats};
 use crate::trace::Sample;
 use airgun_model::{EventKind, Mode, Model, PelletMode};
@@ -22,6 +22,8 @@ pub struct ShotSettings {
     /// Step limit; `None` (the default) is the method's own, 10^7. Reaching
     /// it is an error naming the time reached.
     pub max_steps: Option<u64>,
+    /// The variables integrated. Default [`Formulation::Conservative`].
+    pub formulation: Formulation,
 }
 
 impl Default for ShotSettings {
@@ -31,6 +33,7 @@ impl Default for ShotSettings {
             t_end: 0.05,
             sample_interval: None,
             max_steps: None,
+            formulation: Formulation::Conservative,
         }
     }
 }
@@ -71,6 +74,7 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
         &Hybrid(model),
         (&y0, mode0),
         (settings.t_end, settings.max_steps),
+        settings.formulation,
         observe,
     )?;
     let outcome = match sol.stop {

@@ -75,6 +75,11 @@ impl HybridSystem for Hybrid<'_> {
             omega_max: self.0.spring_omega_max(),
         })
     }
+    /// Chamber and breech gas masses and energies.
+    fn positive_components(&self) -> Vec<usize> {
+        let l = self.0.layout();
+        vec![l.m_c(), l.u_c(), l.m_b(), l.e_b()]
+    }
     fn check(&self, mode: &Mode, t: f64, y: &[f64]) -> Result<(), String> {
         self.0.check_state(mode, t, y).map_err(|e| match e {
             airgun_model::ModelError::InvalidState { what, .. } => what,

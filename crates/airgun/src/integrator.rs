@@ -6,8 +6,8 @@
 use crate::hybrid::Hybrid;
 use airgun_model::{EventKind, Mode};
 use airgun_solve::{
-    adaptive, euler, ndf, partitioned, AdaptiveSettings, EulerSettings, Formula, LinearSolverKind,
-    Method, NdfSettings, PartitionedSettings, Solution, SolveResult,
+    adaptive, euler, ndf, partitioned, AdaptiveSettings, EulerSettings, Formula, HybridSystem,
+    LinearSolverKind, LogPositive, Method, NdfSettings, PartitionedSettings, Solution, SolveResult,
 };
 
 /// Integrator and its settings.
@@ -207,13 +207,65 @@ impl Default for Integrator {
     }
 }
 
+/// How the state is integrated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Formulation {
+    /// The model's own variables (the default): the gas masses and energies
+    /// themselves, whose linear balances (mass and energy moved between
+    /// chamber, breech and the ledger) every linear multistep and
+    /// Runge-Kutta method keeps exactly; a state with a negative gas mass
+    /// or energy is a rejected step.
+    #[default]
+    Conservative,
+    /// The gas masses and energies as logarithms ([`LogPositive`]): positive
+    /// by construction and controlled relative to their size, but the linear
+    /// balances are no longer kept by the method (the closure is about 100
+    /// times larger at rtol 1e-7 on the benchmark, and loose tolerances
+    /// give poor answers; see the README). For numerical studies.
+    LogGas,
+}
+
 impl Integrator {
     /// Integrate the model from `(y0, mode0)` at t = 0 until `t_end` (s) or a
     /// terminal event, in at most `max_steps` steps (`None`: the method's
-    /// default, 10^7); `observe` sees every accepted state.
+    /// default, 10^7), in `formulation`; `observe` sees every accepted state
+    /// (in the model's variables).
     pub fn run(
         &self,
         sys: &Hybrid<'_>,
+        (y0, mode0): (&[f64], Mode),
+        (t_end, max_steps): (f64, Option<u64>),
+        formulation: Formulation,
+        mut observe: impl FnMut(f64, &[f64], &Mode),
+    ) -> SolveResult<Solution<Mode, EventKind>> {
+        match formulation {
+            Formulation::Conservative => self.run_on(sys, (y0, mode0), (t_end, max_steps), observe),
+            Formulation::LogGas => {
+                let positive: Vec<usize> = sys
+                    .positive_components()
+                    .into_iter()
+                    .filter(|&i| y0[i] > 0.0)
+                    .collect();
+                let w = LogPositive::new(sys, &positive);
+                let mut z0 = vec![0.0; y0.len()];
+                w.to_log(y0, &mut z0)
+                    .expect("the components kept are positive");
+                let mut y = vec![0.0; y0.len()];
+                let obs = |t: f64, z: &[f64], m: &Mode| {
+                    w.to_original(z, &mut y);
+                    observe(t, &y, m);
+                };
+                let mut sol = self.run_on(&w, (&z0, mode0), (t_end, max_steps), obs)?;
+                let z = sol.y.clone();
+                w.to_original(&z, &mut sol.y);
+                Ok(sol)
+            }
+        }
+    }
+
+    fn run_on<S: HybridSystem<Mode = Mode, Event = EventKind>>(
+        &self,
+        sys: &S,
         (y0, mode0): (&[f64], Mode),
         (t_end, max_steps): (f64, Option<u64>),
         observe: impl FnMut(f64, &[f64], &Mode),

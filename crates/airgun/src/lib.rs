@@ -26,7 +26,7 @@ pub use airgun_solve as solve;
 pub use error::{Error, Result};
 pub use fire::{fire, ShotSettings};
 pub use hybrid::Hybrid;
-pub use integrator::{Integrator, DEFAULT_ATOL, DEFAULT_EULER_DT, DEFAULT_RTOL};
+pub use integrator::{Formulation, Integrator, DEFAULT_ATOL, DEFAULT_EULER_DT, DEFAULT_RTOL};
 pub use request::Request;
 pub use setup::{Setup, GUN_PRESETS, GUN_TEMPLATE, PELLET_PRESETS, PELLET_TEMPLATE};
 pub use shot::{Budget, EnergyRow, EventRecord, Outcome, Peak, Peaks, Shot, ShotStats};

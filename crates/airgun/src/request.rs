@@ -4,7 +4,7 @@
 
 use crate::error::{Error, Result};
 use crate::fire::ShotSettings;
-use crate::integrator::{entry, Options, CATALOGUE};
+use crate::integrator::{entry, Formulation, Options, CATALOGUE};
 use crate::setup::Setup;
 
 /// A shot request. Defaults: the benchmark (`rs2`, `jsb-0.670`), no
@@ -23,6 +23,8 @@ pub struct Request {
     pub options: Options,
     /// Time limit, s.
     pub t_end: f64,
+    /// The variables integrated.
+    pub formulation: Formulation,
 }
 
 impl Default for Request {
@@ -34,6 +36,7 @@ impl Default for Request {
             integrator: "ndf".into(),
             options: Options::default(),
             t_end: ShotSettings::default().t_end,
+            formulation: Formulation::Conservative,
         }
     }
 }
@@ -71,6 +74,7 @@ impl Request {
             t_end: self.t_end,
             sample_interval,
             max_steps: None,
+            formulation: self.formulation,
         })
     }
 }

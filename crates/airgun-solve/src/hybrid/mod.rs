@@ -4,6 +4,7 @@
 
 mod domain;
 mod executor;
+mod positive;
 mod roots;
 mod solution;
 mod structure;
@@ -16,6 +17,7 @@ pub use domain::{
 pub use executor::{
     integrate, ChatterGuard, Limits, Stepper, LOCATION_RETRY_FACTOR, MAX_RELOCATIONS,
 };
+pub use positive::LogPositive;
 pub use roots::{crossing, first_crossing, locate_root};
 pub use solution::{Event, Solution, SolutionOf, Stats, StopReason};
 pub use structure::{NonStiffBlock, Partition};

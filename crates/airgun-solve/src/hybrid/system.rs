@@ -79,4 +79,10 @@ pub trait HybridSystem {
     fn non_stiff_block(&self) -> Option<NonStiffBlock> {
         None
     }
+    /// Components that are positive in every state the system can
+    /// represent (gas masses and energies), which [`crate::LogPositive`]
+    /// can integrate as logarithms. Default: none.
+    fn positive_components(&self) -> Vec<usize> {
+        Vec::new()
+    }
 }

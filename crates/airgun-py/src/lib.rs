@@ -53,7 +53,7 @@ fn request(
     dt: f64,
     linear_solver: &str,
     full_newton: bool,
-    t_end: f64,
+    (t_end, log_gas): (f64, bool),
 ) -> PyResult<Request> {
     let linear_solver = match linear_solver {
         "bordered" => LinearSolverKind::Bordered,
@@ -78,14 +78,18 @@ fn request(
             partial_newton: !full_newton,
         },
         t_end,
-        formulation: airgun::Formulation::Conservative,
+        formulation: if log_gas {
+            airgun::Formulation::LogGas
+        } else {
+            airgun::Formulation::Conservative
+        },
     })
 }
 
 /// Fire one shot. Returns the shot as the dict `airgun shot --json` prints
 /// and, with `trace_interval`, the trace as (column names, NumPy columns).
 #[pyfunction]
-#[pyo3(signature = (gun, pellet, sets, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, trace_interval=None, trace_state=false))]
+#[pyo3(signature = (gun, pellet, sets, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas, trace_interval=None, trace_state=false))]
 #[allow(clippy::too_many_arguments)]
 fn fire<'py>(
     py: Python<'py>,
@@ -99,6 +103,7 @@ fn fire<'py>(
     linear_solver: &str,
     full_newton: bool,
     t_end: f64,
+    log_gas: bool,
     trace_interval: Option<f64>,
     trace_state: bool,
 ) -> PyResult<(Bound<'py, PyAny>, Option<TraceColumns<'py>>)> {
@@ -112,7 +117,7 @@ fn fire<'py>(
         dt,
         linear_solver,
         full_newton,
-        t_end,
+        (t_end, log_gas),
     )?;
     let built = cache::setup_and_model(&req)?;
     let (setup, model) = (&built.0, &built.1);
@@ -144,7 +149,7 @@ type TraceColumns<'py> = (Vec<String>, Vec<Bound<'py, PyArray1<f64>>>);
 /// `airgun sweep --shard`: the columns point and points first) and the
 /// number of failed points.
 #[pyfunction]
-#[pyo3(signature = (gun, pellet, sets, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, axes, start=0, stop=None, indexed=false, threads=0, with_header=true))]
+#[pyo3(signature = (gun, pellet, sets, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas, axes, start=0, stop=None, indexed=false, threads=0, with_header=true))]
 #[allow(clippy::too_many_arguments)]
 fn sweep(
     py: Python<'_>,
@@ -158,6 +163,7 @@ fn sweep(
     linear_solver: &str,
     full_newton: bool,
     t_end: f64,
+    log_gas: bool,
     axes: Vec<(String, Vec<String>)>,
     start: usize,
     stop: Option<usize>,
@@ -175,7 +181,7 @@ fn sweep(
         dt,
         linear_solver,
         full_newton,
-        t_end,
+        (t_end, log_gas),
     )?;
     let setup = req.setup().map_err(input_error)?;
     let settings = req.settings(None).map_err(input_error)?;

@@ -27,6 +27,7 @@ CASES = [
          "--set", "barrel.twist_m_per_turn=none"],
     ),
     ({"gun": "pistol", "pellet": "jsb-0.510"}, {}, ["--gun", "pistol", "--pellet", "jsb-0.510"]),
+    ({"log_gas": True, "integrator": "bdf"}, {}, ["--log-gas", "--integrator", "bdf"]),
 ]
 
 

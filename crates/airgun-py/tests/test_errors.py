@@ -57,13 +57,14 @@ def test_bad_arguments_raise_input_errors():
 
 
 def test_the_gil_is_released_while_a_shot_runs():
-    # A shot of some hundred milliseconds in another thread: this thread
-    # keeps running Python meanwhile only if the GIL is released.
+    # A shot of about a second (the partitioned scheme at 1e-9: some
+    # 350,000 steps) in another thread: this thread keeps running Python
+    # meanwhile only if the GIL is released.
     done = threading.Event()
     ticks = []
 
     def shoot():
-        airgun.fire(set={"model.elements": 400}, rtol=1e-9, atol=1e-9)
+        airgun.fire(integrator="partitioned", rtol=1e-9, atol=1e-9)
         done.set()
 
     th = threading.Thread(target=shoot)
@@ -74,7 +75,7 @@ def test_the_gil_is_released_while_a_shot_runs():
         time.sleep(0.001)
     th.join()
     elapsed = time.perf_counter() - t0
-    assert elapsed > 0.05, "the shot was too short to tell"
+    assert elapsed > 0.2, "the shot was too short to tell"
     # Held, the GIL would leave this loop still for the whole shot.
     assert len(ticks) > 10
     gaps = [b - a for a, b in zip(ticks, ticks[1:])]

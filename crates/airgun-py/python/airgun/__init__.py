@@ -113,6 +113,7 @@ def _common(
     linear_solver: str,
     full_newton: bool,
     t_end: float,
+    log_gas: bool = False,
 ) -> Tuple[Any, ...]:
     return (
         str(gun),
@@ -125,6 +126,7 @@ def _common(
         str(linear_solver),
         bool(full_newton),
         float(t_end),
+        bool(log_gas),
     )
 
 
@@ -140,6 +142,7 @@ def fire(
     t_end: float = DEFAULT_T_END,
     linear_solver: str = "bordered",
     full_newton: bool = False,
+    log_gas: bool = False,
     trace_interval: Optional[float] = None,
     trace_state: bool = False,
 ) -> Shot:
@@ -149,13 +152,14 @@ def fire(
     files; ``set`` overrides input keys. ``integrator`` is a name of
     `integrators` (default the native NDF); ``rtol``/``atol`` its tolerances
     (``atol`` in units of each state component's scale), ``dt`` the Euler
-    step (s). With ``trace_interval`` (s) the shot carries its firing cycle
+    step (s); ``log_gas`` integrates the gas masses and energies as logarithms
+    (``--log-gas``). With ``trace_interval`` (s) the shot carries its firing cycle
     in ``Shot.trace`` (every state component too with ``trace_state``).
 
     Raises `InputError` on bad input and `ShotError` if the integration
     fails (the message is the command line's, with its advice).
     """
-    args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end)
+    args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas)
     d, tr = _airgun.fire(*args, trace_interval, trace_state)
     columns = None if tr is None else dict(zip(tr[0], tr[1]))
     return Shot.from_dict(d, columns)
@@ -210,6 +214,7 @@ def sweep_csv(
     t_end: float = DEFAULT_T_END,
     linear_solver: str = "bordered",
     full_newton: bool = False,
+    log_gas: bool = False,
     points: Optional[Tuple[int, int]] = None,
     indexed: bool = False,
     header: bool = True,
@@ -224,7 +229,7 @@ def sweep_csv(
     ``airgun sweep --shard`` (columns point and points first), ``header``
     whether to start with the header line. Runs on ``threads`` threads (0:
     every core). A failed point reports its error in its row."""
-    args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end)
+    args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas)
     start, stop = (0, None) if points is None else points
     text, _failed = _airgun.sweep(*args, _axes(axes), start, stop, indexed, threads, header)
     return text

@@ -25,6 +25,7 @@ def fire(
     linear_solver: str,
     full_newton: bool,
     t_end: float,
+    log_gas: bool,
     trace_interval: Optional[float] = None,
     trace_state: bool = False,
 ) -> Tuple[Dict[str, Any], Optional[Tuple[List[str], List[npt.NDArray[np.float64]]]]]: ...
@@ -39,6 +40,7 @@ def sweep(
     linear_solver: str,
     full_newton: bool,
     t_end: float,
+    log_gas: bool,
     axes: List[Tuple[str, List[str]]],
     start: int = 0,
     stop: Optional[int] = None,

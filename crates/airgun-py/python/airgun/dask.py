@@ -59,6 +59,7 @@ def sweep(
     t_end: float = _airgun.DEFAULT_T_END,
     linear_solver: str = "bordered",
     full_newton: bool = False,
+    log_gas: bool = False,
 ):
     """Fire the grid of ``axes`` on the Dask cluster of ``client`` (a
     ``dask.distributed.Client``) in tasks of ``chunk`` grid points.
@@ -76,7 +77,7 @@ def sweep(
     failed points)."""
     if chunk < 1:
         raise _airgun.InputError(f"chunk = {chunk} is out of range: must be >= 1")
-    args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end)
+    args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas)
     ax = _axes(axes)
     total = _airgun.grid_points(ax)
     # The header (and the input checked once, before any task is sent).

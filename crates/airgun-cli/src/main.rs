@@ -302,6 +302,16 @@ struct ShotArgs {
     /// Print one JSON object instead of the report.
     #[arg(long)]
     json: bool,
+    /// Units of the text report: `si` (m/s, J, kPa, m) or `imperial` (fps,
+    /// ft-lbf, psi, grains, inches). JSON is always SI.
+    #[arg(long, value_enum, default_value = "si")]
+    units: UnitsArg,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum UnitsArg {
+    Si,
+    Imperial,
 }
 
 fn main() {
@@ -557,7 +567,11 @@ fn shot(a: ShotArgs) -> Result<()> {
             )?)?
         );
     } else {
-        print!("{}", report::text(&setup, &model, &settings, &shot));
+        let imperial = matches!(a.units, UnitsArg::Imperial);
+        print!(
+            "{}",
+            report::text(&setup, &model, &settings, &shot, imperial)
+        );
     }
     Ok(())
 }

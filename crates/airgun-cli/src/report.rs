@@ -2,7 +2,7 @@
 
 use airgun::model::{LedgerRow, Model};
 use airgun::report::spring_name;
-use airgun::units::{to_fps, to_ft_lbf, KPA};
+use airgun::units::{to_fps, to_ft_lbf, to_grains, to_inches, to_psi, KPA};
 use airgun::{Outcome, Setup, Shot, ShotSettings, GUN_PRESETS, PELLET_PRESETS};
 use std::fmt::Write;
 
@@ -11,7 +11,16 @@ fn integrator_name(s: &ShotSettings) -> String {
 }
 
 /// The text report.
-pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) -> String {
+pub fn text(
+    setup: &Setup,
+    model: &Model,
+    settings: &ShotSettings,
+    shot: &Shot,
+    imperial: bool,
+) -> String {
+    if imperial {
+        return text_imperial(setup, model, settings, shot);
+    }
     let (gun, pellet) = setup.names();
     let mut o = String::new();
     let _ = writeln!(
@@ -141,6 +150,126 @@ pub fn text(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) 
         o,
         "  net energy change (closure) {:+.6} J  ({:+.2e} of the initial spring energy)",
         b.closure,
+        b.closure / e0
+    );
+    let s = &shot.stats;
+    let _ = writeln!(
+        o,
+        "\n{} steps, {} rhs evaluations, {:.3} s wall time",
+        s.steps, s.rhs_evals, s.wall_time_s
+    );
+    o
+}
+
+/// The text report in the bench's units: fps, ft-lbf, psi, grains and
+/// inches (times in ms, temperatures in K), SI beside the headline numbers.
+fn text_imperial(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) -> String {
+    let (gun, pellet) = setup.names();
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{gun}, {pellet} ({:.2} gr), barrel {:.2} in",
+        to_grains(model.pellet().mass),
+        to_inches(model.gun().barrel.length)
+    );
+    let _ = writeln!(
+        o,
+        "spring: {}; integrator: {}",
+        spring_name(model),
+        integrator_name(settings)
+    );
+    let _ = writeln!(o);
+    match shot.outcome {
+        Outcome::MuzzleExit => {
+            let _ = writeln!(
+                o,
+                "muzzle velocity  {:9.1} ft/s  {:8.2} m/s",
+                to_fps(shot.muzzle_velocity),
+                shot.muzzle_velocity
+            );
+            let _ = writeln!(
+                o,
+                "muzzle energy    {:9.2} ft-lbf {:7.3} J",
+                to_ft_lbf(shot.muzzle_energy),
+                shot.muzzle_energy
+            );
+            let _ = writeln!(o, "exit time        {:9.4} ms", shot.exit_time * 1e3);
+        }
+        Outcome::PelletStopped => {
+            let _ = writeln!(
+                o,
+                "the pellet stopped in the barrel after {:.3} in at t = {:.4} ms",
+                to_inches(shot.pellet_travel),
+                shot.exit_time * 1e3
+            );
+        }
+        Outcome::PelletNeverStarted => {
+            let _ = writeln!(
+                o,
+                "the pellet never left the breech within {:.1} ms (breaking force not reached)",
+                shot.exit_time * 1e3
+            );
+        }
+        Outcome::TimeLimit => {
+            let _ = writeln!(
+                o,
+                "time limit {:.1} ms reached with the pellet {:.3} in down the barrel at {:.1} ft/s",
+                shot.exit_time * 1e3,
+                to_inches(shot.pellet_travel),
+                to_fps(shot.muzzle_velocity)
+            );
+        }
+    }
+    let _ = writeln!(o, "\nevents");
+    for e in &shot.events {
+        let _ = writeln!(
+            o,
+            "  {:9.4} ms  {}",
+            e.time * 1e3,
+            e.kind.as_str().replace('_', " ")
+        );
+    }
+    let p = &shot.peaks;
+    let _ = writeln!(o, "\npeaks                 pressure           temperature");
+    for (name, pr, te) in [
+        ("chamber", p.chamber_pressure, p.chamber_temperature),
+        ("breech", p.breech_pressure, p.breech_temperature),
+    ] {
+        let _ = writeln!(
+            o,
+            "  {name:9} {:10.0} psi at {:.4} ms   {:6.0} K at {:.4} ms",
+            to_psi(pr.value),
+            pr.time * 1e3,
+            te.value,
+            te.time * 1e3
+        );
+    }
+    let _ = writeln!(o, "  port Mach {:10.3}", p.port_mach.value);
+    let b = &shot.energy;
+    let e0 = b.row(LedgerRow::SpringElastic).start;
+    let _ = writeln!(
+        o,
+        "\nenergy budget (ft-lbf)   start     finish       diff   fraction"
+    );
+    let mut last = "";
+    for r in &b.rows {
+        let label = if r.group != last { r.group } else { "" };
+        last = r.group;
+        let d = r.end - r.start;
+        let _ = writeln!(
+            o,
+            "  {label:8} {:13} {:9.4} {:9.4} {:9.4} {:8.1}%",
+            r.row.replace('_', " "),
+            to_ft_lbf(r.start),
+            to_ft_lbf(r.end),
+            to_ft_lbf(d),
+            100.0 * d / e0
+        );
+    }
+    let _ = writeln!(
+        o,
+        "  net energy change (closure) {:+.6} ft-lbf  ({:+.2e} of the initial spring energy)",
+        to_ft_lbf(b.closure),
         b.closure / e0
     );
     let s = &shot.stats;

@@ -244,3 +244,55 @@ fn full_newton_gives_the_same_benchmark_shot() {
         .ends_with("full Newton matrix"));
     assert!(!partial["integrator"].as_str().unwrap().contains("full"));
 }
+
+#[test]
+fn imperial_report_and_bench_unit_keys_agree_with_si() {
+    let si = airgun(&["shot", "--json", "--elements", "10"]);
+    let bench = airgun(&[
+        "shot",
+        "--json",
+        "--elements",
+        "10",
+        "--set",
+        "barrel.length_in=14",
+        "--set",
+        "pellet.mass_gr=10.3397",
+    ]);
+    assert!(
+        bench.status.success(),
+        "{}",
+        String::from_utf8_lossy(&bench.stderr)
+    );
+    let v = |o: &std::process::Output| -> f64 {
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        j["muzzle_velocity"].as_f64().unwrap()
+    };
+    // 14 in is the 0.3556 m barrel; 10.3397 gr is 0.67000 g to 5 digits.
+    assert!((v(&si) / v(&bench) - 1.0).abs() < 1e-4);
+    let out = airgun(&["shot", "--elements", "10", "--units", "imperial"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    for needle in [
+        "10.34 gr",
+        "barrel 14.00 in",
+        "ft/s",
+        "ft-lbf",
+        "psi at",
+        "energy budget (ft-lbf)",
+    ] {
+        assert!(text.contains(needle), "{needle} missing from\n{text}");
+    }
+    let twice = airgun(&[
+        "shot",
+        "--set",
+        "barrel.length_in=14",
+        "--set",
+        "barrel.length_m=0.3",
+    ]);
+    // The later override replaces the earlier one (the same quantity).
+    assert!(
+        twice.status.success(),
+        "{}",
+        String::from_utf8_lossy(&twice.stderr)
+    );
+}

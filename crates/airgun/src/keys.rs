@@ -5,7 +5,7 @@
 //! all read [`GUN_KEYS`] and [`PELLET_KEYS`].
 
 use crate::error::{Error, Result};
-use crate::units::{GPA, GRAM, KGF, MM};
+use crate::units::{GPA, GRAIN, GRAM, INCH, KGF, LBF, MM, POUND, PSI};
 use airgun_model::{Air, Options, SpringModel};
 use std::collections::BTreeMap;
 use toml::{Table, Value};
@@ -158,6 +158,88 @@ pub const PELLET_KEYS: &[Key] = &[
     num("rifling_friction", "pellet.rifling_friction", 1.0, Optional),
 ];
 
+/// An input key in another unit: the bench's units (grains, inches, lbf,
+/// lbf/in, psi) and a few metric ones beside the SI and metric keys of
+/// [`GUN_KEYS`] and [`PELLET_KEYS`]. A file gives at most one key of a pair;
+/// the value is converted to the key it stands for at decoding.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Alias {
+    /// Its name in the file, `section.key`.
+    pub key: &'static str,
+    /// The key of [`GUN_KEYS`] or [`PELLET_KEYS`] it stands for.
+    pub of: &'static str,
+    /// SI per unit of this key (the key it stands for converts with its own).
+    pub si: f64,
+}
+
+const fn alias(key: &'static str, of: &'static str, si: f64) -> Alias {
+    Alias { key, of, si }
+}
+
+/// The keys of a gun file in other units.
+#[rustfmt::skip]
+pub const GUN_ALIASES: &[Alias] = &[
+    alias("spring.free_length_in", "spring.free_length_mm", INCH),
+    alias("spring.precompression_in", "spring.precompression_mm", INCH),
+    alias("spring.guide_friction_lbf", "spring.guide_friction_kgf", LBF),
+    alias("spring.outside_diameter_in", "spring.outside_diameter_mm", INCH),
+    alias("spring.wire_diameter_in", "spring.wire_diameter_mm", INCH),
+    alias("spring.rate_lbf_per_in", "spring.rate_n_per_m", LBF / INCH),
+    alias("spring.mass_g", "spring.mass_kg", GRAM),
+    alias("spring.mass_lb", "spring.mass_kg", POUND),
+    alias("spring.solid_length_in", "spring.solid_length_mm", INCH),
+    alias("piston.mass_g", "piston.mass_kg", GRAM),
+    alias("piston.mass_lb", "piston.mass_kg", POUND),
+    alias("piston.seal_friction_lbf", "piston.seal_friction_kgf", LBF),
+    alias("chamber.diameter_in", "chamber.diameter_mm", INCH),
+    alias("chamber.stroke_in", "chamber.stroke_mm", INCH),
+    alias("chamber.seal_cavity_depth_in", "chamber.seal_cavity_depth_mm", INCH),
+    alias("chamber.port_diameter_in", "chamber.port_diameter_mm", INCH),
+    alias("chamber.port_length_in", "chamber.port_length_mm", INCH),
+    alias("barrel.bore_in", "barrel.bore_mm", INCH),
+    alias("barrel.length_in", "barrel.length_m", INCH),
+    alias("barrel.length_mm", "barrel.length_m", MM),
+    alias("barrel.twist_in_per_turn", "barrel.twist_m_per_turn", INCH),
+    alias("barrel.breech_gap_in", "barrel.breech_gap_mm", INCH),
+    alias("air.pressure_psi", "air.pressure_pa", PSI),
+];
+
+/// The keys of a pellet file in other units.
+#[rustfmt::skip]
+pub const PELLET_ALIASES: &[Alias] = &[
+    alias("mass_gr", "mass_g", GRAIN),
+    alias("breaking_force_lbf", "breaking_force_kgf", LBF),
+    alias("elastic_friction_lbf", "elastic_friction_kgf", LBF),
+    alias("skirt_depth_in", "skirt_depth_mm", INCH),
+];
+
+/// Every name of the quantity of input key `key` (a key or an alias, with
+/// or without the `pellet.`/`gun.` prefix of `--set`): the key of
+/// [`GUN_KEYS`]/[`PELLET_KEYS`] and its aliases, as file keys.
+pub fn siblings(key: &str) -> Vec<&'static str> {
+    let bare = key
+        .strip_prefix("pellet.")
+        .or_else(|| key.strip_prefix("gun."))
+        .unwrap_or(key);
+    let of = GUN_ALIASES
+        .iter()
+        .chain(PELLET_ALIASES)
+        .find(|a| a.key == bare)
+        .map_or(bare, |a| a.of);
+    let Some(k) = GUN_KEYS.iter().chain(PELLET_KEYS).find(|k| k.key == of) else {
+        return Vec::new();
+    };
+    std::iter::once(k.key)
+        .chain(
+            GUN_ALIASES
+                .iter()
+                .chain(PELLET_ALIASES)
+                .filter(|a| a.of == k.key)
+                .map(|a| a.key),
+        )
+        .collect()
+}
+
 /// The key (of either file) whose range errors name model field `field`.
 pub fn by_field(field: &str) -> Option<&'static Key> {
     GUN_KEYS
@@ -232,9 +314,15 @@ fn number(v: &Value) -> f64 {
     }
 }
 
-/// Decode `table` against `keys`: unknown keys, values of the wrong kind and
-/// missing required keys are errors naming the key; defaults are filled in.
-pub fn decode(table: &Table, keys: &'static [Key], origin: &str) -> Result<Values> {
+/// Decode `table` against `keys` and their `aliases` (keys in other units,
+/// converted): unknown keys, values of the wrong kind, one quantity given
+/// twice and missing required keys are errors naming the key; defaults are
+/// filled in.
+pub fn decode(
+    table: &Table,
+    (keys, aliases): (&'static [Key], &'static [Alias]),
+    origin: &str,
+) -> Result<Values> {
     let bad = |message: String| Error::Parse {
         origin: origin.into(),
         message,
@@ -253,13 +341,49 @@ pub fn decode(table: &Table, keys: &'static [Key], origin: &str) -> Result<Value
             _ => given.push((name.clone(), v)),
         }
     }
+    // Keys in other units stand for their key, converted; one name per
+    // quantity.
+    let mut converted: Vec<(String, Value)> = Vec::new();
+    for (name, v) in &given {
+        let Some(a) = aliases.iter().find(|a| a.key == *name) else {
+            continue;
+        };
+        let Kind::Number { si } = find(a.of).kind else {
+            unreachable!("aliases stand for number keys")
+        };
+        if let Some(other) = given
+            .iter()
+            .map(|g| g.0.as_str())
+            .find(|g| *g != name && siblings(a.of).contains(g))
+        {
+            return Err(Error::Invalid {
+                origin: origin.into(),
+                message: format!(
+                    "`{name}` and `{other}` give the same quantity in two units: give exactly one"
+                ),
+            });
+        }
+        let x = match v {
+            Value::Float(f) => *f,
+            Value::Integer(i) => *i as f64,
+            other => return Err(bad(format!("`{name}` = {other} must be a number"))),
+        };
+        converted.push((a.of.to_string(), Value::Float(x * a.si / si)));
+    }
+    let given: Vec<(String, &Value)> = given
+        .into_iter()
+        .filter(|(n, _)| !aliases.iter().any(|a| a.key == n))
+        .chain(converted.iter().map(|(n, v)| (n.clone(), v)))
+        .collect();
     for (name, v) in given {
         let Some(k) = keys.iter().find(|k| k.key == name) else {
             let (section, field) = name.rsplit_once('.').unwrap_or(("", &name));
             let expected: Vec<String> = keys
                 .iter()
-                .filter(|k| k.key.rsplit_once('.').map_or("", |p| p.0) == section)
-                .map(|k| format!("`{}`", k.key.rsplit_once('.').map_or(k.key, |p| p.1)))
+                .map(|k| k.key)
+                .chain(aliases.iter().map(|a| a.key))
+                .filter(|k| k.rsplit_once('.').map_or("", |p| p.0) == section)
+                .map(|k| format!("`{}`", k.rsplit_once('.').map_or(k, |p| p.1)))
                 .collect();
             let place = if section.is_empty() {
                 String::new()
@@ -376,9 +500,9 @@ mod tests {
 
     #[test]
     fn the_templates_show_every_key_and_only_known_keys() {
-        for (template, table) in [
-            (crate::GUN_TEMPLATE, GUN_KEYS),
-            (crate::PELLET_TEMPLATE, PELLET_KEYS),
+        for (template, table, aliases) in [
+            (crate::GUN_TEMPLATE, GUN_KEYS, GUN_ALIASES),
+            (crate::PELLET_TEMPLATE, PELLET_KEYS, PELLET_ALIASES),
         ] {
             let shown = template_keys(template);
             for k in table {
@@ -386,11 +510,24 @@ mod tests {
             }
             for s in &shown {
                 assert!(
-                    table.iter().any(|k| k.key == s),
+                    table.iter().any(|k| k.key == s) || aliases.iter().any(|a| a.key == s),
                     "template shows unknown key {s}"
                 );
             }
         }
+    }
+
+    #[test]
+    fn every_alias_stands_for_a_number_key_and_has_its_siblings() {
+        for a in GUN_ALIASES.iter().chain(PELLET_ALIASES) {
+            assert!(matches!(find(a.of).kind, Kind::Number { .. }), "{}", a.key);
+            let sib = siblings(a.key);
+            assert_eq!(sib[0], a.of);
+            assert!(sib.contains(&a.key));
+            assert_eq!(siblings(a.of), sib);
+        }
+        assert_eq!(siblings("pellet.mass_gr"), ["mass_g", "mass_gr"]);
+        assert!(siblings("no.such_key").is_empty());
     }
 
     #[test]

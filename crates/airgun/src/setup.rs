@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::input::{self, localise};
-use crate::keys::{self, GUN_KEYS, PELLET_KEYS};
+use crate::keys::{self, GUN_ALIASES, GUN_KEYS, PELLET_ALIASES, PELLET_KEYS};
 use airgun_model::Model;
 use toml::{Table, Value};
 
@@ -198,13 +198,31 @@ impl Setup {
         }
     }
 
-    /// Insert `value` at `key` (creating sections), or remove the key for `None`.
+    /// Insert `value` at `key` (creating sections), or remove the key for
+    /// `None`; the same quantity under its other names (another unit, see
+    /// [`keys::siblings`]) is removed, so that an override in any unit
+    /// replaces the file's value.
     fn put(&mut self, key: &str, origin: &str, value: Option<Value>) -> Result<()> {
         let (table, path) = if let Some(rest) = key.strip_prefix("pellet.") {
             (&mut self.pellet.table, rest)
         } else {
             (&mut self.gun.table, key.strip_prefix("gun.").unwrap_or(key))
         };
+        for other in keys::siblings(path) {
+            if other == path {
+                continue;
+            }
+            match other.split_once('.') {
+                Some((section, k)) => {
+                    if let Some(Value::Table(t)) = table.get_mut(section) {
+                        t.remove(k);
+                    }
+                }
+                None => {
+                    table.remove(other);
+                }
+            }
+        }
         let parts: Vec<&str> = path.split('.').collect();
         if parts.iter().any(|p| p.is_empty()) {
             return Err(Error::Invalid {
@@ -244,8 +262,12 @@ impl Setup {
 
     /// Decode, convert to SI and validate.
     pub fn model(&self) -> Result<Model> {
-        let gun = keys::decode(&self.gun.table, GUN_KEYS, &self.gun.origin)?;
-        let pellet = keys::decode(&self.pellet.table, PELLET_KEYS, &self.pellet.origin)?;
+        let gun = keys::decode(&self.gun.table, (GUN_KEYS, GUN_ALIASES), &self.gun.origin)?;
+        let pellet = keys::decode(
+            &self.pellet.table,
+            (PELLET_KEYS, PELLET_ALIASES),
+            &self.pellet.origin,
+        )?;
         let (g, air, options) = input::gun(&gun)?;
         Model::new(g, input::pellet(&pellet), air, options)
             .map_err(|e| localise(e, &self.gun.origin, &self.pellet.origin))

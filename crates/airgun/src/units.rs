@@ -9,6 +9,12 @@ pub const INCH: f64 = 0.0254;
 pub const GRAM: f64 = 1e-3;
 /// One grain in kilograms.
 pub const GRAIN: f64 = 64.798_91e-6;
+/// One pound-force in newtons.
+pub const LBF: f64 = 4.448_221_615_260_5;
+/// One pound (avoirdupois) in kilograms.
+pub const POUND: f64 = 0.453_592_37;
+/// One pound-force per square inch in pascals.
+pub const PSI: f64 = LBF / (INCH * INCH);
 /// One kilogram-force in newtons.
 pub const KGF: f64 = 9.806_65;
 /// One gigapascal in pascals.
@@ -28,4 +34,19 @@ pub fn to_fps(v: f64) -> f64 {
 /// Joules to foot-pounds-force.
 pub fn to_ft_lbf(e: f64) -> f64 {
     e / FT_LBF
+}
+
+/// Pascals to pounds-force per square inch.
+pub fn to_psi(p: f64) -> f64 {
+    p / PSI
+}
+
+/// Kilograms to grains.
+pub fn to_grains(m: f64) -> f64 {
+    m / GRAIN
+}
+
+/// Metres to inches.
+pub fn to_inches(x: f64) -> f64 {
+    x / INCH
 }

@@ -1,5 +1,6 @@
 //! `airgun`: internal ballistics of spring-piston airguns from the command line.
 
+mod compare;
 mod fit;
 mod report;
 mod sweep;
@@ -38,6 +39,10 @@ enum Command {
     /// Sweep input keys over a grid or list of values, in parallel, and write CSV
     /// (one row per point; a failed point reports its error in its row).
     Sweep(SweepArgs),
+    /// Compare variants of a gun and pellet side by side (velocity, energy,
+    /// peaks, event times, the energy budget, and each variant's difference
+    /// from the first), with overlaid firing cycles as figures (--out).
+    Compare(CompareArgs),
     /// Merge the parts of a sharded sweep (`airgun sweep --shard K/N`) into the
     /// table one run writes, checking that every grid point is present exactly
     /// once.
@@ -117,6 +122,27 @@ struct SweepArgs {
     /// points (grid size); `airgun merge` joins the parts.
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
+}
+
+#[derive(clap::Args)]
+struct CompareArgs {
+    #[command(flatten)]
+    common: Common,
+    /// The variants, each `[LABEL:] [gun=G] [pellet=P] [KEY=VALUE ...]` on top
+    /// of --gun, --pellet and --set (quote each), e.g.
+    /// `"3 mm: chamber.port_diameter_mm=3.0"` (at least two).
+    #[arg(required = true, num_args = 2.., value_name = "VARIANT")]
+    variants: Vec<String>,
+    /// Write the table (compare.md) and the figures of the overlaid firing
+    /// cycles (SVG and PNG) to this directory.
+    #[arg(long, value_name = "DIR")]
+    out: Option<std::path::PathBuf>,
+    /// Sample interval of the figures' firing cycles, s.
+    #[arg(long, default_value_t = 1e-5)]
+    trace_interval: f64,
+    /// Print the shots and the table as one JSON object instead.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(clap::Args)]
@@ -327,6 +353,7 @@ fn main() {
         Command::Fit(args) => fit::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => sweep::merge(args),
+        Command::Compare(args) => compare::run(args),
         Command::Init(args) => init(args),
         Command::Paper(args) => paper(args),
         Command::Study(args) => study(args),
@@ -494,6 +521,12 @@ fn validate(a: ValidateArgs) -> Result<()> {
 
 /// The setup and shot settings the common options describe.
 fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSettings)> {
+    let request = request(a);
+    Ok((request.setup()?, request.settings(sample_interval)?))
+}
+
+/// The shot request the common options describe.
+fn request(a: &Common) -> airgun::Request {
     let mut sets = Vec::new();
     if let Some(l) = a.barrel_length {
         sets.push(format!("barrel.length_m={l}"));
@@ -510,7 +543,7 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
         sets.push(format!("model.elements={n}"));
     }
     sets.extend(a.set.iter().cloned());
-    let request = airgun::Request {
+    airgun::Request {
         gun: a.gun.clone(),
         pellet: a.pellet.clone(),
         sets,
@@ -532,8 +565,7 @@ fn build(a: &Common, sample_interval: Option<f64>) -> Result<(Setup, ShotSetting
         } else {
             airgun::Formulation::Conservative
         },
-    };
-    Ok((request.setup()?, request.settings(sample_interval)?))
+    }
 }
 
 fn shot(a: ShotArgs) -> Result<()> {

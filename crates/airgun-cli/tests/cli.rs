@@ -296,3 +296,59 @@ fn imperial_report_and_bench_unit_keys_agree_with_si() {
         String::from_utf8_lossy(&twice.stderr)
     );
 }
+
+#[test]
+fn compare_writes_its_table_and_figures_for_three_variants() {
+    let dir = std::env::temp_dir().join(format!("airgun-compare-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = airgun(&[
+        "compare",
+        "--elements",
+        "10",
+        "3.0 mm: chamber.port_diameter_mm=3.0",
+        "3.4 mm: chamber.port_diameter_mm=3.4",
+        "4.0 mm: chamber.port_diameter_mm=4.0 pellet=jsb-0.547",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let head = text.lines().next().unwrap();
+    for col in ["3.0 mm", "3.4 mm", "4.0 mm", "3.4 mm - A", "4.0 mm - A"] {
+        assert!(head.contains(col), "{col} missing from {head}");
+    }
+    // The velocity row: three values and two differences that are their
+    // differences from the first.
+    let row: Vec<f64> = text
+        .lines()
+        .find(|l| l.starts_with("muzzle velocity"))
+        .unwrap()
+        .split_whitespace()
+        .skip(3)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(row.len(), 5);
+    assert!((row[3] - (row[1] - row[0])).abs() < 1e-3 * row[0].abs());
+    // A wider port is slower here; the lighter pellet of the third faster.
+    assert!(row[0] > row[1] && row[2] > row[1], "{row:?}");
+    let md = std::fs::read_to_string(dir.join("compare.md")).unwrap();
+    assert!(md.contains("pellet `jsb-0.547`") && md.contains("muzzle velocity"));
+    for stem in [
+        "compare-chamber-pressure",
+        "compare-pellet-velocity",
+        "compare-gas-energy",
+    ] {
+        for ext in ["svg", "png"] {
+            let p = dir.join(format!("{stem}.{ext}"));
+            let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+            assert!(len > 1000, "{} is {len} bytes", p.display());
+        }
+    }
+    let one = airgun(&["compare", "only one"]);
+    assert!(!one.status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}

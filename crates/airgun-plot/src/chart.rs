@@ -61,8 +61,19 @@ pub struct Chart<'a> {
     pub series: &'a [Series],
 }
 
-/// Write `chart` to `<stem>.svg` and `<stem>.png` (directories created).
+/// Write `chart` to `<stem>.svg` and `<stem>.png` (directories created),
+/// each point marked.
 pub fn chart(stem: &Path, c: &Chart) -> Result<()> {
+    write(stem, c, true)
+}
+
+/// Write `chart` to `<stem>.svg` and `<stem>.png` as lines only (for
+/// densely sampled curves such as firing cycles).
+pub fn line_figure(stem: &Path, c: &Chart) -> Result<()> {
+    write(stem, c, false)
+}
+
+fn write(stem: &Path, c: &Chart, markers: bool) -> Result<()> {
     fonts();
     if let Some(dir) = stem.parent() {
         std::fs::create_dir_all(dir).map_err(|e| err(dir, e))?;
@@ -72,17 +83,24 @@ pub fn chart(stem: &Path, c: &Chart) -> Result<()> {
         SVGBackend::new(&svg, (900, 560)).into_drawing_area(),
         c,
         &svg,
+        markers,
     )?;
     let png = stem.with_extension("png");
     draw(
         BitMapBackend::new(&png, (900, 560)).into_drawing_area(),
         c,
         &png,
+        markers,
     )?;
     Ok(())
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart, path: &Path) -> Result<()> {
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    c: &Chart,
+    path: &Path,
+    markers: bool,
+) -> Result<()> {
     let series: Vec<Series> = c
         .series
         .iter()
@@ -135,6 +153,9 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart, path: &Path
             .map_err(|e| err(path, e))?
             .label(name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        if !markers {
+            continue;
+        }
         let filled = !dashed;
         ch.draw_series(pts.iter().map(|&p| {
             if filled {

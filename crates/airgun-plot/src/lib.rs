@@ -9,7 +9,7 @@
 mod chart;
 mod fit_figure;
 
-pub use chart::{chart, Axis, Chart};
+pub use chart::{chart, line_figure, Axis, Chart};
 pub use fit_figure::{fit_figure, FitPoint};
 
 use plotters::prelude::*;

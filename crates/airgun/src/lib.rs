@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 mod advice;
+pub mod compare;
 mod error;
 mod fire;
 mod hybrid;

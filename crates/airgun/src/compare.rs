@@ -151,7 +151,7 @@ pub fn text(labels: &[String], outcomes: &[&str], rows: &[Row]) -> String {
     out.push('\n');
     let fmt = |v: Option<f64>| match v {
         None => "-".to_string(),
-        Some(x) if x == 0.0 => "0".to_string(),
+        Some(0.0) => "0".to_string(),
         Some(x) if x.abs() >= 1e5 || x.abs() < 1e-3 => format!("{x:.4e}"),
         // Six significant digits.
         Some(x) => {

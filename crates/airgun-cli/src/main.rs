@@ -328,6 +328,23 @@ struct ShotArgs {
     /// Print one JSON object instead of the report.
     #[arg(long)]
     json: bool,
+    /// Report the gun's recoil for a gun of this mass (kg, without its moving
+    /// parts): velocity and displacement, peak acceleration, the impulse of
+    /// the piston's impact, and a momentum check; adds gun_* columns to
+    /// --trace and a `recoil` object to --json.
+    #[arg(long, value_name = "KG")]
+    gun_mass_kg: Option<f64>,
+    /// Recoil: stiffness of the hold (shoulder) to ground, N/m (default 0: a
+    /// free gun).
+    #[arg(long, default_value_t = 0.0, value_name = "N_PER_M")]
+    hold_stiffness_n_per_m: f64,
+    /// Recoil: damping of the hold, N s/m (default 0).
+    #[arg(long, default_value_t = 0.0, value_name = "N_S_PER_M")]
+    hold_damping_n_s_per_m: f64,
+    /// Recoil: write the gun's velocity and displacement against time to
+    /// STEM-velocity and STEM-displacement (SVG and PNG).
+    #[arg(long, value_name = "STEM")]
+    recoil_figure: Option<std::path::PathBuf>,
     /// Units of the text report: `si` (m/s, J, kPa, m) or `imperial` (fps,
     /// ft-lbf, psi, grains, inches). JSON is always SI.
     #[arg(long, value_enum, default_value = "si")]
@@ -575,7 +592,20 @@ fn shot(a: ShotArgs) -> Result<()> {
             a.trace_interval
         );
     }
-    let (setup, settings) = build(&a.common, a.trace.as_ref().map(|_| a.trace_interval))?;
+    let hold = a
+        .gun_mass_kg
+        .map(|m| airgun::recoil::Hold::new(m, a.hold_stiffness_n_per_m, a.hold_damping_n_s_per_m))
+        .transpose()?;
+    if hold.is_none() && a.recoil_figure.is_some() {
+        anyhow::bail!("--recoil-figure needs --gun-mass-kg");
+    }
+    // Recoil samples every accepted step unless a trace interval is asked for.
+    let sample = match (&a.trace, hold) {
+        (Some(_), _) => Some(a.trace_interval),
+        (None, Some(_)) => Some(1e-9),
+        (None, None) => None,
+    };
+    let (setup, settings) = build(&a.common, sample)?;
     let model = setup.model()?;
     let shot = match fire(&model, &settings) {
         Ok(shot) => shot,
@@ -583,27 +613,53 @@ fn shot(a: ShotArgs) -> Result<()> {
             return Err(anyhow::Error::new(e).context(airgun::failure_context(&model, &settings)))
         }
     };
+    let recoil = match &hold {
+        Some(h) => {
+            let events: Vec<f64> = shot.events.iter().map(|e| e.time).collect();
+            Some(airgun::recoil::recoil(&model, &shot.trace, &events, h)?)
+        }
+        None => None,
+    };
     if let Some(path) = &a.trace {
+        let (mut header, mut data) = airgun::trace_table(&model, &shot.trace, a.trace_state);
+        if let Some(r) = &recoil {
+            header.extend(
+                [
+                    "gun_displacement_m",
+                    "gun_velocity_m_s",
+                    "gun_acceleration_m_s2",
+                ]
+                .map(String::from),
+            );
+            for (row, g) in data.iter_mut().zip(&r.samples) {
+                row.extend([g.x, g.v, g.a]);
+            }
+        }
         let text = if path.extension().is_some_and(|e| e == "json") {
-            airgun::trace_json(&model, &shot.trace, a.trace_state)
+            airgun::table_json(&header, &data)
         } else {
-            airgun::trace_csv(&model, &shot.trace, a.trace_state)
+            airgun::table_csv(&header, &data)
         };
         std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))?;
     }
+    if let (Some(stem), Some(r)) = (&a.recoil_figure, &recoil) {
+        report::recoil_figures(stem, r)?;
+    }
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&airgun::report::shot_json(
-                &setup, &model, &settings, &shot
-            )?)?
-        );
+        let mut v = airgun::report::shot_json(&setup, &model, &settings, &shot)?;
+        if let (Some(r), Some(h)) = (&recoil, &hold) {
+            v["recoil"] = report::recoil_json(r, h);
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         let imperial = matches!(a.units, UnitsArg::Imperial);
         print!(
             "{}",
             report::text(&setup, &model, &settings, &shot, imperial)
         );
+        if let (Some(r), Some(h)) = (&recoil, &hold) {
+            print!("{}", report::recoil_text(r, h));
+        }
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! Human-readable and JSON reports of a shot.
 
 use airgun::model::{LedgerRow, Model};
+use airgun::recoil::{Hold, Recoil};
 use airgun::report::spring_name;
 use airgun::units::{to_fps, to_ft_lbf, to_grains, to_inches, to_psi, KPA};
 use airgun::{Outcome, Setup, Shot, ShotSettings, GUN_PRESETS, PELLET_PRESETS};
@@ -279,6 +280,119 @@ fn text_imperial(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &S
         s.steps, s.rhs_evals, s.wall_time_s
     );
     o
+}
+
+/// The impulses worth reporting: at least a thousandth of the largest.
+fn major_impulses(r: &Recoil) -> Vec<(f64, f64)> {
+    let max = r.impulses.iter().map(|i| i.1.abs()).fold(0.0, f64::max);
+    r.impulses
+        .iter()
+        .copied()
+        .filter(|i| i.1.abs() >= 1e-3 * max && max > 0.0)
+        .collect()
+}
+
+/// The recoil section of the text report.
+pub fn recoil_text(r: &Recoil, h: &Hold) -> String {
+    let mut o = String::new();
+    let held = if h.stiffness == 0.0 && h.damping == 0.0 {
+        "free".to_string()
+    } else {
+        format!("held by {} N/m and {} N s/m", h.stiffness, h.damping)
+    };
+    let _ = writeln!(
+        o,
+        "\nrecoil (gun {} kg, {held}; forward positive)",
+        h.gun_mass
+    );
+    let e = &r.at_end;
+    let _ = writeln!(
+        o,
+        "  at the end     {:+9.4} m/s   {:+8.3} mm at {:.4} ms",
+        e.v,
+        e.x * 1e3,
+        e.t * 1e3
+    );
+    let (xmin, tmin) = r
+        .samples
+        .iter()
+        .map(|s| (s.x, s.t))
+        .fold((0.0, 0.0), |a, b| if b.0 < a.0 { b } else { a });
+    let _ = writeln!(
+        o,
+        "  furthest back  {:+8.3} mm at {:.4} ms",
+        xmin * 1e3,
+        tmin * 1e3
+    );
+    let _ = writeln!(
+        o,
+        "  peak acceleration {:+.1} m/s^2 at {:.4} ms (between events)",
+        r.peak_acceleration.value,
+        r.peak_acceleration.time * 1e3
+    );
+    for (t, j) in major_impulses(r) {
+        let _ = writeln!(o, "  impulse {:+.4} N s at {:.4} ms", j, t * 1e3);
+    }
+    if h.stiffness == 0.0 && h.damping == 0.0 {
+        let _ = writeln!(
+            o,
+            "  momentum check {:.1e} (gun momentum from the parts' momentum against their integrated force)",
+            r.momentum_error
+        );
+    }
+    o
+}
+
+/// The recoil as JSON (SI).
+pub fn recoil_json(r: &Recoil, h: &Hold) -> serde_json::Value {
+    serde_json::json!({
+        "gun_mass_kg": h.gun_mass,
+        "hold_stiffness_n_per_m": h.stiffness,
+        "hold_damping_n_s_per_m": h.damping,
+        "end": {"time": r.at_end.t, "velocity": r.at_end.v, "displacement": r.at_end.x},
+        "peak_acceleration": {"value": r.peak_acceleration.value, "time": r.peak_acceleration.time},
+        "impulses": major_impulses(r).iter().map(|(t, j)| serde_json::json!({"time": t, "impulse": j})).collect::<Vec<_>>(),
+        "momentum_error": r.momentum_error,
+    })
+}
+
+/// The gun's velocity and displacement against time, SVG and PNG.
+pub fn recoil_figures(stem: &std::path::Path, r: &Recoil) -> anyhow::Result<()> {
+    use airgun_plot::{line_figure, Axis, Chart};
+    let name = stem
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    for (suffix, title, y_label, f) in [
+        (
+            "velocity",
+            "Gun velocity",
+            "velocity (m/s)",
+            (|s: &airgun::recoil::GunState| s.v) as fn(&airgun::recoil::GunState) -> f64,
+        ),
+        (
+            "displacement",
+            "Gun displacement",
+            "displacement (mm)",
+            |s| s.x * 1e3,
+        ),
+    ] {
+        let series = vec![(
+            "gun".to_string(),
+            0,
+            r.samples.iter().map(|s| (s.t * 1e3, f(s))).collect(),
+        )];
+        let chart = Chart {
+            title,
+            x_label: "time (ms)",
+            y_label,
+            x_axis: Axis::Linear,
+            y_axis: Axis::Linear,
+            series: &series,
+        };
+        line_figure(&stem.with_file_name(format!("{name}-{suffix}")), &chart)?;
+    }
+    Ok(())
 }
 
 /// List the presets.

@@ -352,3 +352,58 @@ fn compare_writes_its_table_and_figures_for_three_variants() {
     assert!(!one.status.success());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn recoil_is_reported_in_text_json_trace_and_figures() {
+    let dir = std::env::temp_dir().join(format!("airgun-recoil-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let trace = dir.join("cycle.csv");
+    let stem = dir.join("recoil");
+    let out = airgun(&[
+        "shot",
+        "--elements",
+        "10",
+        "--gun-mass-kg",
+        "3.5",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--trace-interval",
+        "1e-6",
+        "--recoil-figure",
+        stem.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("recoil (gun 3.5 kg, free"), "{text}");
+    assert!(
+        text.contains("impulse +") && text.contains("momentum check"),
+        "{text}"
+    );
+    let csv = std::fs::read_to_string(&trace).unwrap();
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with("gun_displacement_m,gun_velocity_m_s,gun_acceleration_m_s2"));
+    for f in [
+        "recoil-velocity.svg",
+        "recoil-velocity.png",
+        "recoil-displacement.svg",
+    ] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    let json = airgun(&["shot", "--json", "--elements", "10", "--gun-mass-kg", "3.5"]);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let err = v["recoil"]["momentum_error"].as_f64().unwrap();
+    assert!(err < 1e-3, "momentum check {err}");
+    assert!(v["recoil"]["end"]["velocity"].as_f64().unwrap().is_finite());
+    let bad = airgun(&["shot", "--gun-mass-kg=-1"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("gun mass (kg) = -1 is out of range"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -7,6 +7,7 @@ mod events;
 mod layout;
 mod ledger;
 mod model;
+mod momentum;
 mod params;
 mod port;
 mod rhs;

@@ -13,6 +13,7 @@ mod hybrid;
 pub mod input;
 pub mod integrator;
 pub mod keys;
+pub mod recoil;
 pub mod report;
 mod request;
 mod setup;
@@ -31,4 +32,4 @@ pub use integrator::{Formulation, Integrator, DEFAULT_ATOL, DEFAULT_EULER_DT, DE
 pub use request::Request;
 pub use setup::{Setup, GUN_PRESETS, GUN_TEMPLATE, PELLET_PRESETS, PELLET_TEMPLATE};
 pub use shot::{Budget, EnergyRow, EventRecord, Outcome, Peak, Peaks, Shot, ShotStats};
-pub use trace::{trace_csv, trace_json, trace_table, Sample};
+pub use trace::{table_csv, table_json, trace_csv, trace_json, trace_table, Sample};

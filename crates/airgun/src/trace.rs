@@ -125,6 +125,12 @@ pub fn trace_table(
 /// A trace as CSV with the columns of [`trace_table`].
 pub fn trace_csv(model: &Model, trace: &[Sample], with_state: bool) -> String {
     let (header, data) = trace_table(model, trace, with_state);
+    table_csv(&header, &data)
+}
+
+/// A table (of [`trace_table`], possibly with columns added) as CSV, every
+/// value with ten significant digits.
+pub fn table_csv(header: &[String], data: &[Vec<f64>]) -> String {
     let mut out = header.join(",") + "\n";
     for row in data {
         let r: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
@@ -137,6 +143,12 @@ pub fn trace_csv(model: &Model, trace: &[Sample], with_state: bool) -> String {
 /// [`trace_table`].
 pub fn trace_json(model: &Model, trace: &[Sample], with_state: bool) -> String {
     let (header, data) = trace_table(model, trace, with_state);
+    table_json(&header, &data)
+}
+
+/// A table (of [`trace_table`], possibly with columns added) as a JSON
+/// array of objects keyed by the column names.
+pub fn table_json(header: &[String], data: &[Vec<f64>]) -> String {
     let rows: Vec<serde_json::Map<String, serde_json::Value>> = data
         .iter()
         .map(|r| {

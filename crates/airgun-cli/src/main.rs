@@ -657,6 +657,7 @@ fn shot(a: ShotArgs) -> Result<()> {
             "{}",
             report::text(&setup, &model, &settings, &shot, imperial)
         );
+        print!("{}", report::stress_text(&model));
         if let (Some(r), Some(h)) = (&recoil, &hold) {
             print!("{}", report::recoil_text(r, h));
         }

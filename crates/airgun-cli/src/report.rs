@@ -282,6 +282,32 @@ fn text_imperial(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &S
     o
 }
 
+/// The spring-stress lines of the text report (wire springs), with a
+/// warning when the spring would take a set.
+pub fn stress_text(model: &Model) -> String {
+    let Some(st) = airgun::report::spring_stress(model) else {
+        return String::new();
+    };
+    let mpa = |p: f64| p / 1e6;
+    let mut o = format!(
+        "\nspring stress at full cock {:.0} MPa (force {:.0} N, Wahl factor {:.3}, index {:.2}); \
+         music wire of this diameter: S_ut {:.0} MPa, limits {:.0} MPa (45%) and {:.0} MPa set-removed (65%)\n",
+        mpa(st.stress),
+        st.force,
+        st.wahl_factor,
+        st.index,
+        mpa(st.tensile_strength),
+        mpa(st.limit),
+        mpa(st.limit_set_removed)
+    );
+    if st.stress > st.limit_set_removed {
+        o += "warning: the spring is stressed beyond the set-removed limit: it will take a set (shorten) in its first shots\n";
+    } else if st.stress > st.limit {
+        o += "warning: the spring is stressed beyond 45% of S_ut: it takes a set unless it was set-removed\n";
+    }
+    o
+}
+
 /// The impulses worth reporting: at least a thousandth of the largest.
 fn major_impulses(r: &Recoil) -> Vec<(f64, f64)> {
     let max = r.impulses.iter().map(|i| i.1.abs()).fold(0.0, f64::max);

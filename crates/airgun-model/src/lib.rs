@@ -26,4 +26,4 @@ pub use params::{
 };
 pub use port::{PortFlow, PortLaw};
 pub use scalar::{Dual, Scalar};
-pub use spring::{Spring, SpringSpec};
+pub use spring::{Spring, SpringSpec, SpringStress};

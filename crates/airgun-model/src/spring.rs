@@ -178,3 +178,91 @@ impl Spring {
         Ok(())
     }
 }
+
+/// The shear stress in a wire spring at a deflection, with Wahl's curvature
+/// correction (stress check of `airgun shot`; MODEL.md, "Spring stress").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpringStress {
+    /// Spring index `C = D / D_w` (mean coil diameter over wire diameter).
+    pub index: f64,
+    /// Wahl factor `K_W = (4C - 1) / (4C - 4) + 0.615 / C`.
+    pub wahl_factor: f64,
+    /// Force at the deflection, N.
+    pub force: f64,
+    /// Corrected shear stress `tau = K_W 8 F D / (pi D_w^3)`, Pa.
+    pub stress: f64,
+    /// Minimum tensile strength of music wire (ASTM A228) of this diameter,
+    /// `S_ut = 2211 MPa (D_w / 1 mm)^-0.145`, Pa.
+    pub tensile_strength: f64,
+    /// Torsional stress allowed without set in a spring not set-removed:
+    /// 45 % of `S_ut` (music and oil-tempered wire, static service), Pa.
+    pub limit: f64,
+    /// The same for a set-removed (pre-set) spring: 65 % of `S_ut`, Pa.
+    pub limit_set_removed: f64,
+}
+
+impl Spring {
+    /// The shear stress at a total deflection `deflection` (m, from the free
+    /// length) for a wire spring; `None` for a catalogue spring.
+    pub fn stress_at(&self, deflection: f64) -> Option<SpringStress> {
+        let (_, rs, dw) = self.wire_geometry()?;
+        let d = 2.0 * rs;
+        let index = d / dw;
+        let wahl_factor = (4.0 * index - 1.0) / (4.0 * index - 4.0) + 0.615 / index;
+        let force = self.rate() * deflection;
+        let stress = wahl_factor * 8.0 * force * d / (PI * dw.powi(3));
+        let tensile_strength = 2211e6 * (dw / 1e-3).powf(-0.145);
+        Some(SpringStress {
+            index,
+            wahl_factor,
+            force,
+            stress,
+            tensile_strength,
+            limit: 0.45 * tensile_strength,
+            limit_set_removed: 0.65 * tensile_strength,
+        })
+    }
+}
+
+#[cfg(test)]
+mod stress_tests {
+    use super::*;
+
+    #[test]
+    fn wahl_stress_of_the_benchmark_spring_by_hand() {
+        // Table 1: 43 coils, 17.78 mm outside, 3.02 mm wire; full cock is
+        // 52.705 + 100 mm of deflection.
+        let s = Spring {
+            spec: SpringSpec::Wire {
+                total_coils: 43.0,
+                outside_diameter: 17.78e-3,
+                wire_diameter: 3.02e-3,
+                shear_modulus: SpringSpec::STEEL_SHEAR_MODULUS,
+                density: SpringSpec::STEEL_DENSITY,
+            },
+            free_length: 285.75e-3,
+            precompression: 52.705e-3,
+            guide_friction: 0.0,
+        };
+        let st = s.stress_at(152.705e-3).unwrap();
+        // C = 14.76 / 3.02 = 4.8874; K_W = 18.5497 / 15.5497 + 0.615 / 4.8874.
+        assert!((st.index - 4.887_417).abs() < 1e-5, "{}", st.index);
+        assert!((st.wahl_factor - 1.318_763_5).abs() < 1e-6, "{}", st.wahl_factor);
+        // F = k delta; tau = K_W 8 F D / (pi D_w^3).
+        let f = s.rate() * 152.705e-3;
+        let tau = 1.318_763 * 8.0 * f * 14.76e-3 / (PI * 3.02e-3_f64.powi(3));
+        assert!((st.stress / tau - 1.0).abs() < 1e-5);
+        // S_ut = 2211 MPa * 3.02^-0.145.
+        assert!((st.tensile_strength / 1e6 - 2211.0 * 3.02_f64.powf(-0.145)).abs() < 1e-6);
+        assert!(st.stress > st.limit_set_removed, "the RS2 spring takes a set");
+        let catalogue = Spring {
+            spec: SpringSpec::Rate {
+                rate: 6158.0,
+                mass: 0.107,
+                solid_length: None,
+            },
+            ..s
+        };
+        assert!(catalogue.stress_at(0.1).is_none());
+    }
+}

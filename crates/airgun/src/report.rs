@@ -5,7 +5,7 @@
 use crate::fire::ShotSettings;
 use crate::setup::Setup;
 use crate::shot::Shot;
-use airgun_model::{Model, SpringModel};
+use airgun_model::{Model, SpringModel, SpringStress};
 
 /// The spring model as reports name it: `massless`, `mass-corrected` or
 /// `finite elements (n = N)`.
@@ -17,9 +17,19 @@ pub fn spring_name(m: &Model) -> String {
     }
 }
 
+/// The wire spring's shear stress at full cock (precompression plus
+/// stroke; [`airgun_model::Spring::stress_at`]), `None` for a catalogue
+/// spring.
+pub fn spring_stress(m: &Model) -> Option<SpringStress> {
+    let g = m.gun();
+    g.spring
+        .stress_at(g.spring.precompression + g.chamber.stroke)
+}
+
 /// The shot as a JSON object: every serialised field of [`Shot`] (SI
 /// units), and `gun`, `pellet`, `barrel_length` (m), `spring_model`,
-/// `elements` (spring nodes) and `integrator`.
+/// `elements` (spring nodes), `integrator` and `spring_stress` (Pa, of a
+/// wire spring at full cock, or null).
 pub fn shot_json(
     setup: &Setup,
     model: &Model,
@@ -35,5 +45,21 @@ pub fn shot_json(
     obj.insert("spring_model".into(), spring_name(model).into());
     obj.insert("elements".into(), model.nodes().into());
     obj.insert("integrator".into(), settings.integrator.describe().into());
+    obj.insert(
+        "spring_stress".into(),
+        match spring_stress(model) {
+            Some(st) => serde_json::json!({
+                "stress": st.stress,
+                "wahl_factor": st.wahl_factor,
+                "index": st.index,
+                "force": st.force,
+                "tensile_strength": st.tensile_strength,
+                "limit": st.limit,
+                "limit_set_removed": st.limit_set_removed,
+                "takes_a_set": st.stress > st.limit,
+            }),
+            None => serde_json::Value::Null,
+        },
+    );
     Ok(v)
 }

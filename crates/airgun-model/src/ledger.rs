@@ -166,6 +166,8 @@ impl Model {
                 kinetic += 0.5 * c.m_int * y[l.v(i)].powi(2);
             }
         }
+        // A gas ram's stored energy counts as the spring's (MODEL.md, "Gas ram").
+        elastic += self.ram_energy(y[l.x(n)]);
         let v_n = y[l.v(n)];
         let mp = self.gun.piston.mass;
         kinetic += 0.5 * (c.m_last - mp) * v_n * v_n;

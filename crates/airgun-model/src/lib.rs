@@ -4,6 +4,7 @@
 mod border;
 mod error;
 mod events;
+mod gas_ram;
 mod layout;
 mod ledger;
 mod model;
@@ -17,6 +18,7 @@ mod spring;
 pub use border::{Border, NB_IN, NB_OUT};
 pub use error::{describe, Bound, ModelError, Result};
 pub use events::{root, Dir, EventKind, Mode, PelletMode, PistonMode, Transition};
+pub use gas_ram::GasRam;
 pub use layout::{Layout, Lumped, Quad, NLUMPED, NQUAD};
 pub use ledger::{Ledger, LedgerGroup, LedgerRow};
 pub use model::{Model, MIN_CLEARANCE_RATIO};

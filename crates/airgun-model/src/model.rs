@@ -1,6 +1,7 @@
 //! The model: validated parameters turned into the constants of the equations.
 
 use crate::error::{ModelError, Result};
+use crate::gas_ram::Ram;
 use crate::layout::{Layout, Lumped, Quad};
 use crate::params::{Air, ChannelApprox, Gun, Options, Pellet, SkirtPressure, SpringModel};
 use crate::port::PortLaw;
@@ -82,6 +83,8 @@ pub(crate) struct Consts {
     pub restitution: f64,
     pub breech_ke: bool,
     pub vented: bool,
+    /// The gas ram, if any.
+    pub ram: Option<Ram>,
 }
 
 impl Model {
@@ -117,6 +120,8 @@ impl Model {
         let ms = spring.mass();
         let mp = gun.piston.mass;
         let (n, m_last) = match options.spring_model {
+            // Without a coil spring there is one node, the piston.
+            _ if !spring.is_coil() => (1, mp),
             SpringModel::Massless => (1, mp),
             SpringModel::MassCorrected => (1, mp + ms / 3.0),
             SpringModel::FiniteElement(n) => (n, mp + 0.5 * ms / n as f64),
@@ -185,6 +190,10 @@ impl Model {
             restitution: options.restitution,
             breech_ke: options.breech_kinetic_energy,
             vented: options.vented_chamber,
+            ram: gun
+                .gas_ram
+                .as_ref()
+                .map(|r| Ram::new(r, air.pressure, ch.stroke)),
         };
         Ok(Self {
             gun,
@@ -220,14 +229,33 @@ impl Model {
     /// chain with the piston, rad/s, by Gershgorin's theorem on `M^-1 K`
     /// (EQ 7-10): `omega_max^2 <= max(4 k / m, 2 k / m_n)` with `k` the
     /// segment stiffness, `m` the interior node mass and `m_n` the piston node
-    /// mass (`k / m_n` for a single node). Gas forces on the piston are not
-    /// included.
+    /// mass (`k / m_n` for a single node), plus a gas ram's largest
+    /// stiffness (at full cock) on the piston. Chamber gas forces on the
+    /// piston are not included.
     pub fn spring_omega_max(&self) -> f64 {
         let c = &self.c;
         let n = self.layout.n;
         let interior = if n > 1 { 4.0 * c.k_seg / c.m_int } else { 0.0 };
-        let piston = if n > 1 { 2.0 } else { 1.0 } * c.k_seg / c.m_last;
+        let ram = c.ram.as_ref().map_or(0.0, |r| r.stiffness(0.0));
+        let piston = (if n > 1 { 2.0 } else { 1.0 } * c.k_seg + ram) / c.m_last;
         interior.max(piston).sqrt()
+    }
+
+    /// The gas ram's force on the piston at piston-node position `x_n`
+    /// (generic for the Jacobian), N; zero without a ram.
+    pub(crate) fn ram_force<S: crate::scalar::Scalar>(&self, x_n: S) -> S {
+        match &self.c.ram {
+            Some(r) => r.force(x_n - self.c.x_s0),
+            None => S::cst(0.0),
+        }
+    }
+
+    /// Energy the gas ram can still give the piston from `x_n` on, J.
+    pub(crate) fn ram_energy(&self, x_n: f64) -> f64 {
+        self.c
+            .ram
+            .as_ref()
+            .map_or(0.0, |r| r.energy(self.piston_travel(x_n)))
     }
 
     /// State indices of the spring's interior nodes `1..n` (positions and
@@ -258,7 +286,7 @@ impl Model {
         let l = self.layout;
         let c = &self.c;
         let y0 = self.initial_state();
-        let e0 = self.gun.spring.cocked_energy(c.stroke);
+        let e0 = self.gun.spring.cocked_energy(c.stroke) + self.ram_energy(c.x_s0);
         let v_spring = (2.0 * e0 / c.m_last).sqrt();
         let v_pellet = (0.5 * e0 / c.m_b).sqrt();
         let mut s = vec![e0; l.dim()];

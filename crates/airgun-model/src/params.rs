@@ -259,12 +259,23 @@ pub struct Gun {
     pub chamber: Chamber,
     /// Barrel.
     pub barrel: Barrel,
+    /// A gas ram pushing on the piston (with [`Spring::none`] for a gas-ram
+    /// gun; beside a coil spring, their forces add). `None`: a coil spring
+    /// alone.
+    pub gas_ram: Option<crate::GasRam>,
 }
 
 impl Gun {
     /// Check every field and the cross-field constraints.
     pub fn validate(&self) -> Result<()> {
         self.spring.validate()?;
+        if let Some(r) = &self.gas_ram {
+            r.validate(self.chamber.stroke)?;
+        } else if !self.spring.is_coil() {
+            return Err(crate::ModelError::Inconsistent(
+                "the gun has neither a coil spring nor a gas ram".into(),
+            ));
+        }
         self.piston.validate()?;
         self.chamber.validate()?;
         self.barrel.validate()?;

@@ -20,6 +20,8 @@ pub enum SpringSpec {
         /// Density of the wire rho_s, kg/m^3 ([`SpringSpec::STEEL_DENSITY`] for steel).
         density: f64,
     },
+    /// No coil spring: a gas ram drives the piston ([`crate::GasRam`]).
+    None,
     /// Spring given directly by catalogue values.
     Rate {
         /// Spring rate k_a, N/m.
@@ -53,6 +55,22 @@ pub struct Spring {
 }
 
 impl Spring {
+    /// No coil spring (a gas-ram gun), for a chamber of stroke `stroke` (m):
+    /// its geometry places the cocked piston at 0.
+    pub fn none(stroke: f64) -> Self {
+        Self {
+            spec: SpringSpec::None,
+            free_length: stroke,
+            precompression: 0.0,
+            guide_friction: 0.0,
+        }
+    }
+
+    /// Whether there is a coil spring.
+    pub fn is_coil(&self) -> bool {
+        self.spec != SpringSpec::None
+    }
+
     /// Active coils, mean radius, wire diameter: (N_a, R_s, D_w) for a wire spec.
     fn wire_geometry(&self) -> Option<(f64, f64, f64)> {
         match self.spec {
@@ -66,7 +84,7 @@ impl Spring {
                 0.5 * (outside_diameter - wire_diameter),
                 wire_diameter,
             )),
-            SpringSpec::Rate { .. } => None,
+            SpringSpec::Rate { .. } | SpringSpec::None => None,
         }
     }
 
@@ -78,6 +96,7 @@ impl Spring {
                 shear_modulus * dw.powi(4) / (64.0 * na * rs.powi(3))
             }
             SpringSpec::Rate { rate, .. } => rate,
+            SpringSpec::None => 0.0,
         }
     }
 
@@ -89,6 +108,7 @@ impl Spring {
                 PI * PI * dw * dw * density * rs * na / 2.0
             }
             SpringSpec::Rate { mass, .. } => mass,
+            SpringSpec::None => 0.0,
         }
     }
 
@@ -101,6 +121,7 @@ impl Spring {
                 ..
             } => Some(total_coils * wire_diameter),
             SpringSpec::Rate { solid_length, .. } => solid_length,
+            SpringSpec::None => None,
         }
     }
 
@@ -152,6 +173,7 @@ impl Spring {
                     non_negative("spring.solid_length", s)?;
                 }
             }
+            SpringSpec::None => return Ok(()),
         }
         positive("spring.free_length", self.free_length)?;
         check(
@@ -165,6 +187,9 @@ impl Spring {
 
     /// The cocked spring must be longer than its solid length.
     pub fn check_stroke(&self, stroke: f64) -> Result<()> {
+        if !self.is_coil() {
+            return Ok(());
+        }
         let cocked = self.cocked_length(stroke);
         let solid = self.solid_length().unwrap_or(0.0);
         if cocked <= solid {
@@ -247,14 +272,21 @@ mod stress_tests {
         let st = s.stress_at(152.705e-3).unwrap();
         // C = 14.76 / 3.02 = 4.8874; K_W = 18.5497 / 15.5497 + 0.615 / 4.8874.
         assert!((st.index - 4.887_417).abs() < 1e-5, "{}", st.index);
-        assert!((st.wahl_factor - 1.318_763_5).abs() < 1e-6, "{}", st.wahl_factor);
+        assert!(
+            (st.wahl_factor - 1.318_763_5).abs() < 1e-6,
+            "{}",
+            st.wahl_factor
+        );
         // F = k delta; tau = K_W 8 F D / (pi D_w^3).
         let f = s.rate() * 152.705e-3;
         let tau = 1.318_763 * 8.0 * f * 14.76e-3 / (PI * 3.02e-3_f64.powi(3));
         assert!((st.stress / tau - 1.0).abs() < 1e-5);
         // S_ut = 2211 MPa * 3.02^-0.145.
         assert!((st.tensile_strength / 1e6 - 2211.0 * 3.02_f64.powf(-0.145)).abs() < 1e-6);
-        assert!(st.stress > st.limit_set_removed, "the RS2 spring takes a set");
+        assert!(
+            st.stress > st.limit_set_removed,
+            "the RS2 spring takes a set"
+        );
         let catalogue = Spring {
             spec: SpringSpec::Rate {
                 rate: 6158.0,

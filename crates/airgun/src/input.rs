@@ -7,8 +7,8 @@ use crate::error::{Error, Result};
 use crate::keys::{by_field, Key, Kind, Values};
 use crate::units::MM;
 use airgun_model::{
-    describe, Air, Barrel, Chamber, ChannelApprox, DeadSpace, Gun, ModelError, Options, Pellet,
-    Piston, SkirtPressure, Spring, SpringModel, SpringSpec,
+    describe, Air, Barrel, Chamber, ChannelApprox, DeadSpace, GasRam, Gun, ModelError, Options,
+    Pellet, Piston, SkirtPressure, Spring, SpringModel, SpringSpec,
 };
 
 /// Translate a model error into the keys and units of the input files.
@@ -105,7 +105,30 @@ pub fn gun(v: &Values) -> Result<(Gun, Air, Options)> {
         given("spring.outside_diameter_mm"),
         given("spring.wire_diameter_mm"),
     ];
-    let spec = if let Some(rate) = v.si("spring.rate_n_per_m") {
+    let ram = gas_ram(v)?;
+    let spring_keys = [
+        "spring.free_length_mm",
+        "spring.precompression_mm",
+        "spring.rate_n_per_m",
+        "spring.mass_kg",
+        "spring.solid_length_mm",
+        "spring.total_coils",
+        "spring.outside_diameter_mm",
+        "spring.wire_diameter_mm",
+        "spring.shear_modulus_gpa",
+        "spring.density_kg_m3",
+    ];
+    let coil = spring_keys.iter().any(|k| given(k));
+    let spec = if !coil {
+        if ram.is_none() {
+            return Err(invalid(
+                origin,
+                "the gun needs a [spring] (free_length_mm, precompression_mm, and rate_n_per_m \
+                 with mass_kg or the wire geometry) or a [gas_ram]",
+            ));
+        }
+        SpringSpec::None
+    } else if let Some(rate) = v.si("spring.rate_n_per_m") {
         if wire.iter().any(|&w| w)
             || given("spring.shear_modulus_gpa")
             || given("spring.density_kg_m3")
@@ -156,11 +179,19 @@ pub fn gun(v: &Values) -> Result<(Gun, Air, Options)> {
     };
     // Every key below has a default or is required (crate::keys).
     let si = |key: &str| v.si(key).expect("a required key or one with a default");
-    let spring = Spring {
-        spec,
-        free_length: si("spring.free_length_mm"),
-        precompression: si("spring.precompression_mm"),
-        guide_friction: si("spring.guide_friction_kgf"),
+    let spring = if spec == SpringSpec::None {
+        Spring::none(si("chamber.stroke_mm"))
+    } else {
+        let required = |key: &str| {
+            v.si(key)
+                .ok_or_else(|| invalid(origin, format!("missing field `{key}`")))
+        };
+        Spring {
+            spec,
+            free_length: required("spring.free_length_mm")?,
+            precompression: required("spring.precompression_mm")?,
+            guide_friction: si("spring.guide_friction_kgf"),
+        }
     };
     let piston = Piston {
         mass: si("piston.mass_kg"),
@@ -216,10 +247,45 @@ pub fn gun(v: &Values) -> Result<(Gun, Air, Options)> {
             piston,
             chamber,
             barrel,
+            gas_ram: ram,
         },
         air,
         options,
     ))
+}
+
+/// The `[gas_ram]` section, if any: all of rod diameter, charge pressure
+/// (gauge, made absolute with the air's pressure), swept and dead volume;
+/// the exponent defaults to 1.4.
+fn gas_ram(v: &Values) -> Result<Option<GasRam>> {
+    let keys = [
+        "gas_ram.rod_diameter_mm",
+        "gas_ram.charge_pressure_bar",
+        "gas_ram.swept_volume_cm3",
+        "gas_ram.dead_volume_cm3",
+    ];
+    let given: Vec<Option<f64>> = keys.iter().map(|k| v.si(k)).collect();
+    if given.iter().all(Option::is_none) && v.raw("gas_ram.exponent").is_none() {
+        return Ok(None);
+    }
+    if let Some(i) = given.iter().position(Option::is_none) {
+        return Err(invalid(
+            v.origin(),
+            format!(
+                "[gas_ram] needs rod_diameter_mm, charge_pressure_bar, swept_volume_cm3 and \
+                 dead_volume_cm3; `{}` is missing",
+                keys[i]
+            ),
+        ));
+    }
+    let p_air = v.si("air.pressure_pa").expect("a key with a default");
+    Ok(Some(GasRam {
+        rod_diameter: given[0].expect("given"),
+        charge_pressure: given[1].expect("given") + p_air,
+        swept_volume: given[2].expect("given"),
+        dead_volume: given[3].expect("given"),
+        exponent: v.si("gas_ram.exponent").unwrap_or(1.4),
+    }))
 }
 
 fn options(v: &Values) -> Result<Options> {

@@ -104,8 +104,8 @@ const OPT: Options = Options::REFERENCE;
 pub const GUN_KEYS: &[Key] = &[
     text("name"),
     text("source"),
-    num("spring.free_length_mm", "spring.free_length", MM, Required).within(10.0, 3000.0),
-    num("spring.precompression_mm", "spring.precompression", MM, Required).within(0.0, 1000.0),
+    num("spring.free_length_mm", "spring.free_length", MM, Optional).within(10.0, 3000.0),
+    num("spring.precompression_mm", "spring.precompression", MM, Optional).within(0.0, 1000.0),
     num("spring.guide_friction_kgf", "spring.guide_friction", KGF, DefaultValue::Number(0.0)).within(0.0, 100.0),
     num("spring.total_coils", "spring.total_coils", 1.0, Optional).within(1.0, 500.0),
     num("spring.outside_diameter_mm", "spring.outside_diameter", MM, Optional).within(1.0, 300.0),
@@ -115,6 +115,11 @@ pub const GUN_KEYS: &[Key] = &[
     num("spring.rate_n_per_m", "spring.rate", 1.0, Optional).within(1.0, 10000000.0),
     num("spring.mass_kg", "spring.mass", 1.0, Optional).within(1e-05, 50.0),
     num("spring.solid_length_mm", "spring.solid_length", MM, Optional).within(0.0, 3000.0),
+    num("gas_ram.rod_diameter_mm", "gas_ram.rod_diameter", MM, Optional).within(1.0, 100.0),
+    num("gas_ram.charge_pressure_bar", "", 1e5, Optional).within(0.01, 2000.0),
+    num("gas_ram.swept_volume_cm3", "gas_ram.swept_volume", 1e-6, Optional).within(0.001, 10000.0),
+    num("gas_ram.dead_volume_cm3", "gas_ram.dead_volume", 1e-6, Optional).within(0.001, 10000.0),
+    num("gas_ram.exponent", "gas_ram.exponent", 1.0, Optional),
     num("piston.mass_kg", "piston.mass", 1.0, Required).within(0.001, 100.0),
     num("piston.seal_friction_kgf", "piston.seal_friction", KGF, Required).within(0.0, 1000.0),
     num("chamber.diameter_mm", "chamber.diameter", MM, Required).within(1.0, 500.0),
@@ -202,6 +207,8 @@ pub const GUN_ALIASES: &[Alias] = &[
     alias("barrel.twist_in_per_turn", "barrel.twist_m_per_turn", INCH),
     alias("barrel.breech_gap_in", "barrel.breech_gap_mm", INCH),
     alias("air.pressure_psi", "air.pressure_pa", PSI),
+    alias("gas_ram.rod_diameter_in", "gas_ram.rod_diameter_mm", INCH),
+    alias("gas_ram.charge_pressure_psi", "gas_ram.charge_pressure_bar", PSI),
 ];
 
 /// The keys of a pellet file in other units.

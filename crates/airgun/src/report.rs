@@ -10,11 +10,21 @@ use airgun_model::{Model, SpringModel, SpringStress};
 /// The spring model as reports name it: `massless`, `mass-corrected` or
 /// `finite elements (n = N)`.
 pub fn spring_name(m: &Model) -> String {
-    match m.options().spring_model {
-        SpringModel::Massless => "massless".into(),
-        SpringModel::MassCorrected => "mass-corrected".into(),
-        SpringModel::FiniteElement(n) => format!("finite elements (n = {n})"),
+    let g = m.gun();
+    if !g.spring.is_coil() {
+        return "none (gas ram)".into();
     }
+    let ram = if g.gas_ram.is_some() {
+        " and a gas ram"
+    } else {
+        ""
+    };
+    let coil = match m.options().spring_model {
+        SpringModel::Massless => "massless".to_string(),
+        SpringModel::MassCorrected => "mass-corrected".to_string(),
+        SpringModel::FiniteElement(n) => format!("finite elements (n = {n})"),
+    };
+    coil + ram
 }
 
 /// The wire spring's shear stress at full cock (precompression plus

@@ -19,6 +19,7 @@ pub const GUN_PRESETS: &[(&str, &str)] = &[
         "foam-dart-blaster",
         include_str!("../presets/guns/foam-dart-blaster.toml"),
     ),
+    ("gas-ram", include_str!("../presets/guns/gas-ram.toml")),
 ];
 
 /// Built-in pellet presets: (name, TOML text).

@@ -114,6 +114,15 @@ fn jacobian_matches_finite_differences_lumped_springs() {
 }
 
 #[test]
+fn jacobian_matches_finite_differences_gas_ram() {
+    let ram = airgun::Setup::load("gas-ram", "jsb-0.670")
+        .unwrap()
+        .model()
+        .unwrap();
+    check(&ram, "gas ram");
+}
+
+#[test]
 fn jacobian_matches_finite_differences_all_options_on() {
     check(
         &model_with(&[

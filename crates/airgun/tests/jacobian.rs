@@ -46,7 +46,7 @@ fn check(m: &Model, label: &str) {
             in_pattern[r * n + c] = true;
         }
         for j in 0..n {
-            // Fourth-order central differences at three step sizes: states in
+            // Fourth-order central differences at four step sizes: states in
             // the regularised zone of the port law have a large curvature on the
             // scale of the regularisation width, where only small steps resolve
             // the slope. An entry passes if any step size agrees.
@@ -61,7 +61,10 @@ fn check(m: &Model, label: &str) {
                     .map(|i| (8.0 * (fs[1][i] - fs[2][i]) - (fs[0][i] - fs[3][i])) / (12.0 * h))
                     .collect::<Vec<f64>>()
             };
-            let fds: Vec<Vec<f64>> = [1e-6, 1e-7, 1e-8]
+            // 1e-10: states within a few pascals of equal pressures across
+            // the port sit inside the port law's regularised zone, whose
+            // curvature only the smallest steps resolve.
+            let fds: Vec<Vec<f64>> = [1e-6, 1e-7, 1e-8, 1e-10]
                 .iter()
                 .map(|&r| fd_at(r, &mut fs))
                 .collect();
@@ -120,6 +123,18 @@ fn jacobian_matches_finite_differences_gas_ram() {
         .model()
         .unwrap();
     check(&ram, "gas ram");
+    // A coil spring and a ram together (its shot passes a state 2 Pa from
+    // equal pressures across the port).
+    check(
+        &model_with(&[
+            "model.elements=4",
+            "gas_ram.rod_diameter_mm=12",
+            "gas_ram.charge_pressure_bar=5",
+            "gas_ram.swept_volume_cm3=12",
+            "gas_ram.dead_volume_cm3=12",
+        ]),
+        "coil and ram",
+    );
 }
 
 #[test]

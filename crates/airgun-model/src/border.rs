@@ -207,7 +207,7 @@ impl Model {
         let (a_n, q_seal, q_atm) = match mode.piston {
             PistonMode::Moving(dir) => {
                 let s = dir.sign();
-                let f_spring = (-(x_n - x_prev) + c.rest) * c.k_seg + self.ram_force(x_n);
+                let f_spring = self.element_force(-(x_n - x_prev) + c.rest) + self.ram_force(x_n);
                 let f = f_spring - self.guide_force(v_n) - (p_c - c.p_a) * c.a_p - c.seal * s;
                 // Vented, the atmosphere pushes on both faces: no net work.
                 let q_atm = if c.vented {

@@ -173,7 +173,7 @@ impl Model {
             pellet: PelletMode::Seated,
         };
         let b = self.border_at(&held, y);
-        c.k_seg * (c.rest - (y[l.x(l.n)] - x_prev)) + self.ram_force(y[l.x(l.n)])
+        self.element_force(c.rest - (y[l.x(l.n)] - x_prev)) + self.ram_force(y[l.x(l.n)])
             - (b.p_c - c.p_a) * c.a_p
     }
 

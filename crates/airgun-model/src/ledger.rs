@@ -160,7 +160,7 @@ impl Model {
         let mut x_left = 0.0;
         for i in 1..=n {
             let d = c.rest - (y[l.x(i)] - x_left);
-            elastic += 0.5 * c.k_seg * d * d;
+            elastic += self.element_energy(d);
             x_left = y[l.x(i)];
             if i < n {
                 kinetic += 0.5 * c.m_int * y[l.v(i)].powi(2);

@@ -4,6 +4,7 @@
 mod border;
 mod error;
 mod events;
+mod force_table;
 mod gas_ram;
 mod layout;
 mod ledger;
@@ -18,6 +19,7 @@ mod spring;
 pub use border::{Border, NB_IN, NB_OUT};
 pub use error::{describe, Bound, ModelError, Result};
 pub use events::{root, Dir, EventKind, Mode, PelletMode, PistonMode, Transition};
+pub use force_table::ForceTable;
 pub use gas_ram::GasRam;
 pub use layout::{Layout, Lumped, Quad, NLUMPED, NQUAD};
 pub use ledger::{Ledger, LedgerGroup, LedgerRow};

@@ -85,6 +85,11 @@ pub(crate) struct Consts {
     pub vented: bool,
     /// The gas ram, if any.
     pub ram: Option<Ram>,
+    /// Element count as a float.
+    pub nf: f64,
+    /// The spring's force table, if it has one (each element's law is
+    /// `F(n delta)`).
+    pub table: Option<crate::ForceTable>,
 }
 
 impl Model {
@@ -194,6 +199,11 @@ impl Model {
                 .gas_ram
                 .as_ref()
                 .map(|r| Ram::new(r, air.pressure, ch.stroke)),
+            nf,
+            table: match &spring.spec {
+                crate::SpringSpec::Table { table, .. } => Some(table.clone()),
+                _ => None,
+            },
         };
         Ok(Self {
             gun,
@@ -239,6 +249,35 @@ impl Model {
         let ram = c.ram.as_ref().map_or(0.0, |r| r.stiffness(0.0));
         let piston = (if n > 1 { 2.0 } else { 1.0 } * c.k_seg + ram) / c.m_last;
         interior.max(piston).sqrt()
+    }
+
+    /// Force of a spring element compressed by `delta` (m), N: `k delta`
+    /// (EQ 14), or for a force table `F(n delta)` (MODEL.md, "Spring from a
+    /// force table"; generic for the Jacobian).
+    #[inline(always)]
+    pub(crate) fn element_force<S: crate::scalar::Scalar>(&self, delta: S) -> S {
+        match &self.c.table {
+            Some(t) => t.force(delta * self.c.nf),
+            None => delta * self.c.k_seg,
+        }
+    }
+
+    /// `d element_force / d delta` at `delta`, N/m.
+    #[inline(always)]
+    pub(crate) fn element_stiffness(&self, delta: f64) -> f64 {
+        match &self.c.table {
+            Some(t) => self.c.nf * t.stiffness(self.c.nf * delta),
+            None => self.c.k_seg,
+        }
+    }
+
+    /// Energy stored in a spring element compressed by `delta`, J.
+    #[inline(always)]
+    pub(crate) fn element_energy(&self, delta: f64) -> f64 {
+        match &self.c.table {
+            Some(t) => t.energy(self.c.nf * delta) / self.c.nf,
+            None => 0.5 * self.c.k_seg * delta * delta,
+        }
     }
 
     /// The gas ram's force on the piston at piston-node position `x_n`

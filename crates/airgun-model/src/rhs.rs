@@ -21,11 +21,25 @@ impl Model {
         let kk = c.k_seg / c.m_int;
         let mut guide_power = 0.0;
         let mut x_left = 0.0;
+        // The force of the element left of node 1 (force-table springs).
+        let mut f_left = if c.table.is_some() && n > 1 {
+            self.element_force(c.rest - y[l.x(1)])
+        } else {
+            0.0
+        };
         for i in 1..n {
             let (xi, vi) = (y[l.x(i)], y[l.v(i)]);
             let x_right = y[l.x(i + 1)];
             dy[l.x(i)] = vi;
-            let mut a = kk * (x_left - 2.0 * xi + x_right);
+            let mut a = if c.table.is_some() {
+                // m dv_i/dt = F(delta_i) - F(delta_{i+1}), delta the element compression.
+                let f_right = self.element_force(c.rest - (x_right - xi));
+                let a = (f_left - f_right) / c.m_int;
+                f_left = f_right;
+                a
+            } else {
+                kk * (x_left - 2.0 * xi + x_right)
+            };
             if c.guide_node != 0.0 {
                 let f = self.guide_force(vi);
                 a -= f / c.m_int;
@@ -165,14 +179,25 @@ impl Model {
                 c.guide_node * w2 / (v * v + w2).powf(1.5)
             }
         };
+        let mut x_left = 0.0;
         for i in 1..n {
+            // Element stiffnesses left and right of node i (k for a linear spring).
+            let (kl, kr) = if c.table.is_some() {
+                let (xi, x_right) = (y[l.x(i)], y[l.x(i + 1)]);
+                let kl = self.element_stiffness(c.rest - (xi - x_left)) / c.m_int;
+                let kr = self.element_stiffness(c.rest - (x_right - xi)) / c.m_int;
+                x_left = xi;
+                (kl, kr)
+            } else {
+                (kk, kk)
+            };
             put(l.x(i), l.v(i), 1.0);
             if i > 1 {
-                put(l.v(i), l.x(i - 1), kk);
+                put(l.v(i), l.x(i - 1), kl);
             }
-            put(l.v(i), l.x(i), -2.0 * kk);
+            put(l.v(i), l.x(i), -(kl + kr));
             put(l.v(i), l.v(i), -dguide(y[l.v(i)]) / c.m_int);
-            put(l.v(i), l.x(i + 1), kk);
+            put(l.v(i), l.x(i + 1), kr);
         }
         let moving = matches!(mode.piston, PistonMode::Moving(_));
         put(l.x(n), l.v(n), if moving { 1.0 } else { 0.0 });

@@ -22,6 +22,15 @@ pub enum SpringSpec {
     },
     /// No coil spring: a gas ram drives the piston ([`crate::GasRam`]).
     None,
+    /// A measured force against compression ([`crate::ForceTable`]).
+    Table {
+        /// Force against compression from the free length.
+        table: crate::ForceTable,
+        /// Mass of the active coils m_s, kg.
+        mass: f64,
+        /// Solid length, m; `None` skips the solid-length check.
+        solid_length: Option<f64>,
+    },
     /// Spring given directly by catalogue values.
     Rate {
         /// Spring rate k_a, N/m.
@@ -84,19 +93,23 @@ impl Spring {
                 0.5 * (outside_diameter - wire_diameter),
                 wire_diameter,
             )),
-            SpringSpec::Rate { .. } | SpringSpec::None => None,
+            SpringSpec::Rate { .. } | SpringSpec::None | SpringSpec::Table { .. } => None,
         }
     }
 
-    /// Overall rate k_a, N/m: EQ 12, `k_a = G D_w^4 / (64 N_a R_s^3)`.
+    /// Overall rate k_a, N/m: EQ 12, `k_a = G D_w^4 / (64 N_a R_s^3)`; for
+    /// a force table its largest slope (what bounds the chain's frequency).
     pub fn rate(&self) -> f64 {
+        if let SpringSpec::Table { table, .. } = &self.spec {
+            return table.max_stiffness();
+        }
         match self.spec {
             SpringSpec::Wire { shear_modulus, .. } => {
                 let (na, rs, dw) = self.wire_geometry().expect("wire");
                 shear_modulus * dw.powi(4) / (64.0 * na * rs.powi(3))
             }
             SpringSpec::Rate { rate, .. } => rate,
-            SpringSpec::None => 0.0,
+            SpringSpec::None | SpringSpec::Table { .. } => 0.0,
         }
     }
 
@@ -107,7 +120,7 @@ impl Spring {
                 let (na, rs, dw) = self.wire_geometry().expect("wire");
                 PI * PI * dw * dw * density * rs * na / 2.0
             }
-            SpringSpec::Rate { mass, .. } => mass,
+            SpringSpec::Rate { mass, .. } | SpringSpec::Table { mass, .. } => mass,
             SpringSpec::None => 0.0,
         }
     }
@@ -120,7 +133,9 @@ impl Spring {
                 wire_diameter,
                 ..
             } => Some(total_coils * wire_diameter),
-            SpringSpec::Rate { solid_length, .. } => solid_length,
+            SpringSpec::Rate { solid_length, .. } | SpringSpec::Table { solid_length, .. } => {
+                solid_length
+            }
             SpringSpec::None => None,
         }
     }
@@ -130,10 +145,14 @@ impl Spring {
         self.free_length - self.precompression - stroke
     }
 
-    /// Elastic energy stored in the cocked spring, J: `k_a (x_pre + L)^2 / 2`.
+    /// Elastic energy stored in the cocked spring, J: `k_a (x_pre + L)^2 / 2`
+    /// (the table's integral for a force table).
     pub fn cocked_energy(&self, stroke: f64) -> f64 {
         let d = self.precompression + stroke;
-        0.5 * self.rate() * d * d
+        match &self.spec {
+            SpringSpec::Table { table, .. } => table.energy(d),
+            _ => 0.5 * self.rate() * d * d,
+        }
     }
 
     /// Check every field.
@@ -173,6 +192,14 @@ impl Spring {
                     non_negative("spring.solid_length", s)?;
                 }
             }
+            SpringSpec::Table {
+                mass, solid_length, ..
+            } => {
+                non_negative("spring.mass", mass)?;
+                if let Some(s) = solid_length {
+                    non_negative("spring.solid_length", s)?;
+                }
+            }
             SpringSpec::None => return Ok(()),
         }
         positive("spring.free_length", self.free_length)?;
@@ -189,6 +216,17 @@ impl Spring {
     pub fn check_stroke(&self, stroke: f64) -> Result<()> {
         if !self.is_coil() {
             return Ok(());
+        }
+        if let SpringSpec::Table { table, .. } = &self.spec {
+            let full = self.precompression + stroke;
+            if table.max_compression() < full * (1.0 - 1e-12) {
+                return Err(ModelError::Inconsistent(format!(
+                    "the spring's force table ends at a compression of {:.6} m, short of full cock \
+                     at {full:.6} m (precompression {} m + stroke {stroke} m): extend the table",
+                    table.max_compression(),
+                    self.precompression
+                )));
+            }
         }
         let cocked = self.cocked_length(stroke);
         let solid = self.solid_length().unwrap_or(0.0);

@@ -7,8 +7,8 @@ use crate::error::{Error, Result};
 use crate::keys::{by_field, Key, Kind, Values};
 use crate::units::MM;
 use airgun_model::{
-    describe, Air, Barrel, Chamber, ChannelApprox, DeadSpace, GasRam, Gun, ModelError, Options,
-    Pellet, Piston, SkirtPressure, Spring, SpringModel, SpringSpec,
+    describe, Air, Barrel, Chamber, ChannelApprox, DeadSpace, ForceTable, GasRam, Gun, ModelError,
+    Options, Pellet, Piston, SkirtPressure, Spring, SpringModel, SpringSpec,
 };
 
 /// Translate a model error into the keys and units of the input files.
@@ -118,7 +118,8 @@ pub fn gun(v: &Values) -> Result<(Gun, Air, Options)> {
         "spring.shear_modulus_gpa",
         "spring.density_kg_m3",
     ];
-    let coil = spring_keys.iter().any(|k| given(k));
+    let table = force_table(v)?;
+    let coil = spring_keys.iter().any(|k| given(k)) || table.is_some();
     let spec = if !coil {
         if ram.is_none() {
             return Err(invalid(
@@ -128,6 +129,24 @@ pub fn gun(v: &Values) -> Result<(Gun, Air, Options)> {
             ));
         }
         SpringSpec::None
+    } else if let Some(table) = table {
+        if given("spring.rate_n_per_m") || wire.iter().any(|&w| w) {
+            return Err(invalid(
+                origin,
+                "[spring] gives a force table and a rate or wire geometry; give one of them",
+            ));
+        }
+        let mass = v.si("spring.mass_kg").ok_or_else(|| {
+            invalid(
+                origin,
+                "[spring] with a force table also needs mass_kg (active-coil mass)",
+            )
+        })?;
+        SpringSpec::Table {
+            table,
+            mass,
+            solid_length: v.si("spring.solid_length_mm"),
+        }
     } else if let Some(rate) = v.si("spring.rate_n_per_m") {
         if wire.iter().any(|&w| w)
             || given("spring.shear_modulus_gpa")
@@ -252,6 +271,48 @@ pub fn gun(v: &Values) -> Result<(Gun, Air, Options)> {
         air,
         options,
     ))
+}
+
+/// The spring's force table, if given: `table_compression_mm` (or `_in`)
+/// and `table_force_n` (or `_kgf`, `_lbf`), one of each, as long as each
+/// other; rows that break monotonicity are named.
+fn force_table(v: &Values) -> Result<Option<ForceTable>> {
+    let origin = v.origin();
+    let one = |keys: &[&str]| -> Result<Option<Vec<f64>>> {
+        let given: Vec<&str> = keys
+            .iter()
+            .copied()
+            .filter(|k| v.list_si(k).is_some())
+            .collect();
+        match given.as_slice() {
+            [] => Ok(None),
+            [k] => Ok(v.list_si(k)),
+            _ => Err(invalid(
+                origin,
+                format!(
+                    "`{}` give the same table in two units: give one",
+                    given.join("` and `")
+                ),
+            )),
+        }
+    };
+    let c = one(&["spring.table_compression_mm", "spring.table_compression_in"])?;
+    let f = one(&[
+        "spring.table_force_n",
+        "spring.table_force_kgf",
+        "spring.table_force_lbf",
+    ])?;
+    match (c, f) {
+        (None, None) => Ok(None),
+        (Some(c), Some(f)) => ForceTable::new(c, f)
+            .map(Some)
+            .map_err(|e| invalid(origin, e.to_string())),
+        _ => Err(invalid(
+            origin,
+            "[spring] force table: give both table_compression_mm and table_force_n \
+             (compression from the free length, and the force there)",
+        )),
+    }
 }
 
 /// The `[gas_ram]` section, if any: all of rod diameter, charge pressure

@@ -20,6 +20,11 @@ pub enum Kind {
     },
     /// A whole number.
     Integer,
+    /// A list of numbers in the key's unit; times `si` gives SI.
+    NumberList {
+        /// SI per input unit.
+        si: f64,
+    },
     /// `true` or `false`.
     Bool,
     /// One of the listed strings.
@@ -84,6 +89,16 @@ const fn num(key: &'static str, field: &'static str, si: f64, default: DefaultVa
     }
 }
 
+const fn list(key: &'static str, si: f64) -> Key {
+    Key {
+        key,
+        field: "",
+        kind: Kind::NumberList { si },
+        default: DefaultValue::Optional,
+        plausible: None,
+    }
+}
+
 const fn text(key: &'static str) -> Key {
     Key {
         key,
@@ -115,6 +130,11 @@ pub const GUN_KEYS: &[Key] = &[
     num("spring.rate_n_per_m", "spring.rate", 1.0, Optional).within(1.0, 10000000.0),
     num("spring.mass_kg", "spring.mass", 1.0, Optional).within(1e-05, 50.0),
     num("spring.solid_length_mm", "spring.solid_length", MM, Optional).within(0.0, 3000.0),
+    list("spring.table_compression_mm", MM),
+    list("spring.table_compression_in", INCH),
+    list("spring.table_force_n", 1.0),
+    list("spring.table_force_kgf", KGF),
+    list("spring.table_force_lbf", LBF),
     num("gas_ram.rod_diameter_mm", "gas_ram.rod_diameter", MM, Optional).within(1.0, 100.0),
     num("gas_ram.charge_pressure_bar", "", 1e5, Optional).within(0.01, 2000.0),
     num("gas_ram.swept_volume_cm3", "gas_ram.swept_volume", 1e-6, Optional).within(0.001, 10000.0),
@@ -273,6 +293,18 @@ impl Values {
         self.values.get(key).map(|v| number(v) * si)
     }
 
+    /// Number-list `key` in SI; `None` if not given.
+    pub fn list_si(&self, key: &str) -> Option<Vec<f64>> {
+        let k = find(key);
+        let Kind::NumberList { si } = k.kind else {
+            panic!("{key} is not a number-list key")
+        };
+        self.values
+            .get(key)
+            .and_then(Value::as_array)
+            .map(|a| a.iter().map(|v| number(v) * si).collect())
+    }
+
     /// Number `key` in its input unit.
     pub fn raw(&self, key: &str) -> Option<f64> {
         self.values.get(key).map(number)
@@ -405,6 +437,10 @@ pub fn decode(
         let ok = match k.kind {
             Kind::Number { .. } => matches!(v, Value::Float(_) | Value::Integer(_)),
             Kind::Integer => matches!(v, Value::Integer(_)),
+            Kind::NumberList { .. } => v.as_array().is_some_and(|a| {
+                a.iter()
+                    .all(|x| matches!(x, Value::Float(_) | Value::Integer(_)))
+            }),
             Kind::Bool => matches!(v, Value::Boolean(_)),
             Kind::Choice(_) | Kind::Text => matches!(v, Value::String(_)),
         };
@@ -423,6 +459,7 @@ pub fn decode(
             let wanted = match k.kind {
                 Kind::Number { .. } => "a number".to_string(),
                 Kind::Integer => "a whole number".to_string(),
+                Kind::NumberList { .. } => "a list of numbers, e.g. [0, 10.5, 21]".to_string(),
                 Kind::Bool => "true or false".to_string(),
                 Kind::Choice(c) => format!("one of \"{}\"", c.join("\", \"")),
                 Kind::Text => "a quoted string".to_string(),

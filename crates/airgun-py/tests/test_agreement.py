@@ -28,6 +28,8 @@ CASES = [
     ),
     ({"gun": "pistol", "pellet": "jsb-0.510"}, {}, ["--gun", "pistol", "--pellet", "jsb-0.510"]),
     ({"log_gas": True, "integrator": "bdf"}, {}, ["--log-gas", "--integrator", "bdf"]),
+    ({"gun": "gas-ram"}, {}, ["--gun", "gas-ram"]),
+    ({}, {"pellet.mass_gr": 10.34, "barrel.length_in": 14}, ["--set", "pellet.mass_gr=10.34", "--set", "barrel.length_in=14"]),
 ]
 
 
@@ -41,6 +43,7 @@ def test_shot_equals_cli_json(kwargs, sets, flags):
     assert [e.kind for e in shot.events] == [e["kind"] for e in cli["events"]]
     assert shot.energy.closure == cli["energy"]["closure"]
     assert shot.peaks.chamber_pressure.value == cli["peaks"]["chamber_pressure"]["value"]
+    assert shot.spring_stress == cli["spring_stress"]
 
 
 def test_trace_equals_cli_trace(tmp_path):

@@ -121,6 +121,11 @@ class Shot:
     spring_model: str = _field("spring_model", "Spring model, as text.")
     elements: int = _field("elements", "Spring nodes (finite elements).")
     integrator: str = _field("integrator", "The integrator and its tolerances, as text.")
+    spring_stress: Optional[Dict[str, Any]] = _field(
+        "spring_stress",
+        "A wire spring's shear stress at full cock (Pa; Wahl-corrected), its music-wire limits and "
+        "``takes_a_set``; None for other springs.",
+    )
 
     def __init__(self, raw: Dict[str, Any], trace: Optional[Dict[str, np.ndarray]] = None) -> None:
         self.raw = raw

@@ -11,7 +11,60 @@ fn integrator_name(s: &ShotSettings) -> String {
     s.integrator.describe()
 }
 
-/// The text report.
+/// The units of the text report: SI (m/s, J, kPa, m) with fps and ft-lbf
+/// beside the headline numbers, or the bench's (fps, ft-lbf, psi, grains,
+/// inches) with SI beside them. Times are in ms and temperatures in K in both.
+struct Units {
+    imperial: bool,
+}
+
+impl Units {
+    /// A length (pellet travel).
+    fn length(&self, m: f64) -> String {
+        if self.imperial {
+            format!("{:.3} in", to_inches(m))
+        } else {
+            format!("{m:.4} m")
+        }
+    }
+
+    /// A speed (of a pellet still in the barrel).
+    fn speed(&self, v: f64) -> String {
+        if self.imperial {
+            format!("{:.1} ft/s", to_fps(v))
+        } else {
+            format!("{v:.2} m/s")
+        }
+    }
+
+    /// A pressure and its unit.
+    fn pressure(&self, p: f64) -> (f64, &'static str) {
+        if self.imperial {
+            (to_psi(p), "psi")
+        } else {
+            (p / KPA, "kPa")
+        }
+    }
+
+    /// An energy in the budget's unit.
+    fn energy(&self, e: f64) -> f64 {
+        if self.imperial {
+            to_ft_lbf(e)
+        } else {
+            e
+        }
+    }
+
+    fn energy_unit(&self) -> &'static str {
+        if self.imperial {
+            "ft-lbf"
+        } else {
+            "J"
+        }
+    }
+}
+
+/// The text report, in SI or, with `imperial`, in the bench's units.
 pub fn text(
     setup: &Setup,
     model: &Model,
@@ -19,160 +72,20 @@ pub fn text(
     shot: &Shot,
     imperial: bool,
 ) -> String {
-    if imperial {
-        return text_imperial(setup, model, settings, shot);
-    }
+    let u = Units { imperial };
     let (gun, pellet) = setup.names();
     let mut o = String::new();
-    let _ = writeln!(
-        o,
-        "{gun}, {pellet}, barrel {:.4} m",
-        model.gun().barrel.length
-    );
-    let _ = writeln!(
-        o,
-        "spring: {}; integrator: {}",
-        spring_name(model),
-        integrator_name(settings)
-    );
-    let _ = writeln!(o);
-    match shot.outcome {
-        Outcome::MuzzleExit => {
-            let _ = writeln!(
-                o,
-                "muzzle velocity  {:9.2} m/s   {:8.1} ft/s",
-                shot.muzzle_velocity,
-                to_fps(shot.muzzle_velocity)
-            );
-            let _ = writeln!(
-                o,
-                "muzzle energy    {:9.3} J     {:8.2} ft-lbf",
-                shot.muzzle_energy,
-                to_ft_lbf(shot.muzzle_energy)
-            );
-            let _ = writeln!(o, "exit time        {:9.4} ms", shot.exit_time * 1e3);
-        }
-        Outcome::PelletStopped => {
-            let _ = writeln!(
-                o,
-                "the pellet stopped in the barrel after {:.4} m at t = {:.4} ms",
-                shot.pellet_travel,
-                shot.exit_time * 1e3
-            );
-        }
-        Outcome::PelletNeverStarted => {
-            let _ = writeln!(
-                o,
-                "the pellet never left the breech within {:.1} ms (breaking force not reached)",
-                shot.exit_time * 1e3
-            );
-        }
-        Outcome::TimeLimit => {
-            let _ = writeln!(
-                o,
-                "time limit {:.1} ms reached with the pellet {:.4} m down the barrel at {:.2} m/s",
-                shot.exit_time * 1e3,
-                shot.pellet_travel,
-                shot.muzzle_velocity
-            );
-        }
-    }
-    let _ = writeln!(o, "\nevents");
-    for e in &shot.events {
-        let _ = writeln!(
+    let barrel = model.gun().barrel.length;
+    let _ = if imperial {
+        writeln!(
             o,
-            "  {:9.4} ms  {}",
-            e.time * 1e3,
-            e.kind.as_str().replace('_', " ")
-        );
-    }
-    let p = &shot.peaks;
-    let _ = writeln!(o, "\npeaks                 pressure           temperature");
-    let _ = writeln!(
-        o,
-        "  chamber   {:10.0} kPa at {:.4} ms   {:6.0} K at {:.4} ms",
-        p.chamber_pressure.value / KPA,
-        p.chamber_pressure.time * 1e3,
-        p.chamber_temperature.value,
-        p.chamber_temperature.time * 1e3
-    );
-    let _ = writeln!(
-        o,
-        "  breech    {:10.0} kPa at {:.4} ms   {:6.0} K at {:.4} ms",
-        p.breech_pressure.value / KPA,
-        p.breech_pressure.time * 1e3,
-        p.breech_temperature.value,
-        p.breech_temperature.time * 1e3
-    );
-    let _ = writeln!(o, "  port Mach {:10.3}", p.port_mach.value);
-    let b = &shot.energy;
-    let e0 = b.row(LedgerRow::SpringElastic).start;
-    let _ = writeln!(
-        o,
-        "\nenergy budget (J)        start     finish       diff   fraction"
-    );
-    let mut last = "";
-    let groups: Vec<&str> = {
-        let mut g: Vec<&str> = b.rows.iter().map(|r| r.group).collect();
-        g.dedup();
-        g
+            "{gun}, {pellet} ({:.2} gr), barrel {:.2} in",
+            to_grains(model.pellet().mass),
+            to_inches(barrel)
+        )
+    } else {
+        writeln!(o, "{gun}, {pellet}, barrel {barrel:.4} m")
     };
-    for gname in groups {
-        let mut group = (0.0, 0.0);
-        for r in b.rows.iter().filter(|r| r.group == gname) {
-            let label = if r.group != last { r.group } else { "" };
-            last = r.group;
-            let d = r.end - r.start;
-            let _ = writeln!(
-                o,
-                "  {label:8} {:13} {:9.4} {:9.4} {:9.4} {:8.1}%",
-                r.row.replace('_', " "),
-                r.start,
-                r.end,
-                d,
-                100.0 * d / e0
-            );
-            group.0 += r.start;
-            group.1 += r.end;
-        }
-        let d = group.1 - group.0;
-        let _ = writeln!(
-            o,
-            "  {:8} {:13} {:9.4} {:9.4} {:9.4} {:8.1}%",
-            "",
-            "total",
-            group.0,
-            group.1,
-            d,
-            100.0 * d / e0
-        );
-    }
-    let _ = writeln!(
-        o,
-        "  net energy change (closure) {:+.6} J  ({:+.2e} of the initial spring energy)",
-        b.closure,
-        b.closure / e0
-    );
-    let s = &shot.stats;
-    let _ = writeln!(
-        o,
-        "\n{} steps, {} rhs evaluations, {:.3} s wall time",
-        s.steps, s.rhs_evals, s.wall_time_s
-    );
-    o
-}
-
-/// The text report in the bench's units: fps, ft-lbf, psi, grains and
-/// inches (times in ms, temperatures in K), SI beside the headline numbers.
-fn text_imperial(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &Shot) -> String {
-    let (gun, pellet) = setup.names();
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        "{gun}, {pellet} ({:.2} gr), barrel {:.2} in",
-        to_grains(model.pellet().mass),
-        to_inches(model.gun().barrel.length)
-    );
     let _ = writeln!(
         o,
         "spring: {}; integrator: {}",
@@ -180,27 +93,27 @@ fn text_imperial(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &S
         integrator_name(settings)
     );
     let _ = writeln!(o);
+    let (v, e) = (shot.muzzle_velocity, shot.muzzle_energy);
     match shot.outcome {
+        Outcome::MuzzleExit if imperial => {
+            let _ = writeln!(o, "muzzle velocity  {:9.1} ft/s  {v:8.2} m/s", to_fps(v));
+            let _ = writeln!(o, "muzzle energy    {:9.2} ft-lbf {e:7.3} J", to_ft_lbf(e));
+            let _ = writeln!(o, "exit time        {:9.4} ms", shot.exit_time * 1e3);
+        }
         Outcome::MuzzleExit => {
+            let _ = writeln!(o, "muzzle velocity  {v:9.2} m/s   {:8.1} ft/s", to_fps(v));
             let _ = writeln!(
                 o,
-                "muzzle velocity  {:9.1} ft/s  {:8.2} m/s",
-                to_fps(shot.muzzle_velocity),
-                shot.muzzle_velocity
-            );
-            let _ = writeln!(
-                o,
-                "muzzle energy    {:9.2} ft-lbf {:7.3} J",
-                to_ft_lbf(shot.muzzle_energy),
-                shot.muzzle_energy
+                "muzzle energy    {e:9.3} J     {:8.2} ft-lbf",
+                to_ft_lbf(e)
             );
             let _ = writeln!(o, "exit time        {:9.4} ms", shot.exit_time * 1e3);
         }
         Outcome::PelletStopped => {
             let _ = writeln!(
                 o,
-                "the pellet stopped in the barrel after {:.3} in at t = {:.4} ms",
-                to_inches(shot.pellet_travel),
+                "the pellet stopped in the barrel after {} at t = {:.4} ms",
+                u.length(shot.pellet_travel),
                 shot.exit_time * 1e3
             );
         }
@@ -214,10 +127,10 @@ fn text_imperial(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &S
         Outcome::TimeLimit => {
             let _ = writeln!(
                 o,
-                "time limit {:.1} ms reached with the pellet {:.3} in down the barrel at {:.1} ft/s",
+                "time limit {:.1} ms reached with the pellet {} down the barrel at {}",
                 shot.exit_time * 1e3,
-                to_inches(shot.pellet_travel),
-                to_fps(shot.muzzle_velocity)
+                u.length(shot.pellet_travel),
+                u.speed(v)
             );
         }
     }
@@ -236,43 +149,17 @@ fn text_imperial(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &S
         ("chamber", p.chamber_pressure, p.chamber_temperature),
         ("breech", p.breech_pressure, p.breech_temperature),
     ] {
+        let (value, unit) = u.pressure(pr.value);
         let _ = writeln!(
             o,
-            "  {name:9} {:10.0} psi at {:.4} ms   {:6.0} K at {:.4} ms",
-            to_psi(pr.value),
+            "  {name:9} {value:10.0} {unit} at {:.4} ms   {:6.0} K at {:.4} ms",
             pr.time * 1e3,
             te.value,
             te.time * 1e3
         );
     }
     let _ = writeln!(o, "  port Mach {:10.3}", p.port_mach.value);
-    let b = &shot.energy;
-    let e0 = b.row(LedgerRow::SpringElastic).start;
-    let _ = writeln!(
-        o,
-        "\nenergy budget (ft-lbf)   start     finish       diff   fraction"
-    );
-    let mut last = "";
-    for r in &b.rows {
-        let label = if r.group != last { r.group } else { "" };
-        last = r.group;
-        let d = r.end - r.start;
-        let _ = writeln!(
-            o,
-            "  {label:8} {:13} {:9.4} {:9.4} {:9.4} {:8.1}%",
-            r.row.replace('_', " "),
-            to_ft_lbf(r.start),
-            to_ft_lbf(r.end),
-            to_ft_lbf(d),
-            100.0 * d / e0
-        );
-    }
-    let _ = writeln!(
-        o,
-        "  net energy change (closure) {:+.6} ft-lbf  ({:+.2e} of the initial spring energy)",
-        to_ft_lbf(b.closure),
-        b.closure / e0
-    );
+    budget(&mut o, &shot.energy, &u);
     let s = &shot.stats;
     let _ = writeln!(
         o,
@@ -280,6 +167,46 @@ fn text_imperial(setup: &Setup, model: &Model, settings: &ShotSettings, shot: &S
         s.steps, s.rhs_evals, s.wall_time_s
     );
     o
+}
+
+/// The energy budget: every row (start, end, change, change as a fraction
+/// of the initial spring energy); in SI with each group's total.
+fn budget(o: &mut String, b: &airgun::Budget, u: &Units) {
+    let e0 = b.row(LedgerRow::SpringElastic).start;
+    let head = format!("energy budget ({})", u.energy_unit());
+    let _ = writeln!(o, "\n{head:<25}start     finish       diff   fraction");
+    let line = |o: &mut String, label: &str, row: &str, start: f64, end: f64| {
+        let d = end - start;
+        let _ = writeln!(
+            o,
+            "  {label:8} {row:13} {:9.4} {:9.4} {:9.4} {:8.1}%",
+            u.energy(start),
+            u.energy(end),
+            u.energy(d),
+            100.0 * d / e0
+        );
+    };
+    let mut groups: Vec<&str> = b.rows.iter().map(|r| r.group).collect();
+    groups.dedup();
+    for gname in groups {
+        let mut total = (0.0, 0.0);
+        let mut label = gname;
+        for r in b.rows.iter().filter(|r| r.group == gname) {
+            line(o, label, &r.row.replace('_', " "), r.start, r.end);
+            label = "";
+            total = (total.0 + r.start, total.1 + r.end);
+        }
+        if !u.imperial {
+            line(o, "", "total", total.0, total.1);
+        }
+    }
+    let _ = writeln!(
+        o,
+        "  net energy change (closure) {:+.6} {}  ({:+.2e} of the initial spring energy)",
+        u.energy(b.closure),
+        u.energy_unit(),
+        b.closure / e0
+    );
 }
 
 /// The spring-stress lines of the text report (wire springs), with a

@@ -18,35 +18,44 @@ impl Model {
         let l = self.layout;
         let c = &self.c;
         let n = l.n;
-        let kk = c.k_seg / c.m_int;
+        // Elastic accelerations of the interior nodes, then guide friction.
+        match &c.table {
+            None => {
+                let kk = c.k_seg / c.m_int;
+                let mut x_left = 0.0;
+                for i in 1..n {
+                    let xi = y[l.x(i)];
+                    dy[l.x(i)] = y[l.v(i)];
+                    dy[l.v(i)] = kk * (x_left - 2.0 * xi + y[l.x(i + 1)]);
+                    x_left = xi;
+                }
+            }
+            Some(t) => {
+                // m dv_i/dt = F_e(delta_i) - F_e(delta_{i+1}), F_e(delta) = F(n delta),
+                // delta the element compression.
+                let force = |delta: f64| t.force(delta * c.nf);
+                let mut f_left = if n > 1 {
+                    force(c.rest - y[l.x(1)])
+                } else {
+                    0.0
+                };
+                for i in 1..n {
+                    let xi = y[l.x(i)];
+                    dy[l.x(i)] = y[l.v(i)];
+                    let f_right = force(c.rest - (y[l.x(i + 1)] - xi));
+                    dy[l.v(i)] = (f_left - f_right) / c.m_int;
+                    f_left = f_right;
+                }
+            }
+        }
         let mut guide_power = 0.0;
-        let mut x_left = 0.0;
-        // The force of the element left of node 1 (force-table springs).
-        let mut f_left = if c.table.is_some() && n > 1 {
-            self.element_force(c.rest - y[l.x(1)])
-        } else {
-            0.0
-        };
-        for i in 1..n {
-            let (xi, vi) = (y[l.x(i)], y[l.v(i)]);
-            let x_right = y[l.x(i + 1)];
-            dy[l.x(i)] = vi;
-            let mut a = if c.table.is_some() {
-                // m dv_i/dt = F(delta_i) - F(delta_{i+1}), delta the element compression.
-                let f_right = self.element_force(c.rest - (x_right - xi));
-                let a = (f_left - f_right) / c.m_int;
-                f_left = f_right;
-                a
-            } else {
-                kk * (x_left - 2.0 * xi + x_right)
-            };
-            if c.guide_node != 0.0 {
+        if c.guide_node != 0.0 {
+            for i in 1..n {
+                let vi = y[l.v(i)];
                 let f = self.guide_force(vi);
-                a -= f / c.m_int;
+                dy[l.v(i)] -= f / c.m_int;
                 guide_power += f * vi;
             }
-            dy[l.v(i)] = a;
-            x_left = xi;
         }
         let b = self.border_at(mode, y);
         let moving = matches!(mode.piston, PistonMode::Moving(_));
@@ -180,9 +189,10 @@ impl Model {
             }
         };
         let mut x_left = 0.0;
+        let table = c.table.is_some();
         for i in 1..n {
             // Element stiffnesses left and right of node i (k for a linear spring).
-            let (kl, kr) = if c.table.is_some() {
+            let (kl, kr) = if table {
                 let (xi, x_right) = (y[l.x(i)], y[l.x(i + 1)]);
                 let kl = self.element_stiffness(c.rest - (xi - x_left)) / c.m_int;
                 let kr = self.element_stiffness(c.rest - (x_right - xi)) / c.m_int;

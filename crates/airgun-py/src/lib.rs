@@ -41,85 +41,73 @@ pub(crate) fn input_error(e: airgun::Error) -> PyErr {
     InputError::new_err(e.to_string())
 }
 
-/// The request the keyword arguments describe (see `airgun.fire`).
-#[allow(clippy::too_many_arguments)]
-fn request(
-    gun: String,
-    pellet: String,
-    sets: Vec<String>,
-    integrator: String,
-    rtol: f64,
-    atol: f64,
-    dt: f64,
-    linear_solver: &str,
-    full_newton: bool,
-    (t_end, log_gas): (f64, bool),
-) -> PyResult<Request> {
-    let linear_solver = match linear_solver {
-        "bordered" => LinearSolverKind::Bordered,
-        "dense" => LinearSolverKind::Dense,
-        "sparse" => LinearSolverKind::Sparse,
-        other => {
-            return Err(InputError::new_err(format!(
-                "linear_solver `{other}` is unknown: must be bordered, dense or sparse"
-            )))
-        }
-    };
-    Ok(Request {
-        gun,
-        pellet,
-        sets,
-        integrator,
-        options: Options {
-            rtol,
-            atol,
-            dt,
-            linear_solver,
-            partial_newton: !full_newton,
-        },
-        t_end,
-        formulation: if log_gas {
-            airgun::Formulation::LogGas
-        } else {
-            airgun::Formulation::Conservative
-        },
-    })
+/// What to fire: gun and pellet, overrides, the integrator and its options
+/// (the keywords of `airgun.fire`), checked once.
+#[pyclass(module = "airgun._airgun", frozen, name = "Request")]
+pub struct PyRequest(Request);
+
+#[pymethods]
+impl PyRequest {
+    #[new]
+    #[pyo3(signature = (*, gun, pellet, sets, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        gun: String,
+        pellet: String,
+        sets: Vec<String>,
+        integrator: String,
+        rtol: f64,
+        atol: f64,
+        dt: f64,
+        linear_solver: &str,
+        full_newton: bool,
+        t_end: f64,
+        log_gas: bool,
+    ) -> PyResult<Self> {
+        let linear_solver = match linear_solver {
+            "bordered" => LinearSolverKind::Bordered,
+            "dense" => LinearSolverKind::Dense,
+            "sparse" => LinearSolverKind::Sparse,
+            other => {
+                return Err(InputError::new_err(format!(
+                    "linear_solver `{other}` is unknown: must be bordered, dense or sparse"
+                )))
+            }
+        };
+        Ok(Self(Request {
+            gun,
+            pellet,
+            sets,
+            integrator,
+            options: Options {
+                rtol,
+                atol,
+                dt,
+                linear_solver,
+                partial_newton: !full_newton,
+            },
+            t_end,
+            formulation: if log_gas {
+                airgun::Formulation::LogGas
+            } else {
+                airgun::Formulation::Conservative
+            },
+        }))
+    }
 }
 
 /// Fire one shot. Returns the shot as the dict `airgun shot --json` prints
 /// and, with `trace_interval`, the trace as (column names, NumPy columns).
 #[pyfunction]
-#[pyo3(signature = (gun, pellet, sets, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas, trace_interval=None, trace_state=false))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (request, trace_interval=None, trace_state=false))]
 fn fire<'py>(
     py: Python<'py>,
-    gun: String,
-    pellet: String,
-    sets: Vec<String>,
-    integrator: String,
-    rtol: f64,
-    atol: f64,
-    dt: f64,
-    linear_solver: &str,
-    full_newton: bool,
-    t_end: f64,
-    log_gas: bool,
+    request: &PyRequest,
     trace_interval: Option<f64>,
     trace_state: bool,
 ) -> PyResult<(Bound<'py, PyAny>, Option<TraceColumns<'py>>)> {
-    let req = request(
-        gun,
-        pellet,
-        sets,
-        integrator,
-        rtol,
-        atol,
-        dt,
-        linear_solver,
-        full_newton,
-        (t_end, log_gas),
-    )?;
-    let built = cache::setup_and_model(&req)?;
+    let req = &request.0;
+    let built = cache::setup_and_model(req)?;
     let (setup, model) = (&built.0, &built.1);
     let settings = req.settings(trace_interval).map_err(input_error)?;
     let shot = py
@@ -149,21 +137,11 @@ type TraceColumns<'py> = (Vec<String>, Vec<Bound<'py, PyArray1<f64>>>);
 /// `airgun sweep --shard`: the columns point and points first) and the
 /// number of failed points.
 #[pyfunction]
-#[pyo3(signature = (gun, pellet, sets, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas, axes, start=0, stop=None, indexed=false, threads=0, with_header=true))]
+#[pyo3(signature = (request, axes, start=0, stop=None, indexed=false, threads=0, with_header=true))]
 #[allow(clippy::too_many_arguments)]
 fn sweep(
     py: Python<'_>,
-    gun: String,
-    pellet: String,
-    sets: Vec<String>,
-    integrator: String,
-    rtol: f64,
-    atol: f64,
-    dt: f64,
-    linear_solver: &str,
-    full_newton: bool,
-    t_end: f64,
-    log_gas: bool,
+    request: &PyRequest,
     axes: Vec<(String, Vec<String>)>,
     start: usize,
     stop: Option<usize>,
@@ -171,18 +149,7 @@ fn sweep(
     threads: usize,
     with_header: bool,
 ) -> PyResult<(String, usize)> {
-    let req = request(
-        gun,
-        pellet,
-        sets,
-        integrator,
-        rtol,
-        atol,
-        dt,
-        linear_solver,
-        full_newton,
-        (t_end, log_gas),
-    )?;
+    let req = &request.0;
     let setup = req.setup().map_err(input_error)?;
     let settings = req.settings(None).map_err(input_error)?;
     let axes: Vec<Axis> = axes
@@ -271,5 +238,6 @@ fn _airgun(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(range_values, m)?)?;
     m.add_function(wrap_pyfunction!(catalogue, m)?)?;
     m.add_class::<problem::Problem>()?;
+    m.add_class::<PyRequest>()?;
     Ok(())
 }

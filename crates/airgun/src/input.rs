@@ -4,7 +4,7 @@
 //! and units of the files ([`localise`]).
 
 use crate::error::{Error, Result};
-use crate::keys::{by_field, Key, Kind, Values};
+use crate::keys::{by_field, DefaultValue, Key, Kind, Values, GUN_KEYS};
 use crate::units::MM;
 use airgun_model::{
     describe, Air, Barrel, Chamber, ChannelApprox, DeadSpace, ForceTable, GasRam, Gun, ModelError,
@@ -106,20 +106,12 @@ pub fn gun(v: &Values) -> Result<(Gun, Air, Options)> {
         given("spring.wire_diameter_mm"),
     ];
     let ram = gas_ram(v)?;
-    let spring_keys = [
-        "spring.free_length_mm",
-        "spring.precompression_mm",
-        "spring.rate_n_per_m",
-        "spring.mass_kg",
-        "spring.solid_length_mm",
-        "spring.total_coils",
-        "spring.outside_diameter_mm",
-        "spring.wire_diameter_mm",
-        "spring.shear_modulus_gpa",
-        "spring.density_kg_m3",
-    ];
     let table = force_table(v)?;
-    let coil = spring_keys.iter().any(|k| given(k)) || table.is_some();
+    // A coil spring is given by any of its keys that have no default (the
+    // guide friction defaults to 0 for a gas ram too).
+    let coil = GUN_KEYS.iter().any(|k| {
+        k.key.starts_with("spring.") && k.default == DefaultValue::Optional && given(k.key)
+    });
     let spec = if !coil {
         if ram.is_none() {
             return Err(invalid(

@@ -131,12 +131,12 @@ pub fn recoil(model: &Model, trace: &[Sample], events: &[f64], hold: &Hold) -> R
         let h = t1 - t0;
         let v_prev = v_of(w, p0, m0);
         let smooth = 0.5 * h * (r0 + r1);
-        if events.iter().any(|&te| te > t0 && te <= t1) {
+        let across_event = events.iter().any(|&te| te > t0 && te <= t1);
+        if across_event {
             // The jump of P over the interval beyond its smooth change is an
             // event's impulse on the gun; the check restarts after it.
             let jump = p1 - p0 - smooth;
             impulses.push((t1, -jump));
-            v_int = f64::NAN;
         } else {
             v_int -= smooth / m1;
         }
@@ -154,7 +154,7 @@ pub fn recoil(model: &Model, trace: &[Sample], events: &[f64], hold: &Hold) -> R
             w = (b2 - a21 * b1) / det;
         }
         let v = v_of(w, p1, m1);
-        if v_int.is_nan() {
+        if across_event {
             v_int = v;
         } else if k == 0.0 && c == 0.0 {
             worst = worst.max((v_int - v).abs() * m1);

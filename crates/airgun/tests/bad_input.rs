@@ -1,6 +1,8 @@
 //! Invalid input gives an error naming the key, its value and the accepted
 //! range, in the units of the input file.
 
+mod common;
+
 use airgun::Setup;
 
 fn error_of(sets: &[&str]) -> String {
@@ -130,14 +132,8 @@ fn malformed_files_and_unknown_presets_are_rejected() {
 fn a_catalogue_spring_is_accepted_and_matches_the_wire_spring() {
     let wire = Setup::benchmark().model().unwrap();
     let mut s = Setup::benchmark();
-    for k in [
-        "total_coils",
-        "outside_diameter_mm",
-        "wire_diameter_mm",
-        "shear_modulus_gpa",
-        "density_kg_m3",
-    ] {
-        s.set(&format!("spring.{k}=none")).unwrap();
+    for kv in common::NO_WIRE_SPRING {
+        s.set(kv).unwrap();
     }
     s.set(&format!("spring.rate_n_per_m={}", wire.gun().spring.rate()))
         .unwrap();

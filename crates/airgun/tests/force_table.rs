@@ -3,22 +3,19 @@
 //! its exact integral as energy; a progressive table closes its budget;
 //! tables that are not monotone or too short are refused, naming the row.
 
+mod common;
+
 use airgun::model::ForceTable;
 use airgun::{fire, Integrator, Setup, ShotSettings};
 use approx::assert_relative_eq;
+use common::{simpson, NO_WIRE_SPRING};
 
 /// The benchmark with its wire spring replaced by catalogue values or by a
 /// table of `points` at compressions 0, 20, ..., 200 mm.
 fn rs2_with(spring: &[String]) -> Setup {
     let mut s = Setup::benchmark();
-    for k in [
-        "total_coils",
-        "outside_diameter_mm",
-        "wire_diameter_mm",
-        "shear_modulus_gpa",
-        "density_kg_m3",
-    ] {
-        s.set(&format!("spring.{k}=none")).unwrap();
+    for kv in NO_WIRE_SPRING {
+        s.set(kv).unwrap();
     }
     for kv in spring {
         s.set(kv).unwrap();
@@ -92,22 +89,7 @@ fn the_interpolant_is_monotone_and_its_energy_its_integral() {
         assert_relative_eq!(t.force(ck), fk, epsilon = 1e-9);
     }
     // Energy: Simpson on the force, 16,000 panels.
-    let n = 16_000;
-    let h = 0.16 / n as f64;
-    let simpson: f64 = (0..=n)
-        .map(|i| {
-            let w = if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            w * t.force(i as f64 * h)
-        })
-        .sum::<f64>()
-        * h
-        / 3.0;
+    let simpson = simpson(|x| t.force(x), (0.0, 0.16), 16_000);
     assert_relative_eq!(t.energy(0.16), simpson, max_relative = 1e-8);
     // Beyond the table: the straight continuation and its integral.
     let beyond = t.energy(0.17) - t.energy(0.16);

@@ -2,8 +2,11 @@
 //! its stored energy the closed-form integral, a gas-ram shot's budget
 //! closes at tight tolerance, and incomplete or inconsistent rams are refused.
 
+mod common;
+
 use airgun::{fire, Integrator, Setup, ShotSettings};
 use approx::assert_relative_eq;
+use common::simpson;
 use std::f64::consts::PI;
 
 const P_A: f64 = 101_325.0;
@@ -46,22 +49,7 @@ fn the_force_against_stroke_is_the_closed_form_adiabatic_one() {
     let start = shot.energy.rows[0].start;
     assert_relative_eq!(start, e, max_relative = 1e-12);
     // Simpson's rule on the force agrees with it.
-    let n = 2000;
-    let h = 0.1 / n as f64;
-    let simpson: f64 = (0..=n)
-        .map(|i| {
-            let w = if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            w * ram_force(i as f64 * h, 1.4)
-        })
-        .sum::<f64>()
-        * h
-        / 3.0;
+    let simpson = simpson(|s| ram_force(s, 1.4), (0.0, 0.1), 2000);
     assert_relative_eq!(start, simpson, max_relative = 1e-9);
 }
 

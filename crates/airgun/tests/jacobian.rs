@@ -141,17 +141,13 @@ fn jacobian_matches_finite_differences_gas_ram() {
 fn jacobian_matches_finite_differences_force_table_spring() {
     // A progressive table (each element's law F(n delta)) at 4 elements and
     // lumped; the wire keys removed.
-    let mut sets = vec![
-        "spring.total_coils=none",
-        "spring.outside_diameter_mm=none",
-        "spring.wire_diameter_mm=none",
-        "spring.shear_modulus_gpa=none",
-        "spring.density_kg_m3=none",
+    let mut sets = common::NO_WIRE_SPRING.to_vec();
+    sets.extend([
         "spring.mass_kg=0.107",
         "spring.table_compression_mm=[0, 40, 80, 120, 160, 200]",
         "spring.table_force_n=[0, 200, 430, 700, 1010, 1360]",
         "model.elements=4",
-    ];
+    ]);
     check(&model_with(&sets), "force table, 4 elements");
     sets.push("model.spring_model=\"mass-corrected\"");
     check(&model_with(&sets), "force table, mass-corrected");

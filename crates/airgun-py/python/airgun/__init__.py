@@ -114,19 +114,20 @@ def _common(
     full_newton: bool,
     t_end: float,
     log_gas: bool = False,
-) -> Tuple[Any, ...]:
-    return (
-        str(gun),
-        str(pellet),
-        _sets(set),
-        str(integrator),
-        float(rtol),
-        float(atol),
-        float(dt),
-        str(linear_solver),
-        bool(full_newton),
-        float(t_end),
-        bool(log_gas),
+) -> Dict[str, Any]:
+    """The keywords of `_airgun.Request` (a plain dict, so that Dask can send it)."""
+    return dict(
+        gun=str(gun),
+        pellet=str(pellet),
+        sets=_sets(set),
+        integrator=str(integrator),
+        rtol=float(rtol),
+        atol=float(atol),
+        dt=float(dt),
+        linear_solver=str(linear_solver),
+        full_newton=bool(full_newton),
+        t_end=float(t_end),
+        log_gas=bool(log_gas),
     )
 
 
@@ -160,7 +161,7 @@ def fire(
     fails (the message is the command line's, with its advice).
     """
     args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas)
-    d, tr = _airgun.fire(*args, trace_interval, trace_state)
+    d, tr = _airgun.fire(_airgun.Request(**args), trace_interval, trace_state)
     columns = None if tr is None else dict(zip(tr[0], tr[1]))
     return Shot.from_dict(d, columns)
 
@@ -231,7 +232,8 @@ def sweep_csv(
     every core). A failed point reports its error in its row."""
     args = _common(gun, pellet, set, integrator, rtol, atol, dt, linear_solver, full_newton, t_end, log_gas)
     start, stop = (0, None) if points is None else points
-    text, _failed = _airgun.sweep(*args, _axes(axes), start, stop, indexed, threads, header)
+    req = _airgun.Request(**args)
+    text, _failed = _airgun.sweep(req, _axes(axes), start, stop, indexed, threads, header)
     return text
 
 

@@ -14,33 +14,30 @@ DEFAULT_ATOL: float
 DEFAULT_EULER_DT: float
 DEFAULT_T_END: float
 
+class Request:
+    """What to fire (the keywords of `airgun.fire`), checked once."""
+
+    def __init__(
+        self,
+        *,
+        gun: str,
+        pellet: str,
+        sets: List[str],
+        integrator: str,
+        rtol: float,
+        atol: float,
+        dt: float,
+        linear_solver: str,
+        full_newton: bool,
+        t_end: float,
+        log_gas: bool,
+    ) -> None: ...
+
 def fire(
-    gun: str,
-    pellet: str,
-    sets: List[str],
-    integrator: str,
-    rtol: float,
-    atol: float,
-    dt: float,
-    linear_solver: str,
-    full_newton: bool,
-    t_end: float,
-    log_gas: bool,
-    trace_interval: Optional[float] = None,
-    trace_state: bool = False,
+    request: Request, trace_interval: Optional[float] = None, trace_state: bool = False
 ) -> Tuple[Dict[str, Any], Optional[Tuple[List[str], List[npt.NDArray[np.float64]]]]]: ...
 def sweep(
-    gun: str,
-    pellet: str,
-    sets: List[str],
-    integrator: str,
-    rtol: float,
-    atol: float,
-    dt: float,
-    linear_solver: str,
-    full_newton: bool,
-    t_end: float,
-    log_gas: bool,
+    request: Request,
     axes: List[Tuple[str, List[str]]],
     start: int = 0,
     stop: Optional[int] = None,

@@ -17,25 +17,25 @@ needs the package installed (``pip install ./crates/airgun-py``).
 
 from __future__ import annotations
 
-from typing import Any, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _airgun, _axes, _common, table
 
 Axes = Union[Mapping[str, Sequence[Any]], Sequence[Tuple[str, Sequence[Any]]]]
 
 
-def _chunk(args: Tuple[Any, ...], axes: List[Tuple[str, List[str]]], start: int, stop: int) -> str:
+def _chunk(args: Dict[str, Any], axes: List[Tuple[str, List[str]]], start: int, stop: int) -> str:
     """One task: the rows of grid points start..stop, without header."""
-    text, _failed = _airgun.sweep(*args, axes, start, stop, False, 1, False)
+    text, _failed = _airgun.sweep(_airgun.Request(**args), axes, start, stop, False, 1, False)
     return text
 
 
 def _part(
-    args: Tuple[Any, ...], axes: List[Tuple[str, List[str]]], start: int, stop: int, path: str
+    args: Dict[str, Any], axes: List[Tuple[str, List[str]]], start: int, stop: int, path: str
 ) -> Tuple[str, int, int]:
     """One task writing its shard table (as `airgun sweep --shard`) to
     ``path``: (path, points, failed points)."""
-    text, failed = _airgun.sweep(*args, axes, start, stop, True, 1, True)
+    text, failed = _airgun.sweep(_airgun.Request(**args), axes, start, stop, True, 1, True)
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
     return path, stop - start, failed
@@ -81,7 +81,7 @@ def sweep(
     ax = _axes(axes)
     total = _airgun.grid_points(ax)
     # The header (and the input checked once, before any task is sent).
-    head, _ = _airgun.sweep(*args, ax, 0, 0, False, 1, True)
+    head, _ = _airgun.sweep(_airgun.Request(**args), ax, 0, 0, False, 1, True)
     starts = list(range(0, total, chunk))
     stops = [min(s + chunk, total) for s in starts]
     if parts_dir is not None:

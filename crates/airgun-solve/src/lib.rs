@@ -61,6 +61,8 @@
 
 #![warn(missing_docs)]
 
+#[cfg(feature = "cvode")]
+mod cvode;
 mod diffsol;
 mod error;
 mod hybrid;
@@ -69,6 +71,8 @@ mod methods;
 #[cfg(test)]
 mod test_util;
 
+#[cfg(feature = "cvode")]
+pub use crate::cvode::{cvode, CvodeSettings, CvodeStepper};
 pub use crate::diffsol::{
     adaptive, AdaptiveSettings, BorderedLu, HybridEqn, JacMatrix, LinearSolverKind, Method,
 };

@@ -58,6 +58,16 @@ pub enum Integrator {
         /// [`PartitionedSettings::default`]'s 0.5).
         stability_safety: f64,
     },
+    /// SUNDIALS CVODE's BDF (orders 1-5) with the analytic Jacobian, the
+    /// bordered linear solver and its own root finding
+    /// ([`airgun_solve::cvode`]; cargo feature `cvode`).
+    #[cfg(feature = "cvode")]
+    Cvode {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
+    },
 }
 
 impl Integrator {
@@ -121,6 +131,11 @@ impl Integrator {
                 *r = rtol;
                 *a = atol;
             }
+            #[cfg(feature = "cvode")]
+            Self::Cvode { rtol: r, atol: a } => {
+                *r = rtol;
+                *a = atol;
+            }
         }
         out
     }
@@ -132,6 +147,8 @@ impl Integrator {
             Self::Adaptive { rtol, atol, .. }
             | Self::Ndf { rtol, atol, .. }
             | Self::Partitioned { rtol, atol, .. } => Some((rtol, atol)),
+            #[cfg(feature = "cvode")]
+            Self::Cvode { rtol, atol } => Some((rtol, atol)),
         }
     }
 
@@ -139,6 +156,10 @@ impl Integrator {
     pub fn describe(&self) -> String {
         match self {
             Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
+            #[cfg(feature = "cvode")]
+            Integrator::Cvode { rtol, atol } => {
+                format!("SUNDIALS CVODE BDF, rtol = {rtol:e}, atol = {atol:e}")
+            }
             Integrator::Ndf {
                 formula,
                 rtol,
@@ -337,6 +358,18 @@ impl Integrator {
                 };
                 partitioned(sys, 0.0, y0, mode0, &s, observe)
             }
+            #[cfg(feature = "cvode")]
+            Integrator::Cvode { rtol, atol } => {
+                let d = airgun_solve::CvodeSettings::default();
+                let s = airgun_solve::CvodeSettings {
+                    rtol,
+                    atol,
+                    t_end,
+                    max_steps: max_steps.unwrap_or(d.max_steps),
+                    ..d
+                };
+                airgun_solve::cvode(sys, 0.0, y0, mode0, &s, observe)
+            }
         }
     }
 }
@@ -418,8 +451,9 @@ fn native(formula: Formula, o: &Options) -> Integrator {
     }
 }
 
-/// Every integrator of the workspace, in the order the CLI lists them.
-pub const CATALOGUE: [Entry; 8] = [
+/// Every integrator of the workspace, in the order the CLI lists them
+/// (`cvode` with the cargo feature `cvode`).
+pub const CATALOGUE: &[Entry] = &[
     Entry {
         name: "euler",
         summary: "The paper's explicit Euler with a fixed step (--dt)",
@@ -473,6 +507,17 @@ pub const CATALOGUE: [Entry; 8] = [
         summary: "Native BDF (orders 1-5) on the bordered solver, implicit",
         takes_linear_solver: false,
         build: |o| native(Formula::Bdf, o),
+    },
+    #[cfg(feature = "cvode")]
+    Entry {
+        name: "cvode",
+        summary: "SUNDIALS CVODE BDF (orders 1-5) with the analytic Jacobian on the bordered \
+                  solver and its own root finding, implicit (reference)",
+        takes_linear_solver: false,
+        build: |o| Integrator::Cvode {
+            rtol: o.rtol,
+            atol: o.atol,
+        },
     },
 ];
 

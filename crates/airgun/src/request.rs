@@ -58,7 +58,11 @@ impl Request {
             origin: format!("integrator `{}`", self.integrator),
             message: format!(
                 "unknown integrator; known: {}",
-                CATALOGUE.map(|e| e.name).join(", ")
+                CATALOGUE
+                    .iter()
+                    .map(|e| e.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
         })?;
         if let Some(dt) = sample_interval {

@@ -239,3 +239,38 @@ fn a_loose_tolerance_gives_a_loose_answer_not_a_failure() {
         );
     }
 }
+
+/// SUNDIALS CVODE (feature `cvode`): its own root finding gives the same
+/// events, and its answer converges to the native NDF's tight reference.
+#[cfg(feature = "cvode")]
+#[test]
+fn cvode_matches_the_native_ndf_and_follows_its_tolerance() {
+    let m = model_with(&[]);
+    let reference = shot(&m, Integrator::ndf(1e-11));
+    let cvode = |tol: f64| {
+        shot(
+            &m,
+            Integrator::Cvode {
+                rtol: tol,
+                atol: tol,
+            },
+        )
+    };
+    let tight = cvode(1e-10);
+    // Measured: 6.3e-10 relative, closure 6.2e-8 J.
+    let r = rel(tight.muzzle_velocity, reference.muzzle_velocity);
+    assert!(r < 1e-8, "{r:e}");
+    assert!(
+        tight.energy.closure.abs() < 1e-6,
+        "closure {} J",
+        tight.energy.closure
+    );
+    assert_same_events(&tight, &reference, 1e-8);
+    let errs: Vec<f64> = [1e-5, 1e-7, 1e-9]
+        .iter()
+        .map(|&t| rel(cvode(t).muzzle_velocity, reference.muzzle_velocity))
+        .collect();
+    assert!(errs[2] < 0.01 * errs[0] && errs[0] < 1e-4, "{errs:?}");
+    // Loose: an answer, not a failure (measured 213.37 m/s at 1e-3).
+    assert!(rel(cvode(1e-3).muzzle_velocity, reference.muzzle_velocity) < 0.02);
+}

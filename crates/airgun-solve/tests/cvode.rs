@@ -1,0 +1,147 @@
+//! CVODE (feature `cvode`) through the event loop, on the closed-form
+//! systems of the native NDF's tests: the oscillator's terminal event and
+//! the bouncing ball's restarts, located by CVODE's own root finder.
+#![cfg(feature = "cvode")]
+
+use airgun_solve::{cvode, CvodeSettings, HybridSystem, Jump, SolveError, StopReason};
+
+mod common;
+
+use common::{Osc, LAMBDA, W};
+
+fn settings(tol: f64, t_end: f64) -> CvodeSettings {
+    CvodeSettings {
+        rtol: tol,
+        atol: tol,
+        t_end,
+        ..CvodeSettings::default()
+    }
+}
+
+#[test]
+fn the_event_time_and_state_match_the_closed_form() {
+    let exact_t = std::f64::consts::FRAC_PI_2 / W;
+    let mut errors = Vec::new();
+    for tol in [1e-5, 1e-7, 1e-9] {
+        let sol = cvode(
+            &Osc,
+            0.0,
+            &[1.0, 0.0, 1.0],
+            (),
+            &settings(tol, 10.0),
+            |_, _, _| {},
+        )
+        .unwrap();
+        assert_eq!(sol.stop, StopReason::Terminal("zero"));
+        let err_t = (sol.t - exact_t).abs();
+        assert!(err_t < 100.0 * tol, "tol {tol}: time error {err_t:e}");
+        assert!((sol.y[1] + W).abs() < 300.0 * tol);
+        assert!((sol.y[2] - sol.y[0]).abs() < 2.0 * W / LAMBDA + 10.0 * tol);
+        assert!(
+            sol.stats.jacobian_evals > 0 && sol.stats.factorisations >= sol.stats.jacobian_evals
+        );
+        assert!(sol.stats.newton_iterations >= sol.stats.steps);
+        errors.push(err_t);
+    }
+    assert!(errors[2] < 0.1 * errors[0], "{errors:?}");
+}
+
+struct Ball;
+const G: f64 = 9.81;
+const H: f64 = 1.0;
+const E: f64 = 0.6;
+
+impl HybridSystem for Ball {
+    type Mode = u8;
+    type Event = &'static str;
+    fn dim(&self) -> usize {
+        2
+    }
+    fn num_roots(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _: &u8, _t: f64, y: &[f64], dy: &mut [f64]) {
+        dy[0] = y[1];
+        dy[1] = -G;
+    }
+    fn roots(&self, _: &u8, _t: f64, y: &[f64], g: &mut [f64]) {
+        g[0] = y[0];
+    }
+    fn on_root(
+        &self,
+        bounces: &u8,
+        _: usize,
+        _t: f64,
+        y: &mut [f64],
+    ) -> Result<Jump<u8, &'static str>, String> {
+        y[0] = 0.0;
+        y[1] *= -E;
+        Ok(Jump {
+            mode: bounces + 1,
+            event: "impact",
+            terminal: *bounces == 2,
+        })
+    }
+    fn check(&self, _: &u8, _t: f64, _y: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        vec![(0, 1)]
+    }
+    fn jacobian(&self, _: &u8, _t: f64, _y: &[f64], vals: &mut [f64]) {
+        vals[0] = 1.0;
+    }
+}
+
+#[test]
+fn a_bouncing_ball_restarts_after_each_impact_at_the_closed_form_times() {
+    let t1 = (2.0 * H / G).sqrt();
+    let v1 = G * t1;
+    let exact = [t1, t1 + 2.0 * E * v1 / G, t1 + 2.0 * E * v1 / G * (1.0 + E)];
+    let sol = cvode(
+        &Ball,
+        0.0,
+        &[H, 0.0],
+        0,
+        &settings(1e-9, 10.0),
+        |_, _, _| {},
+    )
+    .unwrap();
+    assert_eq!(sol.stop, StopReason::Terminal("impact"));
+    assert_eq!(sol.events.len(), 3);
+    for (e, t) in sol.events.iter().zip(exact) {
+        assert!((e.t - t).abs() < 1e-7, "impact at {} vs {t}", e.t);
+    }
+}
+
+#[test]
+fn bad_settings_are_refused_and_a_time_limit_is_reached() {
+    let bad = CvodeSettings {
+        max_order: 6,
+        ..CvodeSettings::default()
+    };
+    let err = cvode(&Osc, 0.0, &[1.0, 0.0, 1.0], (), &bad, |_, _, _| {}).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            SolveError::BadSetting {
+                field: "max_order",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    // Stopping before the event: the stop time is honoured exactly.
+    let sol = cvode(
+        &Osc,
+        0.0,
+        &[1.0, 0.0, 1.0],
+        (),
+        &settings(1e-8, 0.3),
+        |_, _, _| {},
+    )
+    .unwrap();
+    assert_eq!(sol.stop, StopReason::TimeLimit);
+    assert_eq!(sol.t, 0.3);
+    assert!((sol.y[0] - (W * 0.3).cos()).abs() < 1e-6);
+}

@@ -38,18 +38,26 @@ paper:
 fit-table2 *ARGS:
     cargo run --release -p airgun-cli -- fit --data validation/data/table2.csv --free-by pellet:pellet.skirt_friction --free pellet.breaking_force_kgf=0:20 {{ARGS}}
 
-# Criterion benchmarks of the integrators, the validation and the fits.
+# Criterion benchmarks of the integrators (CVODE among them), the stiff test set, the
+# validation and the fits.
 bench:
-    cargo bench -p airgun-benches
+    cargo bench -p airgun-benches --features cvode
 
 # Everything CI checks.
 ci:
     bash .ci/run
 
 # Regenerate paper/NUMERICS.md, paper/data/ and paper/figures/numerics-* (the
-# full integrator study, about 9 minutes in release mode on 2 cores).
+# full integrator study with SUNDIALS CVODE beside the workspace's methods, about
+# 15 minutes in release mode on 2 cores; the cvode feature builds SUNDIALS, which
+# needs cmake and libclang-dev).
 study:
-    cargo run --release -p airgun-cli -- study --out paper --preset full
+    cargo run --release -p airgun-cli --features cvode -- study --out paper --preset full
+
+# Regenerate paper/TESTSET.md: the stiff test set (ROBER, HIRES, OREGO, VDPOL, POLLU)
+# with every implicit integrator, CVODE included, at rtol 1e-4 to 1e-10 (about 5 s).
+testset:
+    cargo run --release -p airgun-cli --features cvode -- testset --out paper
 
 # The reduced study (about 30 seconds), written to target/study-quick.
 study-quick:

@@ -44,6 +44,16 @@ fn shot40(c: &mut Criterion) {
             "tsit45",
             Integrator::adaptive(M::Tsit45, L::Dense, 1e-7, 1e-6),
         ),
+        // SUNDIALS CVODE at the native NDF's default tolerance (its error
+        // there: 1.9e-7 against 1e-6 for the others' settings here).
+        #[cfg(feature = "cvode")]
+        (
+            "cvode",
+            Integrator::Cvode {
+                rtol: 1e-7,
+                atol: 1e-7,
+            },
+        ),
     ];
     for (name, integ) in cases {
         g.bench_function(name, |b| {
@@ -111,6 +121,14 @@ fn elements(c: &mut Criterion) {
         if n <= 40 {
             cases.push(("euler_2e-8", Integrator::Euler { dt: 2e-8 }));
         }
+        #[cfg(feature = "cvode")]
+        cases.push((
+            "cvode",
+            Integrator::Cvode {
+                rtol: 1e-7,
+                atol: 1e-7,
+            },
+        ));
         for (name, integ) in cases {
             g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
                 b.iter(|| black_box(shoot(&m, &integ).muzzle_velocity))

@@ -4,6 +4,7 @@ mod compare;
 mod fit;
 mod report;
 mod sweep;
+mod testset;
 
 use airgun::solve::LinearSolverKind;
 use airgun::{fire, Setup, ShotSettings};
@@ -57,6 +58,10 @@ enum Command {
     /// Robustness campaign: random valid guns, every integrator, every
     /// tolerance; write CAMPAIGN.md with the outcome counts.
     Campaign(CampaignArgs),
+    /// The stiff test set (ROBER, HIRES, OREGO, VDPOL, POLLU) with every
+    /// implicit integrator at rtol 1e-4 to 1e-10 against the published
+    /// reference solutions; write TESTSET.md.
+    Testset(testset::TestsetArgs),
 }
 
 #[derive(clap::Args)]
@@ -374,6 +379,7 @@ fn main() {
         Command::Init(args) => init(args),
         Command::Paper(args) => paper(args),
         Command::Study(args) => study(args),
+        Command::Testset(args) => testset::run(args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -16,6 +16,7 @@ fn colour(name: &str) -> usize {
         "tsit45" => 4,
         "partitioned" => 1,
         "ndf" => 8,
+        "cvode" => 9,
         _ => 5,
     }
 }

@@ -58,8 +58,12 @@ pub const NDF: Scheme = s("ndf", "ndf", LinearSolverKind::Bordered);
 /// The paper's explicit Euler (tolerance = step, s).
 pub const EULER: Scheme = s("euler", "euler", LinearSolverKind::Bordered);
 
+/// SUNDIALS CVODE's BDF on the bordered solver (feature `cvode`).
+#[cfg(feature = "cvode")]
+pub const CVODE: Scheme = s("cvode", "cvode", LinearSolverKind::Bordered);
+
 /// Every integrator and linear solver of the study.
-pub const SCHEMES: [Scheme; 9] = [
+pub const SCHEMES: &[Scheme] = &[
     BDF_BORDERED,
     BDF_SPARSE,
     BDF_DENSE,
@@ -69,6 +73,8 @@ pub const SCHEMES: [Scheme; 9] = [
     PARTITIONED,
     NDF,
     EULER,
+    #[cfg(feature = "cvode")]
+    CVODE,
 ];
 
 impl Scheme {

@@ -85,6 +85,8 @@ impl StudyConfig {
                 (TSIT45, tols(3, 10)),
                 (PARTITIONED, tols(3, 9)),
                 (NDF, tols(3, 10)),
+                #[cfg(feature = "cvode")]
+                (measure::CVODE, tols(3, 10)),
             ],
             work_precision: vec![
                 (
@@ -97,6 +99,8 @@ impl StudyConfig {
                         (TSIT45, tols(4, 7)),
                         (PARTITIONED, tols(4, 8)),
                         (NDF, tols(3, 9)),
+                        #[cfg(feature = "cvode")]
+                        (measure::CVODE, tols(3, 9)),
                     ],
                 ),
                 (
@@ -107,6 +111,8 @@ impl StudyConfig {
                         (TSIT45, tols(5, 6)),
                         (PARTITIONED, tols(5, 8)),
                         (NDF, tols(5, 8)),
+                        #[cfg(feature = "cvode")]
+                        (measure::CVODE, tols(5, 8)),
                     ],
                 ),
             ],

@@ -76,6 +76,8 @@ pub fn markdown(s: &Study) -> String {
     events_section(w, s);
     partitioned_section(w, s);
     ndf_section(w, s);
+    #[cfg(feature = "cvode")]
+    cvode_section(w, s);
     o
 }
 
@@ -897,4 +899,66 @@ pub fn write_data(s: &Study, dir: &Path) -> Result<()> {
     }
     write(&dir.join("euler_growth.csv"), &t)?;
     Ok(())
+}
+
+/// CVODE against the native NDF and diffsol's BDF at every element count of
+/// the work-precision sweeps (feature `cvode`).
+#[cfg(feature = "cvode")]
+fn cvode_section(w: &mut String, s: &Study) {
+    use super::measure::CVODE;
+    let _ = writeln!(
+        w,
+        "\n## SUNDIALS CVODE against the native NDF and diffsol's BDF\n"
+    );
+    let _ = writeln!(
+        w,
+        "`--integrator cvode` (cargo feature `cvode`): CVODE 7.1.1's BDF (orders 1-5) built from \
+         the source `sundials-sys` bundles, with the model's analytic Jacobian through a \
+         linear-system function (CVODE decides when to evaluate it again), a direct linear \
+         solver wrapping the same bordered factorisation the native NDF uses, its own root \
+         finding for the events (`CVodeRootInit`, direction positive to negative) and the gas \
+         masses and energies as `>= 0` constraints. Same tolerances (rtol = atol, atol in \
+         units of the model's scales), same run; times are medians.\n"
+    );
+    let _ = writeln!(
+        w,
+        "| n | rtol = atol | scheme | error | steps | rejected | Newton iterations | Jacobians | factorisations | wall (ms) |"
+    );
+    let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|---|");
+    for n in s.wp_counts() {
+        for r in s.runs_of(n, CVODE) {
+            for scheme in [NDF, BDF_BORDERED, CVODE] {
+                let Some(x) = s.runs_of(n, scheme).into_iter().find(|x| x.tol == r.tol) else {
+                    continue;
+                };
+                match &x.shot {
+                    Ok(sh) => {
+                        let st = &sh.stats;
+                        let _ = writeln!(
+                            w,
+                            "| {n} | {:.0e} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                            x.tol,
+                            x.scheme,
+                            e(s.error(x)),
+                            st.steps,
+                            st.rejected_steps,
+                            st.newton_iterations,
+                            st.jacobian_evals,
+                            st.factorisations,
+                            ms(x.time)
+                        );
+                    }
+                    Err(msg) => {
+                        let _ = writeln!(
+                            w,
+                            "| {n} | {:.0e} | {} | failed: {} | | | | | | |",
+                            x.tol,
+                            x.scheme,
+                            msg.lines().next().unwrap_or("").replace('|', "/")
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

@@ -1,0 +1,139 @@
+//! One problem of the test set as a plain ODE `y' = f(t, y)`: one mode, no
+//! roots, every state accepted, with its exact Jacobian, the test set's
+//! reference solution at the end of its interval and its tolerance
+//! convention.
+
+use airgun_solve::{HybridSystem, Jump};
+
+/// A right-hand side `f(t, y, dy)`.
+pub type Rhs = fn(f64, &[f64], &mut [f64]);
+/// A Jacobian `df/dy (t, y)`, written row by row into a dense `n x n` array.
+pub type DenseJacobian = fn(f64, &[f64], &mut [f64]);
+
+/// A test problem (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// The test set's name (`ROBER`, `HIRES`, ...).
+    pub name: &'static str,
+    /// What it models, and its size.
+    pub summary: &'static str,
+    /// Initial time.
+    pub t0: f64,
+    /// End of the interval, where the reference solution is given.
+    pub t_end: f64,
+    /// Initial state.
+    pub y0: Vec<f64>,
+    /// The reference solution at `t_end`.
+    pub reference: Vec<f64>,
+    /// Where the reference comes from.
+    pub reference_source: &'static str,
+    /// The test set's convention: `atol = atol_per_rtol * rtol`, and the
+    /// mixed error of component `i` is `|y_i - ref_i| / (atol_per_rtol +
+    /// |ref_i|)`.
+    pub atol_per_rtol: f64,
+    pub(crate) f: Rhs,
+    pub(crate) jac: DenseJacobian,
+}
+
+impl Problem {
+    /// Number of equations.
+    pub fn dim(&self) -> usize {
+        self.y0.len()
+    }
+
+    /// The right-hand side at `(t, y)`.
+    pub fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        (self.f)(t, y, dy)
+    }
+
+    /// The exact Jacobian at `(t, y)`, dense, row by row.
+    pub fn dense_jacobian(&self, t: f64, y: &[f64]) -> Vec<f64> {
+        let n = self.dim();
+        let mut j = vec![0.0; n * n];
+        (self.jac)(t, y, &mut j);
+        j
+    }
+
+    /// Mixed-error significant correct digits of `y` at `t_end`, the test
+    /// set's `mescd`: `-log10 max_i |y_i - ref_i| / (atol/rtol + |ref_i|)`.
+    pub fn mixed_digits(&self, y: &[f64]) -> f64 {
+        let err = y
+            .iter()
+            .zip(&self.reference)
+            .map(|(a, r)| (a - r).abs() / (self.atol_per_rtol + r.abs()))
+            .fold(0.0, f64::max);
+        -err.log10()
+    }
+
+    /// The largest difference between the exact Jacobian and central
+    /// differences of the right-hand side at `(t, y)`, relative to
+    /// `max(1, |J|_max)`.
+    pub fn jacobian_error(&self, t: f64, y: &[f64]) -> f64 {
+        let n = self.dim();
+        let j = self.dense_jacobian(t, y);
+        let scale = j.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+        let mut worst = 0.0f64;
+        for c in 0..n {
+            let h = 1e-6 * y[c].abs().max(1e-3);
+            let (mut yp, mut ym) = (y.to_vec(), y.to_vec());
+            yp[c] += h;
+            ym[c] -= h;
+            self.rhs(t, &yp, &mut fp);
+            self.rhs(t, &ym, &mut fm);
+            for r in 0..n {
+                let fd = (fp[r] - fm[r]) / (2.0 * h);
+                worst = worst.max((fd - j[r * n + c]).abs() / scale);
+            }
+        }
+        worst
+    }
+}
+
+/// The problem as a system of the workspace's integrators: a dense
+/// Jacobian pattern, unit scales (absolute tolerances are given directly).
+impl HybridSystem for Problem {
+    type Mode = ();
+    type Event = ();
+    fn dim(&self) -> usize {
+        self.y0.len()
+    }
+    fn num_roots(&self) -> usize {
+        0
+    }
+    fn rhs(&self, _: &(), t: f64, y: &[f64], dy: &mut [f64]) {
+        (self.f)(t, y, dy)
+    }
+    fn roots(&self, _: &(), _t: f64, _y: &[f64], _g: &mut [f64]) {}
+    fn on_root(
+        &self,
+        _: &(),
+        which: usize,
+        _t: f64,
+        _y: &mut [f64],
+    ) -> Result<Jump<(), ()>, String> {
+        Err(format!(
+            "{} has no root functions (root {which})",
+            self.name
+        ))
+    }
+    fn check(&self, _: &(), _t: f64, _y: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        let n = self.dim();
+        (0..n).flat_map(|r| (0..n).map(move |c| (r, c))).collect()
+    }
+    fn jacobian(&self, _: &(), t: f64, y: &[f64], vals: &mut [f64]) {
+        (self.jac)(t, y, vals)
+    }
+    fn describe(&self, _: &(), t: f64, y: &[f64]) -> String {
+        let shown: Vec<String> = y.iter().take(4).map(|v| format!("{v:.6e}")).collect();
+        format!(
+            "{} at t = {t:.6e}: y = [{}{}]",
+            self.name,
+            shown.join(", "),
+            if y.len() > 4 { ", ..." } else { "" }
+        )
+    }
+}

@@ -1,0 +1,163 @@
+//! Solving a problem with one of the workspace's integrators at one
+//! tolerance, timed: the rows of the test-set table.
+
+use crate::Problem;
+use airgun_solve::{
+    adaptive, ndf, AdaptiveSettings, Formula, LinearSolverKind, Method as Diffsol, NdfSettings,
+    SolveError, Stats,
+};
+use std::time::Instant;
+
+/// The integrators the test set is run with (the implicit ones: the
+/// problems are stiff).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// The native NDF (the workspace's default).
+    Ndf,
+    /// The native BDF.
+    NativeBdf,
+    /// SUNDIALS CVODE's BDF (feature `cvode`).
+    #[cfg(feature = "cvode")]
+    Cvode,
+    /// diffsol's BDF.
+    Bdf,
+    /// diffsol's ESDIRK34.
+    Esdirk34,
+    /// diffsol's TR-BDF2.
+    TrBdf2,
+}
+
+impl Method {
+    /// Every method, in the order of the tables.
+    pub fn all() -> Vec<Method> {
+        vec![
+            Method::Ndf,
+            Method::NativeBdf,
+            #[cfg(feature = "cvode")]
+            Method::Cvode,
+            Method::Bdf,
+            Method::Esdirk34,
+            Method::TrBdf2,
+        ]
+    }
+
+    /// The name the command line and the tables use (the `--integrator`
+    /// names of `airgun shot`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Ndf => "ndf",
+            Method::NativeBdf => "native-bdf",
+            #[cfg(feature = "cvode")]
+            Method::Cvode => "cvode",
+            Method::Bdf => "bdf",
+            Method::Esdirk34 => "esdirk34",
+            Method::TrBdf2 => "trbdf2",
+        }
+    }
+
+    /// The method called `name`.
+    pub fn by_name(name: &str) -> Option<Method> {
+        Method::all().into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// `problem` solved by `method` at `rtol` (and the test set's `atol =
+/// atol_per_rtol * rtol`): the state at `t_end` and the work counters.
+pub fn solve(
+    problem: &Problem,
+    method: Method,
+    rtol: f64,
+) -> Result<(Vec<f64>, Stats), SolveError> {
+    let atol = problem.atol_per_rtol * rtol;
+    let (t0, y0, t_end) = (problem.t0, problem.y0.as_slice(), problem.t_end);
+    let sol = match method {
+        Method::Ndf | Method::NativeBdf => {
+            let s = NdfSettings {
+                formula: if method == Method::Ndf {
+                    Formula::Ndf
+                } else {
+                    Formula::Bdf
+                },
+                rtol,
+                atol,
+                t_end,
+                ..NdfSettings::default()
+            };
+            ndf(problem, t0, y0, (), &s, |_, _, _| {})?
+        }
+        #[cfg(feature = "cvode")]
+        Method::Cvode => {
+            let s = airgun_solve::CvodeSettings {
+                rtol,
+                atol,
+                t_end,
+                ..airgun_solve::CvodeSettings::default()
+            };
+            airgun_solve::cvode(problem, t0, y0, (), &s, |_, _, _| {})?
+        }
+        Method::Bdf | Method::Esdirk34 | Method::TrBdf2 => {
+            let s = AdaptiveSettings {
+                method: match method {
+                    Method::Bdf => Diffsol::Bdf,
+                    Method::Esdirk34 => Diffsol::Esdirk34,
+                    _ => Diffsol::TrBdf2,
+                },
+                linear_solver: LinearSolverKind::Dense,
+                rtol,
+                atol,
+                t_end,
+                ..AdaptiveSettings::default()
+            };
+            adaptive(problem, t0, y0, (), &s, |_, _, _| {})?
+        }
+    };
+    Ok((sol.y, sol.stats))
+}
+
+/// One cell of the table.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The problem's name.
+    pub problem: &'static str,
+    /// The method.
+    pub method: Method,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Mixed-error significant correct digits at `t_end`
+    /// ([`Problem::mixed_digits`]), or the failure.
+    pub outcome: Result<f64, String>,
+    /// Work counters of the last run.
+    pub stats: Stats,
+    /// Median wall time over the repeats, s.
+    pub time_s: f64,
+}
+
+/// Solve `repeats` times (at least once) and keep the median time.
+pub fn measure(problem: &Problem, method: Method, rtol: f64, repeats: usize) -> Run {
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..repeats.max(1) {
+        let start = Instant::now();
+        let r = solve(problem, method, rtol);
+        times.push(start.elapsed().as_secs_f64());
+        let failed = r.is_err();
+        last = Some(r);
+        if failed {
+            break;
+        }
+    }
+    times.sort_by(|a, b| a.total_cmp(b));
+    let time_s = times[times.len() / 2];
+    let (outcome, stats) = match last.expect("at least one run") {
+        Ok((y, stats)) => (Ok(problem.mixed_digits(&y)), stats),
+        Err(e) => (Err(e.to_string()), Stats::default()),
+    };
+    Run {
+        problem: problem.name,
+        method,
+        rtol,
+        outcome,
+        stats,
+        time_s,
+    }
+}

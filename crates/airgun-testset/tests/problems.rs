@@ -1,0 +1,50 @@
+//! The test-set problems: exact Jacobians against central differences,
+//! and the native NDF at tight tolerance against the published reference
+//! solutions (which checks the transcription of every problem).
+
+use airgun_testset::{problems, solve, Method};
+
+#[test]
+fn every_jacobian_matches_central_differences() {
+    for p in problems::all() {
+        // At the initial state and at a state off it (every component
+        // moved, so products of components are exercised).
+        let y1: Vec<f64> =
+            p.y0.iter()
+                .enumerate()
+                .map(|(i, v)| v + 1e-3 * (1.0 + i as f64 * 0.1))
+                .collect();
+        for y in [&p.y0, &y1] {
+            let e = p.jacobian_error(0.5 * p.t_end.min(1.0), y);
+            assert!(e < 1e-7, "{}: {e:e}", p.name);
+        }
+    }
+}
+
+#[test]
+fn the_native_ndf_reproduces_every_reference_solution() {
+    for p in problems::all() {
+        let (y, stats) =
+            solve(&p, Method::Ndf, 1e-10).unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        let d = p.mixed_digits(&y);
+        // OREGO, with its sharp transitions, amplifies the local errors the
+        // most (measured: 7.56 digits at 1e-10; the others 8.5 to 10).
+        assert!(
+            d > 7.0,
+            "{}: {d:.2} digits in {} steps, y = {y:?}",
+            p.name,
+            stats.steps
+        );
+    }
+}
+
+#[test]
+fn digits_follow_the_tolerance_for_the_native_ndf() {
+    for p in problems::all() {
+        let d: Vec<f64> = [1e-4, 1e-7]
+            .iter()
+            .map(|&t| p.mixed_digits(&solve(&p, Method::Ndf, t).expect("solves").0))
+            .collect();
+        assert!(d[1] > d[0] + 1.5 && d[0] > 1.0, "{}: {d:?}", p.name);
+    }
+}

@@ -14,7 +14,12 @@
 //!   location ([`crossing`], [`locate_root`]) and the one event loop,
 //!   [`integrate`], that runs every method (a [`Stepper`]) within
 //!   [`Limits`]: time and step limits, the root test after every step,
-//!   events, the [`ChatterGuard`], the state check, the observer.
+//!   events, the [`ChatterGuard`], the state check, the observer; with
+//!   [`integrate_dense`] (and [`ndf_dense`]) also the states at requested
+//!   output times from each method's dense output ([`Stepper::interpolate`]).
+//!   [`Ode`] is a plain ODE for users outside the model: a right-hand side,
+//!   an exact Jacobian or finite differences grouped by a colouring of the
+//!   pattern ([`colour_columns`]), per-component absolute tolerances.
 //! * `methods/`: the workspace's own steppers. [`EulerStepper`] (the
 //!   paper's fixed-step explicit Euler; events by linear interpolation inside
 //!   the step); [`NdfStepper`] (a variable-order NDF/BDF, orders 1-5,
@@ -29,6 +34,9 @@
 //! * `linalg/`: banded and dense LU, the banded-plus-border factorisation
 //!   ([`BorderedFactor`]), the same after eliminating two-entry rows
 //!   ([`ReducedFactor`]), the partial Newton matrix.
+//! * `cvode/` (cargo feature `cvode`): SUNDIALS CVODE's BDF (`cvode`, `CvodeSettings`) as a
+//!   stepper of the same loop, with the analytic Jacobian on a custom direct
+//!   linear solver over [`ReducedFactor`] and its own root finding.
 //! * `diffsol/`: diffsol's BDF, TR-BDF2, ESDIRK34 and Tsit45 behind one
 //!   [`Method`] choice ([`adaptive`]), as a stepper of the same loop. The
 //!   system supplies its Jacobian in full through a fixed sparsity pattern
@@ -78,13 +86,14 @@ pub use crate::diffsol::{
 };
 pub use error::{SolveError, SolveResult};
 pub use hybrid::{
-    crossing, first_crossing, first_step_bound, integrate, locate_root, min_step,
-    underflow_message, ChatterGuard, Event, HybridSystem, Jump, Limits, LogPositive, NonStiffBlock,
-    Partition, Solution, SolutionOf, Stats, Stepper, StopReason, FIRST_STEP_OF_SPAN,
-    LOCATION_RETRY_FACTOR, MAX_RELOCATIONS, MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR,
+    colour_columns, crossing, first_crossing, first_step_bound, integrate, integrate_dense,
+    locate_root, min_step, underflow_message, ChatterGuard, Event, HybridSystem, Jump, Limits,
+    LogPositive, NonStiffBlock, Ode, OdeFn, Partition, Solution, SolutionOf, Stats, Stepper,
+    StopReason, FIRST_STEP_OF_SPAN, LOCATION_RETRY_FACTOR, MAX_RELOCATIONS, MIN_STEP_OF_FIRST,
+    REFUSED_STEP_FACTOR,
 };
 pub use linalg::bordered_factor::BorderedFactor;
 pub use linalg::reduced::ReducedFactor;
 pub use methods::euler::{euler, EulerSettings, EulerStepper};
-pub use methods::ndf::{ndf, Formula, NdfSettings, NdfStepper};
+pub use methods::ndf::{ndf, ndf_dense, Formula, NdfSettings, NdfStepper};
 pub use methods::partitioned::{partitioned, PartitionedSettings, PartitionedStepper};

@@ -3,7 +3,10 @@
 //! the bouncing ball's restarts, located by CVODE's own root finder.
 #![cfg(feature = "cvode")]
 
-use airgun_solve::{cvode, CvodeSettings, HybridSystem, Jump, SolveError, StopReason};
+use airgun_solve::{
+    cvode, integrate_dense, CvodeSettings, CvodeStepper, HybridSystem, Jump, Limits, Ode,
+    SolveError, StopReason,
+};
 
 mod common;
 
@@ -144,4 +147,42 @@ fn bad_settings_are_refused_and_a_time_limit_is_reached() {
     assert_eq!(sol.stop, StopReason::TimeLimit);
     assert_eq!(sol.t, 0.3);
     assert!((sol.y[0] - (W * 0.3).cos()).abs() < 1e-6);
+}
+
+#[test]
+fn output_at_requested_times_comes_from_cvodes_interpolant() {
+    let ode = Ode::new(2, |_t, y, d| {
+        d[0] = y[1];
+        d[1] = -y[0];
+    });
+    let s = CvodeSettings {
+        rtol: 1e-10,
+        atol: 1e-12,
+        t_end: 10.0,
+        ..CvodeSettings::default()
+    };
+    let mut stepper = CvodeStepper::new(&ode, (), &s).unwrap();
+    let limits = Limits {
+        t_end: 10.0,
+        max_steps: 100_000,
+    };
+    let times: Vec<f64> = (0..=40).map(|k| 0.25 * k as f64).collect();
+    let (_, ys) = integrate_dense(
+        &ode,
+        &mut stepper,
+        (0.0, &[1.0, 0.0], ()),
+        &limits,
+        &times,
+        |_, _, _| {},
+    )
+    .unwrap();
+    assert_eq!(ys.len(), times.len());
+    for (t, y) in times.iter().zip(&ys) {
+        assert!(
+            (y[0] - t.cos()).abs() < 1e-7,
+            "t = {t}: {} vs {}",
+            y[0],
+            t.cos()
+        );
+    }
 }

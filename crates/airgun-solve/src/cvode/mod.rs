@@ -110,6 +110,8 @@ pub struct CvodeStepper<'a, S: HybridSystem> {
     sunctx: sun::SUNContext,
     mem: *mut c_void,
     y: sun::N_Vector,
+    /// Dense output ([`Stepper::interpolate`], `CVodeGetDky`).
+    dky: sun::N_Vector,
     abstol: sun::N_Vector,
     constraints: sun::N_Vector,
     a: sun::SUNMatrix,
@@ -183,6 +185,7 @@ impl<'a, S: HybridSystem> CvodeStepper<'a, S> {
             );
             let len = n as sun::sunindextype;
             let y = sun::N_VNew_Serial(len, sunctx);
+            let dky = sun::N_VNew_Serial(len, sunctx);
             let abstol = sun::N_VNew_Serial(len, sunctx);
             let constraints = sun::N_VNew_Serial(len, sunctx);
             let a = new_matrix(sunctx);
@@ -192,6 +195,7 @@ impl<'a, S: HybridSystem> CvodeStepper<'a, S> {
                 sunctx,
                 mem: std::ptr::null_mut(),
                 y,
+                dky,
                 abstol,
                 constraints,
                 a,
@@ -369,7 +373,7 @@ impl<S: HybridSystem> Drop for CvodeStepper<'_, S> {
             if !self.mem.is_null() {
                 sun::CVodeFree(&mut self.mem);
             }
-            for v in [self.y, self.abstol, self.constraints] {
+            for v in [self.y, self.dky, self.abstol, self.constraints] {
                 if !v.is_null() {
                     sun::N_VDestroy(v);
                 }
@@ -517,5 +521,17 @@ impl<S: HybridSystem> Stepper<S> for CvodeStepper<'_, S> {
 
     fn stats(&self) -> &Stats {
         &self.stats
+    }
+
+    /// CVODE's own interpolant of the last step (`CVodeGetDky`).
+    fn interpolate(&self, t: f64, out: &mut [f64]) -> bool {
+        // SAFETY: `mem` and `dky` are valid; CVODE writes into `dky` only.
+        unsafe {
+            if sun::CVodeGetDky(self.mem, t, 0, self.dky) < 0 {
+                return false;
+            }
+            out.copy_from_slice(callbacks::slice(self.dky, self.ctx.n));
+        }
+        true
     }
 }

@@ -12,6 +12,7 @@ use super::roots::crossing;
 use super::solution::{Event, SolutionOf, Stats, StopReason};
 use super::system::HybridSystem;
 use crate::error::{require, SolveError, SolveResult};
+use std::cmp::Ordering;
 use std::time::Instant;
 
 /// Retries of one step whose state at a located root the system refuses
@@ -153,6 +154,46 @@ pub trait Stepper<S: HybridSystem> {
     /// Work counters so far (the executor adds its own root evaluations and
     /// the wall time).
     fn stats(&self) -> &Stats;
+
+    /// The method's dense output: the state at `t` inside the last step
+    /// (between its start and [`Stepper::y_new`], or the located root),
+    /// called before [`Stepper::accept`]. `false` (the default): the method
+    /// has none, and [`integrate_dense`] interpolates linearly.
+    fn interpolate(&self, _t: f64, _out: &mut [f64]) -> bool {
+        false
+    }
+}
+
+/// The states at requested output times, filled in step by step.
+struct Outputs<'t> {
+    times: &'t [f64],
+    states: Vec<Vec<f64>>,
+}
+
+impl Outputs<'_> {
+    /// Record every requested time up to `t_b` inside the step from `(t_a,
+    /// y_a)` to `(t_b, y_b)`: the method's dense output, else linear
+    /// interpolation; `y_b` itself at `t_b`.
+    fn sample<S: HybridSystem, St: Stepper<S>>(
+        &mut self,
+        stepper: &St,
+        (t_a, y_a): (f64, &[f64]),
+        (t_b, y_b): (f64, &[f64]),
+    ) {
+        while let Some(&t) = self.times.get(self.states.len()) {
+            if t > t_b {
+                break;
+            }
+            let mut y = y_b.to_vec();
+            if t < t_b && !stepper.interpolate(t, &mut y) {
+                let w = (t - t_a) / (t_b - t_a);
+                for ((o, a), b) in y.iter_mut().zip(y_a).zip(y_b) {
+                    *o = a + w * (b - a);
+                }
+            }
+            self.states.push(y);
+        }
+    }
 }
 
 /// Run `stepper` on `sys` from `(t0, y0, mode0)` within `limits`. `observe`
@@ -160,11 +201,51 @@ pub trait Stepper<S: HybridSystem> {
 pub fn integrate<S: HybridSystem, St: Stepper<S>>(
     sys: &S,
     stepper: &mut St,
+    init: (f64, &[f64], S::Mode),
+    limits: &Limits,
+    observe: impl FnMut(f64, &[f64], &S::Mode),
+) -> SolveResult<SolutionOf<S>> {
+    integrate_dense(sys, stepper, init, limits, &[], observe).map(|(sol, _)| sol)
+}
+
+/// [`integrate`], and the states at the output `times` (sorted, within
+/// `[t0, t_end]`) from the method's dense output ([`Stepper::interpolate`];
+/// linear interpolation inside the step for methods without one). At an
+/// event time the state before the event is given. A run that ends at a
+/// terminal event returns the states of the times up to it only.
+pub fn integrate_dense<S: HybridSystem, St: Stepper<S>>(
+    sys: &S,
+    stepper: &mut St,
     (t0, y0, mode0): (f64, &[f64], S::Mode),
     limits: &Limits,
+    times: &[f64],
     mut observe: impl FnMut(f64, &[f64], &S::Mode),
-) -> SolveResult<SolutionOf<S>> {
+) -> SolveResult<(SolutionOf<S>, Vec<Vec<f64>>)> {
     limits.validate(t0)?;
+    let unsorted = times
+        .windows(2)
+        .find(|w| {
+            !matches!(
+                w[0].partial_cmp(&w[1]),
+                Some(Ordering::Less | Ordering::Equal)
+            )
+        })
+        .map(|w| w[1]);
+    let outside = times
+        .iter()
+        .copied()
+        .find(|&t| !(t0..=limits.t_end).contains(&t));
+    if let Some(bad) = unsorted.or(outside) {
+        return Err(SolveError::BadSetting {
+            field: "output times",
+            value: bad,
+            allowed: "sorted, within [t0, t_end]",
+        });
+    }
+    let mut outputs = Outputs {
+        times,
+        states: Vec::with_capacity(times.len()),
+    };
     let start = Instant::now();
     let t_end = limits.t_end;
     let nr = sys.num_roots();
@@ -180,6 +261,7 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
     stepper.restart(sys, &mode, t, &y, t_end)?;
     sys.roots(&mode, t, &y, &mut g_a);
     root_evals += 1;
+    outputs.sample(stepper, (t, &y), (t, &y));
     observe(t, &y, &mode);
     let stop = loop {
         if t >= t_end * (1.0 - 1e-15) {
@@ -213,6 +295,7 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
                     return Err(stepper.refused(sys, &mode, (t, &y), t_new, what));
                 }
             }
+            outputs.sample(stepper, (t, &y), (t_new, stepper.y_new()));
             t = t_new;
             relocations = 0;
             stepper.take_y_new(&mut y);
@@ -244,6 +327,7 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
             });
         }
         relocations = 0;
+        outputs.sample(stepper, (t, &y), (t_root, &y_root));
         std::mem::swap(&mut y, &mut y_root);
         chatter.record(t, t_root, which, &events)?;
         t = t_root;
@@ -263,14 +347,15 @@ pub fn integrate<S: HybridSystem, St: Stepper<S>>(
     let mut stats = stepper.stats().clone();
     stats.root_evals += root_evals;
     stats.wall_time_s = start.elapsed().as_secs_f64();
-    Ok(SolutionOf::<S> {
+    let sol = SolutionOf::<S> {
         t,
         y,
         mode,
         events,
         stop,
         stats,
-    })
+    };
+    Ok((sol, outputs.states))
 }
 
 /// Apply root `which` at `t`: the system edits `y` and returns the new mode,

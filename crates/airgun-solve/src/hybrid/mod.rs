@@ -4,6 +4,7 @@
 
 mod domain;
 mod executor;
+mod ode;
 mod positive;
 mod roots;
 mod solution;
@@ -15,8 +16,10 @@ pub use domain::{
     REFUSED_STEP_FACTOR,
 };
 pub use executor::{
-    integrate, ChatterGuard, Limits, Stepper, LOCATION_RETRY_FACTOR, MAX_RELOCATIONS,
+    integrate, integrate_dense, ChatterGuard, Limits, Stepper, LOCATION_RETRY_FACTOR,
+    MAX_RELOCATIONS,
 };
+pub use ode::{colour_columns, Ode, OdeFn};
 pub use positive::LogPositive;
 pub use roots::{crossing, first_crossing, locate_root};
 pub use solution::{Event, Solution, SolutionOf, Stats, StopReason};

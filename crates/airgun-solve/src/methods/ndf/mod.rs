@@ -26,7 +26,8 @@ use self::coefficients::MAX_ORDER;
 use self::step::NdfCore;
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
-    first_step_bound, integrate, locate_root, HybridSystem, Limits, SolutionOf, Stats, Stepper,
+    first_step_bound, integrate_dense, locate_root, HybridSystem, Limits, SolutionOf, Stats,
+    Stepper,
 };
 
 /// Which multistep formulas.
@@ -74,6 +75,13 @@ pub struct NdfSettings {
     /// fresh Jacobian, then with full Newton (Jacobian at every iterate) on
     /// the partial matrix, and only then with the full matrix. Default 0.25.
     pub non_stiff_rate: f64,
+    /// Smallest step, s: a step the error test or Newton would cut below it
+    /// is an error naming it. `None` (the default): only the floor of
+    /// [`crate::min_step`] (10 ulps of `t`, 1e-6 of the first step).
+    pub h_min: Option<f64>,
+    /// Largest step, s (also of the first one). `None` (the default): no
+    /// bound.
+    pub h_max: Option<f64>,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
 }
@@ -89,6 +97,8 @@ impl Default for NdfSettings {
             h0: None,
             newton_tol: 0.03,
             non_stiff_rate: 0.25,
+            h_min: None,
+            h_max: None,
             max_steps: 10_000_000,
         }
     }
@@ -115,7 +125,15 @@ impl NdfSettings {
             self.non_stiff_rate,
             ">= 0 and < 1",
             (0.0..1.0).contains(&self.non_stiff_rate),
-        )
+        )?;
+        if let Some(h) = self.h_max {
+            require("h_max", h, "> 0 s", h > 0.0)?;
+        }
+        if let Some(h) = self.h_min {
+            let below = self.h_max.unwrap_or(f64::INFINITY);
+            require("h_min", h, ">= 0 s and <= h_max", h >= 0.0 && h <= below)?;
+        }
+        Ok(())
     }
 }
 
@@ -129,13 +147,28 @@ pub fn ndf<S: HybridSystem>(
     settings: &NdfSettings,
     observe: impl FnMut(f64, &[f64], &S::Mode),
 ) -> SolveResult<SolutionOf<S>> {
+    ndf_dense(sys, t0, y0, mode0, settings, &[], observe).map(|(sol, _)| sol)
+}
+
+/// [`ndf`], and the states at the output `times` (sorted, within `[t0,
+/// t_end]`) from the method's interpolating polynomial (see
+/// [`crate::integrate_dense`]).
+pub fn ndf_dense<S: HybridSystem>(
+    sys: &S,
+    t0: f64,
+    y0: &[f64],
+    mode0: S::Mode,
+    settings: &NdfSettings,
+    times: &[f64],
+    observe: impl FnMut(f64, &[f64], &S::Mode),
+) -> SolveResult<(SolutionOf<S>, Vec<Vec<f64>>)> {
     settings.validate()?;
     let limits = Limits {
         t_end: settings.t_end,
         max_steps: settings.max_steps,
     };
     let mut stepper = NdfStepper::new(sys, settings);
-    integrate(sys, &mut stepper, (t0, y0, mode0), &limits, observe)
+    integrate_dense(sys, &mut stepper, (t0, y0, mode0), &limits, times, observe)
 }
 
 /// The NDF/BDF method as a [`Stepper`]: the NDF core (`step.rs`) with the
@@ -146,6 +179,8 @@ pub struct NdfStepper<'a, S: HybridSystem> {
     started: bool,
     /// Bound on the first step after the next restart ([`Stepper::limit_next_step`]).
     cap: f64,
+    /// End of the last step (where its interpolating polynomial is anchored).
+    t_last: f64,
 }
 
 impl<'a, S: HybridSystem> NdfStepper<'a, S> {
@@ -156,6 +191,7 @@ impl<'a, S: HybridSystem> NdfStepper<'a, S> {
             h0: settings.h0,
             started: false,
             cap: f64::INFINITY,
+            t_last: f64::NAN,
         }
     }
 }
@@ -182,18 +218,27 @@ impl<S: HybridSystem> Stepper<S> for NdfStepper<'_, S> {
     }
 
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
-        self.core
+        let t_new = self
+            .core
             .step(mode, t, t_end)
             .map_err(|what| SolveError::Integrator {
                 t,
                 steps: self.core.stats.steps,
                 what,
                 context: sys.describe(mode, t, y),
-            })
+            })?;
+        self.t_last = t_new;
+        Ok(t_new)
     }
 
     fn y_new(&self) -> &[f64] {
         self.core.y()
+    }
+
+    /// The last step's interpolating polynomial.
+    fn interpolate(&self, t: f64, out: &mut [f64]) -> bool {
+        self.core.interpolate(self.t_last, t, out);
+        true
     }
 
     /// The first root crossing in `(t, t_new]` on the last step's

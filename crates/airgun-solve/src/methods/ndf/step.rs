@@ -62,6 +62,10 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
     scale: Vec<f64>,
     safety: f64,
     error_norm: f64,
+    /// Smallest and largest step allowed ([`NdfSettings::h_min`],
+    /// [`NdfSettings::h_max`]; 0 and infinity when not given), s.
+    h_min: f64,
+    h_max: f64,
     /// Work counters (wall time excluded).
     pub stats: Stats,
 }
@@ -96,6 +100,8 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             scale: vec![0.0; n],
             safety: 0.9,
             error_norm: 0.0,
+            h_min: settings.h_min.unwrap_or(0.0),
+            h_max: settings.h_max.unwrap_or(f64::INFINITY),
             stats: Stats::default(),
         }
     }
@@ -152,7 +158,11 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         } else {
             (0.01 / d1.max(d2)).sqrt()
         };
-        self.h = (100.0 * h0).min(h1).min(h_max);
+        self.h = (100.0 * h0)
+            .min(h1)
+            .min(h_max)
+            .min(self.h_max)
+            .max(self.h_min);
         if self.h_first.is_nan() {
             self.h_first = self.h;
         }
@@ -206,6 +216,17 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         self.set_scale(&yn[..n]);
         self.d = yn;
         loop {
+            if self.h < self.h_min && t_end - t > self.h_min {
+                return Err(format!(
+                    "the step fell to {:.3e} s, below the minimum step h_min = {:.3e} s \
+                     (NdfSettings::h_min){}",
+                    self.h,
+                    self.h_min,
+                    last_rejected
+                        .as_deref()
+                        .map_or(String::new(), |w| format!(" after: {w}"))
+                ));
+            }
             if self.h < floor {
                 return Err(underflow_message(
                     self.h,
@@ -388,7 +409,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 (1, factors[1]),
                 |b, (i, &f)| if f > b.1 { (i, f) } else { b },
             );
-        let factor = MAX_FACTOR.min(self.safety * fmax);
+        let factor = MAX_FACTOR.min(self.safety * fmax).min(self.h_max / self.h);
         if best == 1 && (1.0..KEEP_STEP_BELOW).contains(&factor) {
             // Not worth a change of the history; look again after another
             // `order + 1` steps, as after a change (SciPy's `BDF` changes

@@ -1,0 +1,106 @@
+//! Is the spring chain's step set by stability? The native NDF with its
+//! highest order capped at 5, 4, 3 and 2, and (feature `cvode`) CVODE with
+//! and without its stability-limit detection, on the benchmark shot at
+//! several element counts, at rtol = atol = TOL: steps, time and the
+//! muzzle-velocity error against the NDF at 1e-10 with the same elements.
+//!
+//! `cargo run --release -p airgun-benches --features cvode --example
+//! stability_limit -- [TOL] [N...]` (default 1e-8 and 256 1024 4096).
+
+use airgun::solve::{ndf, HybridSystem, NdfSettings, SolveResult, Stats};
+use airgun::Hybrid;
+use airgun_benches::benchmark_model;
+use std::time::Instant;
+
+/// Muzzle velocity (the pellet's velocity at the terminal event), steps and
+/// wall time.
+fn run(
+    f: impl Fn(&Hybrid, &[f64], airgun::model::Mode) -> SolveResult<(Vec<f64>, Stats)>,
+    sys: &Hybrid,
+) -> (Result<f64, String>, u64, f64) {
+    let y0 = sys.0.initial_state();
+    let mode = sys.0.initial_mode(&y0);
+    let start = Instant::now();
+    let r = f(sys, &y0, mode);
+    let t = start.elapsed().as_secs_f64();
+    match r {
+        Ok((y, st)) => (Ok(y[sys.0.layout().v_b()]), st.steps, t),
+        Err(e) => (Err(e.to_string()), 0, t),
+    }
+}
+
+fn native(
+    order: usize,
+    tol: f64,
+) -> impl Fn(&Hybrid, &[f64], airgun::model::Mode) -> SolveResult<(Vec<f64>, Stats)> {
+    move |sys, y0, mode| {
+        let s = NdfSettings {
+            rtol: tol,
+            atol: tol,
+            max_order: order,
+            ..NdfSettings::default()
+        };
+        ndf(sys, 0.0, y0, mode, &s, |_, _, _| {}).map(|s| (s.y, s.stats))
+    }
+}
+
+#[cfg(feature = "cvode")]
+fn cvode(
+    stald: bool,
+    tol: f64,
+) -> impl Fn(&Hybrid, &[f64], airgun::model::Mode) -> SolveResult<(Vec<f64>, Stats)> {
+    move |sys, y0, mode| {
+        let s = airgun::solve::CvodeSettings {
+            rtol: tol,
+            atol: tol,
+            stability_limit_detection: stald,
+            ..airgun::solve::CvodeSettings::default()
+        };
+        airgun::solve::cvode(sys, 0.0, y0, mode, &s, |_, _, _| {}).map(|s| (s.y, s.stats))
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let tol: f64 = args.first().and_then(|a| a.parse().ok()).unwrap_or(1e-8);
+    let counts: Vec<usize> = if args.len() > 1 {
+        args[1..]
+            .iter()
+            .map(|a| a.parse().expect("element counts"))
+            .collect()
+    } else {
+        vec![256, 1024, 4096]
+    };
+    println!("| n | integrator | steps | error | wall (s) |");
+    println!("|---|---|---|---|---|");
+    for n in counts {
+        let m = benchmark_model(n);
+        let sys = Hybrid(&m);
+        let _ = sys.dim();
+        let (reference, _, _) = run(native(5, 1e-10), &sys);
+        let reference = reference.expect("the reference shot fires");
+        let mut variants: Vec<(String, (Result<f64, String>, u64, f64))> = Vec::new();
+        for order in [5, 4, 3, 2] {
+            variants.push((
+                format!("ndf, orders <= {order}"),
+                run(native(order, tol), &sys),
+            ));
+        }
+        #[cfg(feature = "cvode")]
+        for stald in [false, true] {
+            let name = if stald {
+                "cvode, stability-limit detection"
+            } else {
+                "cvode"
+            };
+            variants.push((name.into(), run(cvode(stald, tol), &sys)));
+        }
+        for (name, (v, steps, t)) in variants {
+            let err = match v {
+                Ok(v) => format!("{:.1e}", ((v - reference) / reference).abs()),
+                Err(e) => format!("failed: {}", e.lines().next().unwrap_or("")),
+            };
+            println!("| {n} | {name} | {steps} | {err} | {t:.2} |");
+        }
+    }
+}

@@ -12,12 +12,15 @@ use airgun::Hybrid;
 use airgun_benches::benchmark_model;
 use std::time::Instant;
 
-/// Muzzle velocity (the pellet's velocity at the terminal event), steps and
-/// wall time.
+/// Muzzle velocity (the pellet's velocity at the terminal event) or the
+/// failure, steps and wall time.
+type Outcome = (Result<f64, String>, u64, f64);
+
+/// Run `f` on `sys`.
 fn run(
     f: impl Fn(&Hybrid, &[f64], airgun::model::Mode) -> SolveResult<(Vec<f64>, Stats)>,
     sys: &Hybrid,
-) -> (Result<f64, String>, u64, f64) {
+) -> Outcome {
     let y0 = sys.0.initial_state();
     let mode = sys.0.initial_mode(&y0);
     let start = Instant::now();
@@ -79,7 +82,7 @@ fn main() {
         let _ = sys.dim();
         let (reference, _, _) = run(native(5, 1e-10), &sys);
         let reference = reference.expect("the reference shot fires");
-        let mut variants: Vec<(String, (Result<f64, String>, u64, f64))> = Vec::new();
+        let mut variants: Vec<(String, Outcome)> = Vec::new();
         for order in [5, 4, 3, 2] {
             variants.push((
                 format!("ndf, orders <= {order}"),

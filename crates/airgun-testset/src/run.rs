@@ -14,11 +14,20 @@ use std::time::Instant;
 pub enum Method {
     /// The native NDF (the workspace's default).
     Ndf,
+    /// The native NDF with its order capped at 2 (A-stable: for the
+    /// undamped modes of BEAM, where orders 3-5 are limited by stability).
+    NdfOrder2,
+    /// The native NDF with its stability-limit detection
+    /// ([`airgun_solve::NdfSettings::stability_limit_detection`]).
+    NdfStald,
     /// The native BDF.
     NativeBdf,
     /// SUNDIALS CVODE's BDF (feature `cvode`).
     #[cfg(feature = "cvode")]
     Cvode,
+    /// CVODE with its BDF stability-limit detection (`CVodeSetStabLimDet`).
+    #[cfg(feature = "cvode")]
+    CvodeStald,
     /// diffsol's BDF.
     Bdf,
     /// diffsol's ESDIRK34.
@@ -32,9 +41,13 @@ impl Method {
     pub fn all() -> Vec<Method> {
         vec![
             Method::Ndf,
+            Method::NdfOrder2,
+            Method::NdfStald,
             Method::NativeBdf,
             #[cfg(feature = "cvode")]
             Method::Cvode,
+            #[cfg(feature = "cvode")]
+            Method::CvodeStald,
             Method::Bdf,
             Method::Esdirk34,
             Method::TrBdf2,
@@ -42,13 +55,17 @@ impl Method {
     }
 
     /// The name the command line and the tables use (the `--integrator`
-    /// names of `airgun shot`).
+    /// names of `airgun shot` where the method is one of them).
     pub fn name(self) -> &'static str {
         match self {
             Method::Ndf => "ndf",
+            Method::NdfOrder2 => "ndf-order2",
+            Method::NdfStald => "ndf-stald",
             Method::NativeBdf => "native-bdf",
             #[cfg(feature = "cvode")]
             Method::Cvode => "cvode",
+            #[cfg(feature = "cvode")]
+            Method::CvodeStald => "cvode-stald",
             Method::Bdf => "bdf",
             Method::Esdirk34 => "esdirk34",
             Method::TrBdf2 => "trbdf2",
@@ -71,13 +88,15 @@ pub fn solve(
     let atol = problem.atol_per_rtol * rtol;
     let (t0, y0, t_end) = (problem.t0, problem.y0.as_slice(), problem.t_end);
     let sol = match method {
-        Method::Ndf | Method::NativeBdf => {
+        Method::Ndf | Method::NdfOrder2 | Method::NdfStald | Method::NativeBdf => {
             let s = NdfSettings {
-                formula: if method == Method::Ndf {
-                    Formula::Ndf
-                } else {
+                formula: if method == Method::NativeBdf {
                     Formula::Bdf
+                } else {
+                    Formula::Ndf
                 },
+                max_order: if method == Method::NdfOrder2 { 2 } else { 5 },
+                stability_limit_detection: method == Method::NdfStald,
                 rtol,
                 atol,
                 t_end,
@@ -86,11 +105,12 @@ pub fn solve(
             ndf(problem, t0, y0, (), &s, |_, _, _| {})?
         }
         #[cfg(feature = "cvode")]
-        Method::Cvode => {
+        Method::Cvode | Method::CvodeStald => {
             let s = airgun_solve::CvodeSettings {
                 rtol,
                 atol,
                 t_end,
+                stability_limit_detection: method == Method::CvodeStald,
                 ..airgun_solve::CvodeSettings::default()
             };
             airgun_solve::cvode(problem, t0, y0, (), &s, |_, _, _| {})?

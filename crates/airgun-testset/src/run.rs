@@ -17,9 +17,6 @@ pub enum Method {
     /// The native NDF with its order capped at 2 (A-stable: for the
     /// undamped modes of BEAM, where orders 3-5 are limited by stability).
     NdfOrder2,
-    /// The native NDF with its stability-limit detection
-    /// ([`airgun_solve::NdfSettings::stability_limit_detection`]).
-    NdfStald,
     /// The native BDF.
     NativeBdf,
     /// SUNDIALS CVODE's BDF (feature `cvode`).
@@ -42,7 +39,6 @@ impl Method {
         vec![
             Method::Ndf,
             Method::NdfOrder2,
-            Method::NdfStald,
             Method::NativeBdf,
             #[cfg(feature = "cvode")]
             Method::Cvode,
@@ -60,7 +56,6 @@ impl Method {
         match self {
             Method::Ndf => "ndf",
             Method::NdfOrder2 => "ndf-order2",
-            Method::NdfStald => "ndf-stald",
             Method::NativeBdf => "native-bdf",
             #[cfg(feature = "cvode")]
             Method::Cvode => "cvode",
@@ -88,7 +83,7 @@ pub fn solve(
     let atol = problem.atol_per_rtol * rtol;
     let (t0, y0, t_end) = (problem.t0, problem.y0.as_slice(), problem.t_end);
     let sol = match method {
-        Method::Ndf | Method::NdfOrder2 | Method::NdfStald | Method::NativeBdf => {
+        Method::Ndf | Method::NdfOrder2 | Method::NativeBdf => {
             let s = NdfSettings {
                 formula: if method == Method::NativeBdf {
                     Formula::Bdf
@@ -96,7 +91,6 @@ pub fn solve(
                     Formula::Ndf
                 },
                 max_order: if method == Method::NdfOrder2 { 2 } else { 5 },
-                stability_limit_detection: method == Method::NdfStald,
                 rtol,
                 atol,
                 t_end,

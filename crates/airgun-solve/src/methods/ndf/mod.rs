@@ -82,12 +82,6 @@ pub struct NdfSettings {
     /// Largest step, s (also of the first one). `None` (the default): no
     /// bound.
     pub h_max: Option<f64>,
-    /// Detect steps held by the stability of orders 3-5 near the imaginary
-    /// axis (undamped oscillatory modes) and cap the order at 2 while they
-    /// are: trials at order 2, kept where the step grows by more than 2
-    /// (`step/stability.rs`). Default false (as CVODE's
-    /// `CVodeSetStabLimDet`).
-    pub stability_limit_detection: bool,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
 }
@@ -105,7 +99,6 @@ impl Default for NdfSettings {
             non_stiff_rate: 0.25,
             h_min: None,
             h_max: None,
-            stability_limit_detection: false,
             max_steps: 10_000_000,
         }
     }

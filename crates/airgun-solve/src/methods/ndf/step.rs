@@ -16,9 +16,7 @@
 
 mod history;
 mod newton;
-mod stability;
 
-use self::stability::StabilityLimit;
 use super::coefficients::{Coefficients, MAX_ORDER};
 use super::kernels::{predict, wrms};
 use super::matrix::{NewtonMatrix, JAC_MAX_AGE};
@@ -68,8 +66,6 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
     /// [`NdfSettings::h_max`]; 0 and infinity when not given), s.
     h_min: f64,
     h_max: f64,
-    /// Stability-limit detection (`stability.rs`).
-    stability: StabilityLimit,
     /// Work counters (wall time excluded).
     pub stats: Stats,
 }
@@ -106,7 +102,6 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             error_norm: 0.0,
             h_min: settings.h_min.unwrap_or(0.0),
             h_max: settings.h_max.unwrap_or(f64::INFINITY),
-            stability: StabilityLimit::new(settings.stability_limit_detection),
             stats: Stats::default(),
         }
     }
@@ -328,7 +323,6 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                     "the state at t = {t_new:.6e} s was refused: {what}"
                 ));
             } else if err > 1.0 {
-                self.stability.rejected(order);
                 last_rejected = Some(format!("the error test failed (error norm {err:.3e})"));
             }
             if !valid {
@@ -390,15 +384,6 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
 
     #[inline(always)]
     fn adapt_impl(&mut self) {
-        if self.stability.accepted(self.h) {
-            // A stability-limit trial starts: down to order 2 at once (the
-            // lower differences are those of the same history).
-            if self.order > 2 {
-                self.order = 2;
-                self.n_equal_steps = 0;
-            }
-            return;
-        }
         let (n, order) = (self.n, self.order);
         if self.n_equal_steps < order + 1 {
             return;
@@ -409,7 +394,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         } else {
             f64::INFINITY
         };
-        let e_p = if order < self.stability.order_limit(self.max_order) {
+        let e_p = if order < self.max_order {
             norm_of(order + 2, self.coef.error_const[order + 1])
         } else {
             f64::INFINITY

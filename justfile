@@ -54,8 +54,9 @@ ci:
 study:
     cargo run --release -p airgun-cli --features cvode -- study --out paper --preset full
 
-# Regenerate paper/TESTSET.md: the stiff test set (ROBER, HIRES, OREGO, VDPOL, POLLU)
-# with every implicit integrator, CVODE included, at rtol 1e-4 to 1e-10 (about 5 s).
+# Regenerate paper/TESTSET.md: the stiff test set (ROBER, HIRES, OREGO, VDPOL, POLLU,
+# BEAM) with every implicit integrator, CVODE included, at rtol 1e-4 to 1e-10 (about
+# 3 minutes, BEAM's undamped modes most of it).
 testset:
     cargo run --release -p airgun-cli --features cvode -- testset --out paper
 

@@ -58,9 +58,9 @@ enum Command {
     /// Robustness campaign: random valid guns, every integrator, every
     /// tolerance; write CAMPAIGN.md with the outcome counts.
     Campaign(CampaignArgs),
-    /// The stiff test set (ROBER, HIRES, OREGO, VDPOL, POLLU) with every
-    /// implicit integrator at rtol 1e-4 to 1e-10 against the published
-    /// reference solutions; write TESTSET.md.
+    /// The stiff test set (ROBER, HIRES, OREGO, VDPOL, POLLU, BEAM) with every
+    /// implicit integrator at rtol 1e-4 to 1e-10 against the reference
+    /// solutions; write TESTSET.md.
     Testset(testset::TestsetArgs),
 }
 

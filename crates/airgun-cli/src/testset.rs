@@ -13,10 +13,11 @@ pub struct TestsetArgs {
     /// Runs per cell (the median time is reported).
     #[arg(long, default_value_t = 3)]
     repeats: usize,
-    /// Only these problems (comma-separated names: rober, hires, orego, vdpol, pollu).
+    /// Only these problems (comma-separated names: rober, hires, orego, vdpol, pollu, beam).
     #[arg(long, value_delimiter = ',')]
     problems: Vec<String>,
-    /// Only these integrators (comma-separated: ndf, native-bdf, cvode, bdf, esdirk34, trbdf2).
+    /// Only these integrators (comma-separated: ndf, ndf-order2, native-bdf, cvode, cvode-stald,
+    /// bdf, esdirk34, trbdf2).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
 }

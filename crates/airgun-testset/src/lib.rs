@@ -1,5 +1,6 @@
 //! Stiff problems of the Bari test set for IVP solvers (Mazzia and
-//! Magherini) with their published reference solutions, as plain ODEs for
+//! Magherini) with their published reference solutions (BEAM's computed
+//! here), as plain ODEs for
 //! the workspace's integrators, and a runner that measures mixed-error
 //! significant correct digits, work counters and time ([`measure`]); the
 //! table of `paper/TESTSET.md` ([`markdown`], `just testset`).

@@ -171,8 +171,10 @@ fn jac(t: f64, y: &[f64], j: &mut [f64]) {
 
 /// The reference at `t = 5`: the test set's published values were not
 /// available to this repository, so it is computed here, once per process,
-/// by the native NDF at rtol = atol = 1e-12 (the CVODE and NDF runs of
-/// `paper/TESTSET.md` at 1e-10 agree with it to the digits shown there).
+/// by the native NDF at rtol = atol = 1e-12. It is the NDF's own answer,
+/// so BEAM's digits measure the other methods against it and the NDF's
+/// convergence to it; CVODE and diffsol's BDF at 1e-10 agree with it to 7
+/// digits (`paper/TESTSET.md`).
 fn reference() -> Vec<f64> {
     static REF: OnceLock<Vec<f64>> = OnceLock::new();
     REF.get_or_init(|| {

@@ -144,10 +144,8 @@ fn beam_rhs<T: Scalar>(t: f64, y: &[T], d: &mut [T]) {
             + sth[i + 1] * w[i + 1];
     }
     u[N - 1] = T::c(3.0) * v[N - 1] - cth[N - 1] * v[N - 2] - sth[N - 1] * w[N - 2];
-    for i in 0..N {
-        d[i] = om[i];
-        d[N + i] = u[i];
-    }
+    d[..N].copy_from_slice(om);
+    d[N..2 * N].copy_from_slice(&u);
 }
 
 fn f(t: f64, y: &[f64], d: &mut [f64]) {

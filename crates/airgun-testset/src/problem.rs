@@ -31,6 +31,9 @@ pub struct Problem {
     /// mixed error of component `i` is `|y_i - ref_i| / (atol_per_rtol +
     /// |ref_i|)`.
     pub atol_per_rtol: f64,
+    /// The Jacobian's structural sparsity pattern (`(row, col)` pairs),
+    /// `None` for dense: the integrators factorise the Newton matrix on it.
+    pub sparsity: Option<Vec<(usize, usize)>>,
     pub(crate) f: Rhs,
     pub(crate) jac: DenseJacobian,
 }
@@ -67,10 +70,22 @@ impl Problem {
 
     /// The largest difference between the exact Jacobian and central
     /// differences of the right-hand side at `(t, y)`, relative to
-    /// `max(1, |J|_max)`.
+    /// `max(1, |J|_max)` (entries outside [`Problem::sparsity`] count as
+    /// the exact value zero).
     pub fn jacobian_error(&self, t: f64, y: &[f64]) -> f64 {
         let n = self.dim();
-        let j = self.dense_jacobian(t, y);
+        let mut j = self.dense_jacobian(t, y);
+        if let Some(p) = &self.sparsity {
+            let mut inside = vec![false; n * n];
+            for &(r, c) in p {
+                inside[n * r + c] = true;
+            }
+            for (v, keep) in j.iter_mut().zip(inside) {
+                if !keep {
+                    *v = 0.0;
+                }
+            }
+        }
         let scale = j.iter().fold(1.0f64, |m, v| m.max(v.abs()));
         let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
         let mut worst = 0.0f64;
@@ -122,10 +137,23 @@ impl HybridSystem for Problem {
     }
     fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
         let n = self.dim();
-        (0..n).flat_map(|r| (0..n).map(move |c| (r, c))).collect()
+        match &self.sparsity {
+            Some(p) => p.clone(),
+            None => (0..n).flat_map(|r| (0..n).map(move |c| (r, c))).collect(),
+        }
     }
+    /// The exact Jacobian, gathered into the pattern's order.
     fn jacobian(&self, _: &(), t: f64, y: &[f64], vals: &mut [f64]) {
-        (self.jac)(t, y, vals)
+        match &self.sparsity {
+            None => (self.jac)(t, y, vals),
+            Some(p) => {
+                let j = self.dense_jacobian(t, y);
+                let n = self.dim();
+                for (v, &(r, c)) in vals.iter_mut().zip(p) {
+                    *v = j[n * r + c];
+                }
+            }
+        }
     }
     fn describe(&self, _: &(), t: f64, y: &[f64]) -> String {
         let shown: Vec<String> = y.iter().take(4).map(|v| format!("{v:.6e}")).collect();

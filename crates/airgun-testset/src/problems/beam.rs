@@ -202,6 +202,7 @@ fn problem(reference: Vec<f64>) -> Problem {
         reference_source: "computed here: native NDF at rtol = atol = 1e-12 (the published \
                            values were not available)",
         atol_per_rtol: 1.0,
+        sparsity: None,
         f,
         jac,
     }

@@ -60,6 +60,23 @@ const REACTIONS: [Reaction; 25] = [
 /// Number of species.
 const N: usize = 20;
 
+/// The structural pattern: species `s` depends on `a` where a reaction
+/// with reactant `a` changes `s`; each entry once, and the diagonal.
+fn pattern() -> Vec<(usize, usize)> {
+    let mut on = [[false; N]; N];
+    for re in &REACTIONS {
+        for &a in re.reactants {
+            for &(s, _) in re.changes {
+                on[s][a] = true;
+            }
+        }
+    }
+    (0..N)
+        .flat_map(|r| (0..N).map(move |c| (r, c)))
+        .filter(|&(r, c)| on[r][c] || r == c)
+        .collect()
+}
+
 /// POLLU: `y' = S r(y)`, mass-action rates `r_k = k_k prod(reactants)`,
 /// `t` in `[0, 60]`.
 pub fn pollu() -> Problem {
@@ -131,6 +148,7 @@ pub fn pollu() -> Problem {
         ],
         reference_source: "pollu.f: RADAU5, Cray C90, uround 1.01e-19",
         atol_per_rtol: 1e-4,
+        sparsity: Some(pattern()),
         f,
         jac,
     }

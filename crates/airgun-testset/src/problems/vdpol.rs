@@ -29,6 +29,7 @@ pub fn vdpol() -> Problem {
         reference: vec![0.1706167732170483e1, -0.8928097010247975],
         reference_source: "vdpol.f: RADAU, Alphaserver DS20E, uround 1.01e-19",
         atol_per_rtol: 1.0,
+        sparsity: None,
         f,
         jac,
     }

@@ -309,7 +309,10 @@ impl Plan {
             integrators: vec![
                 ("ndf", fast.clone()),
                 ("native-bdf", fast.clone()),
-                ("bdf", fast),
+                ("bdf", fast.clone()),
+                // With the cargo feature `cvode` (`--only cvode` fires it alone).
+                #[cfg(feature = "cvode")]
+                ("cvode", fast),
                 ("partitioned", slow.clone()),
                 ("trbdf2", slow.clone()),
                 ("esdirk34", slow.clone()),

@@ -143,10 +143,12 @@ fn check_flag(flag: c_int, call: &str, error: &Option<String>) -> Result<(), Str
     // SAFETY: CVodeGetReturnFlagName returns a static string for any flag.
     let name = unsafe { CStr::from_ptr(sun::CVodeGetReturnFlagName(flag as c_long)) };
     let detail = error.as_deref().map_or(String::new(), |m| format!(": {m}"));
-    Err(format!(
-        "CVODE {call} returned {}{detail}",
-        name.to_string_lossy()
-    ))
+    // Some flags (the constraint failure, -15) have no name in this version.
+    let name = match name.to_string_lossy() {
+        n if n == "NONE" => format!("flag {flag}"),
+        n => n.into_owned(),
+    };
+    Err(format!("CVODE {call} returned {name}{detail}"))
 }
 
 impl<'a, S: HybridSystem> CvodeStepper<'a, S> {

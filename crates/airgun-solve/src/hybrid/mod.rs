@@ -2,6 +2,7 @@
 //! its structure, the solution types, root location and the one event loop
 //! ([`integrate`]) that every method runs in.
 
+mod chatter;
 mod domain;
 mod executor;
 mod ode;
@@ -11,13 +12,13 @@ mod solution;
 mod structure;
 mod system;
 
+pub use chatter::ChatterGuard;
 pub use domain::{
     first_step_bound, min_step, underflow_message, FIRST_STEP_OF_SPAN, MIN_STEP_OF_FIRST,
     REFUSED_STEP_FACTOR,
 };
 pub use executor::{
-    integrate, integrate_dense, ChatterGuard, Limits, Stepper, LOCATION_RETRY_FACTOR,
-    MAX_RELOCATIONS,
+    integrate, integrate_dense, Limits, Stepper, LOCATION_RETRY_FACTOR, MAX_RELOCATIONS,
 };
 pub use ode::{colour_columns, Ode, OdeFn};
 pub use positive::LogPositive;

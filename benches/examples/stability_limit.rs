@@ -7,7 +7,7 @@
 //! `cargo run --release -p airgun-benches --features cvode --example
 //! stability_limit -- [TOL] [N...]` (default 1e-8 and 256 1024 4096).
 
-use airgun::solve::{ndf, HybridSystem, NdfSettings, SolveResult, Stats};
+use airgun::solve::{ndf, NdfSettings, SolveResult, Stats};
 use airgun::Hybrid;
 use airgun_benches::benchmark_model;
 use std::time::Instant;
@@ -79,7 +79,6 @@ fn main() {
     for n in counts {
         let m = benchmark_model(n);
         let sys = Hybrid(&m);
-        let _ = sys.dim();
         let (reference, _, _) = run(native(5, 1e-10), &sys);
         let reference = reference.expect("the reference shot fires");
         let mut variants: Vec<(String, Outcome)> = Vec::new();

@@ -4,7 +4,7 @@
 use crate::{request, CompareArgs};
 use airgun::compare::{table, text, Variant};
 use airgun::{fire, trace_table, Shot};
-use airgun_plot::{line_figure, Axis, Chart, Series};
+use airgun_plot::{line_figure, Chart, Series};
 use anyhow::{Context, Result};
 
 /// The figures: file stem, title, y label, the trace columns summed into
@@ -136,14 +136,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
                     (label.clone(), i, pts)
                 })
                 .collect();
-            let chart = Chart {
-                title,
-                x_label: "time (ms)",
-                y_label,
-                x_axis: Axis::Linear,
-                y_axis: Axis::Linear,
-                series: &series,
-            };
+            let chart = Chart::over_time(title, y_label, &series);
             line_figure(&dir.join(stem), &chart)?;
         }
     }

@@ -311,7 +311,7 @@ pub fn recoil_json(r: &Recoil, h: &Hold) -> serde_json::Value {
 
 /// The gun's velocity and displacement against time, SVG and PNG.
 pub fn recoil_figures(stem: &std::path::Path, r: &Recoil) -> anyhow::Result<()> {
-    use airgun_plot::{line_figure, Axis, Chart};
+    use airgun_plot::{line_figure, Chart};
     let name = stem
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
@@ -335,14 +335,7 @@ pub fn recoil_figures(stem: &std::path::Path, r: &Recoil) -> anyhow::Result<()> 
             0,
             r.samples.iter().map(|s| (s.t * 1e3, f(s))).collect(),
         )];
-        let chart = Chart {
-            title,
-            x_label: "time (ms)",
-            y_label,
-            x_axis: Axis::Linear,
-            y_axis: Axis::Linear,
-            series: &series,
-        };
+        let chart = Chart::over_time(title, y_label, &series);
         line_figure(&stem.with_file_name(format!("{name}-{suffix}")), &chart)?;
     }
     Ok(())

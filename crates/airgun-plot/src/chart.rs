@@ -61,6 +61,21 @@ pub struct Chart<'a> {
     pub series: &'a [Series],
 }
 
+impl<'a> Chart<'a> {
+    /// A firing-cycle chart: time in ms along a linear x axis, `y_label`
+    /// on a linear y axis.
+    pub fn over_time(title: &'a str, y_label: &'a str, series: &'a [Series]) -> Self {
+        Self {
+            title,
+            x_label: "time (ms)",
+            y_label,
+            x_axis: Axis::Linear,
+            y_axis: Axis::Linear,
+            series,
+        }
+    }
+}
+
 /// Write `chart` to `<stem>.svg` and `<stem>.png` (directories created),
 /// each point marked.
 pub fn chart(stem: &Path, c: &Chart) -> Result<()> {

@@ -95,5 +95,14 @@ pub(crate) fn require_adaptive(
     }
 }
 
+/// The message of a caught panic (`catch_unwind`'s payload).
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "unknown".into())
+}
+
 /// Result alias of this crate.
 pub type SolveResult<T> = std::result::Result<T, SolveError>;

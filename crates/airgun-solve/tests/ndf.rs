@@ -7,7 +7,7 @@ use airgun_solve::{ndf, Formula, HybridSystem, Jump, NdfSettings, Solution, Stop
 
 mod common;
 
-use common::{Osc, LAMBDA, W};
+use common::{Ball, Osc, E, G, H, LAMBDA, W};
 
 fn settings(formula: Formula, tol: f64, t_end: f64) -> NdfSettings {
     NdfSettings {
@@ -48,55 +48,6 @@ fn the_event_time_and_state_match_the_closed_form_for_both_formulas() {
             errors[1] < 0.1 * errors[0] && errors[2] < 0.1 * errors[1],
             "{formula:?}: {errors:?}"
         );
-    }
-}
-
-/// A ball dropped from height `H` under gravity `G`, bouncing with
-/// restitution `E`; the third impact is terminal.
-struct Ball;
-const G: f64 = 9.81;
-const H: f64 = 1.0;
-const E: f64 = 0.6;
-
-impl HybridSystem for Ball {
-    type Mode = u8;
-    type Event = &'static str;
-    fn dim(&self) -> usize {
-        2
-    }
-    fn num_roots(&self) -> usize {
-        1
-    }
-    fn rhs(&self, _: &u8, _t: f64, y: &[f64], dy: &mut [f64]) {
-        dy[0] = y[1];
-        dy[1] = -G;
-    }
-    fn roots(&self, _: &u8, _t: f64, y: &[f64], g: &mut [f64]) {
-        g[0] = y[0];
-    }
-    fn on_root(
-        &self,
-        bounces: &u8,
-        _: usize,
-        _t: f64,
-        y: &mut [f64],
-    ) -> Result<Jump<u8, &'static str>, String> {
-        y[0] = 0.0;
-        y[1] *= -E;
-        Ok(Jump {
-            mode: bounces + 1,
-            event: "impact",
-            terminal: *bounces == 2,
-        })
-    }
-    fn check(&self, _: &u8, _t: f64, _y: &[f64]) -> Result<(), String> {
-        Ok(())
-    }
-    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
-        vec![(0, 1)]
-    }
-    fn jacobian(&self, _: &u8, _t: f64, _y: &[f64], vals: &mut [f64]) {
-        vals[0] = 1.0;
     }
 }
 

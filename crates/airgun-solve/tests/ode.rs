@@ -147,10 +147,7 @@ fn the_ndf_solves_with_a_finite_difference_jacobian_as_with_the_exact_one() {
 
 #[test]
 fn output_at_requested_times_comes_from_the_interpolating_polynomial() {
-    let ode = Ode::new(2, |_t, y, d| {
-        d[0] = y[1];
-        d[1] = -y[0];
-    });
+    let ode = common::harmonic();
     let s = NdfSettings {
         rtol: 1e-10,
         atol: 1e-12,

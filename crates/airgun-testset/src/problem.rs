@@ -3,7 +3,7 @@
 //! reference solution at the end of its interval and its tolerance
 //! convention.
 
-use airgun_solve::{HybridSystem, Jump};
+use airgun_solve::Ode;
 
 /// A right-hand side `f(t, y, dy)`.
 pub type Rhs = fn(f64, &[f64], &mut [f64]);
@@ -105,63 +105,26 @@ impl Problem {
     }
 }
 
-/// The problem as a system of the workspace's integrators: a dense
-/// Jacobian pattern, unit scales (absolute tolerances are given directly).
-impl HybridSystem for Problem {
-    type Mode = ();
-    type Event = ();
-    fn dim(&self) -> usize {
-        self.y0.len()
-    }
-    fn num_roots(&self) -> usize {
-        0
-    }
-    fn rhs(&self, _: &(), t: f64, y: &[f64], dy: &mut [f64]) {
-        (self.f)(t, y, dy)
-    }
-    fn roots(&self, _: &(), _t: f64, _y: &[f64], _g: &mut [f64]) {}
-    fn on_root(
-        &self,
-        _: &(),
-        which: usize,
-        _t: f64,
-        _y: &mut [f64],
-    ) -> Result<Jump<(), ()>, String> {
-        Err(format!(
-            "{} has no root functions (root {which})",
-            self.name
-        ))
-    }
-    fn check(&self, _: &(), _t: f64, _y: &[f64]) -> Result<(), String> {
-        Ok(())
-    }
-    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+impl Problem {
+    /// The problem as a plain ODE for the workspace's integrators
+    /// ([`airgun_solve::Ode`]): the exact Jacobian on
+    /// [`Problem::sparsity`] (dense without it), unit scales (absolute
+    /// tolerances are given directly).
+    pub fn ode(&self) -> Ode<'_> {
         let n = self.dim();
-        match &self.sparsity {
+        let pattern: Vec<(usize, usize)> = match &self.sparsity {
             Some(p) => p.clone(),
             None => (0..n).flat_map(|r| (0..n).map(move |c| (r, c))).collect(),
-        }
-    }
-    /// The exact Jacobian, gathered into the pattern's order.
-    fn jacobian(&self, _: &(), t: f64, y: &[f64], vals: &mut [f64]) {
-        match &self.sparsity {
+        };
+        let gather = self.sparsity.clone();
+        Ode::new(n, self.f).with_jacobian(pattern, move |t, y, vals| match &gather {
             None => (self.jac)(t, y, vals),
             Some(p) => {
                 let j = self.dense_jacobian(t, y);
-                let n = self.dim();
                 for (v, &(r, c)) in vals.iter_mut().zip(p) {
                     *v = j[n * r + c];
                 }
             }
-        }
-    }
-    fn describe(&self, _: &(), t: f64, y: &[f64]) -> String {
-        let shown: Vec<String> = y.iter().take(4).map(|v| format!("{v:.6e}")).collect();
-        format!(
-            "{} at t = {t:.6e}: y = [{}{}]",
-            self.name,
-            shown.join(", "),
-            if y.len() > 4 { ", ..." } else { "" }
-        )
+        })
     }
 }

@@ -107,13 +107,14 @@ pub fn markdown(config: &TestsetConfig, runs: &[Run], command: &str) -> String {
         runs.iter()
             .find(|r| r.problem == p && r.method == m && r.rtol == t)
     };
+    let cvode = Method::by_name("cvode").filter(|c| config.methods.contains(c));
     let _ = writeln!(s, "\n## Summary\n");
     let _ = writeln!(
         s,
         "Cells solved (of {} tolerances), least-squares digits gained per decade of rtol, and \
          the total steps over the tolerances{}.\n",
         config.tolerances.len(),
-        if config.methods.iter().any(|m| m.name() == "cvode") {
+        if cvode.is_some() {
             " with their ratio to CVODE's on the cells both solved"
         } else {
             ""
@@ -129,7 +130,6 @@ pub fn markdown(config: &TestsetConfig, runs: &[Run], command: &str) -> String {
         let _ = write!(s, "---|");
     }
     let _ = writeln!(s);
-    let cvode = Method::by_name("cvode");
     for p in &config.problems {
         let _ = write!(s, "| {} |", p.name);
         for &m in &config.methods {

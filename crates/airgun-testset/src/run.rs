@@ -82,6 +82,7 @@ pub fn solve(
 ) -> Result<(Vec<f64>, Stats), SolveError> {
     let atol = problem.atol_per_rtol * rtol;
     let (t0, y0, t_end) = (problem.t0, problem.y0.as_slice(), problem.t_end);
+    let sys = problem.ode();
     let sol = match method {
         Method::Ndf | Method::NdfOrder2 | Method::NativeBdf => {
             let s = NdfSettings {
@@ -96,7 +97,7 @@ pub fn solve(
                 t_end,
                 ..NdfSettings::default()
             };
-            ndf(problem, t0, y0, (), &s, |_, _, _| {})?
+            ndf(&sys, t0, y0, (), &s, |_, _, _| {})?
         }
         #[cfg(feature = "cvode")]
         Method::Cvode | Method::CvodeStald => {
@@ -107,7 +108,7 @@ pub fn solve(
                 stability_limit_detection: method == Method::CvodeStald,
                 ..airgun_solve::CvodeSettings::default()
             };
-            airgun_solve::cvode(problem, t0, y0, (), &s, |_, _, _| {})?
+            airgun_solve::cvode(&sys, t0, y0, (), &s, |_, _, _| {})?
         }
         Method::Bdf | Method::Esdirk34 | Method::TrBdf2 => {
             let s = AdaptiveSettings {
@@ -122,7 +123,7 @@ pub fn solve(
                 t_end,
                 ..AdaptiveSettings::default()
             };
-            adaptive(problem, t0, y0, (), &s, |_, _, _| {})?
+            adaptive(&sys, t0, y0, (), &s, |_, _, _| {})?
         }
     };
     Ok((sol.y, sol.stats))

@@ -7,6 +7,7 @@
 //! Every callback receives a pointer to the [`Context`] of one run, which
 //! outlives the CVODE memory that holds it.
 
+use crate::error::panic_message;
 use crate::hybrid::HybridSystem;
 use crate::linalg::reduced::ReducedFactor;
 use std::ffi::{c_int, c_void, CStr};
@@ -72,11 +73,7 @@ unsafe fn guarded<S: HybridSystem>(
     match catch_unwind(AssertUnwindSafe(|| f(&mut *ctx))) {
         Ok(flag) => flag,
         Err(panic) => {
-            let what = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown".into());
+            let what = panic_message(panic.as_ref());
             ctx.failure = Some(format!("a callback panicked: {what}"));
             -1
         }

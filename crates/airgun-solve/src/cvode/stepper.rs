@@ -7,9 +7,7 @@ use super::callbacks::{
 };
 use super::CvodeSettings;
 use crate::error::{SolveError, SolveResult};
-use crate::hybrid::{
-    min_step, underflow_message, HybridSystem, Stats, Stepper, REFUSED_STEP_FACTOR,
-};
+use crate::hybrid::{above_floor, HybridSystem, Stats, Stepper, REFUSED_STEP_FACTOR};
 use std::ffi::{c_int, c_long, c_void, CStr};
 use sundials_sys as sun;
 
@@ -372,18 +370,12 @@ impl<S: HybridSystem> Stepper<S> for CvodeStepper<'_, S> {
             self.stats.rejected_steps += 1;
             let h = (t_new - t) * REFUSED_STEP_FACTOR;
             let why = format!("the state at t = {t_new:.6e} s was refused: {what}");
-            if h < min_step(t, self.h_first) {
-                return Err(SolveError::Integrator {
-                    t,
-                    steps: self.stats.steps,
-                    what: underflow_message(h, t, self.h_first, Some(&why)),
-                    context: sys.describe(mode, t, y),
-                });
-            }
-            self.init(mode, t, y, h)
+            let steps = self.stats.steps;
+            above_floor(h, t, self.h_first, &why)
+                .and_then(|()| self.init(mode, t, y, h))
                 .map_err(|what| SolveError::Integrator {
                     t,
-                    steps: self.stats.steps,
+                    steps,
                     what,
                     context: sys.describe(mode, t, y),
                 })?;
@@ -394,20 +386,18 @@ impl<S: HybridSystem> Stepper<S> for CvodeStepper<'_, S> {
         &self.y_new
     }
 
-    /// Not called: CVODE finds the roots ([`Stepper::own_root`]).
     fn locate(
         &mut self,
         _: &S,
         _: &S::Mode,
         _: f64,
         _: &[f64],
-        t_new: f64,
+        _: f64,
         _: &[f64],
         _: &[f64],
-        out: &mut [f64],
+        _: &mut [f64],
     ) -> SolveResult<(usize, f64)> {
-        out.copy_from_slice(&self.y_new);
-        Ok((self.root.map_or(0, |r| r.0), t_new))
+        unreachable!("CVODE locates its own roots (CvodeStepper::own_root)")
     }
 
     /// The root CVODE's `CVodeRootInit` found in the last step, if any.

@@ -15,10 +15,10 @@ pub use self::bordered_lu::BorderedLu;
 pub use self::eqn::HybridEqn;
 pub use self::jac_matrix::JacMatrix;
 
-use crate::error::{require_adaptive, SolveError, SolveResult};
+use crate::error::{panic_message, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
-    first_step_bound, integrate, min_step, underflow_message, HybridSystem, Limits, SolutionOf,
-    Stats, Stepper, REFUSED_STEP_FACTOR,
+    above_floor, first_step_bound, integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper,
+    REFUSED_STEP_FACTOR,
 };
 use ::diffsol::{
     FaerSparseLU, FaerSparseMat, LinearSolver, NalgebraLU, NalgebraMat, OdeBuilder,
@@ -363,11 +363,7 @@ where
                     })
                 }
                 Err(panic) => {
-                    let what = panic
-                        .downcast_ref::<String>()
-                        .cloned()
-                        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                        .unwrap_or_else(|| "unknown".into());
+                    let what = panic_message(panic.as_ref());
                     return Err(SolveError::Integrator {
                         t,
                         steps: self.steps(),
@@ -378,14 +374,12 @@ where
             };
             self.refusals += 1;
             self.update_stats();
-            if h < min_step(t, self.h_first) {
-                return Err(SolveError::Integrator {
-                    t,
-                    steps: self.steps(),
-                    what: underflow_message(h, t, self.h_first, Some(&why)),
-                    context: sys.describe(mode, t, y),
-                });
-            }
+            above_floor(h, t, self.h_first, &why).map_err(|what| SolveError::Integrator {
+                t,
+                steps: self.steps(),
+                what,
+                context: sys.describe(mode, t, y),
+            })?;
             self.load_state(sys, mode, t, y);
             let st = self.solver.state_mut();
             *st.t = t;

@@ -45,3 +45,13 @@ pub fn underflow_message(h: f64, t: f64, h_first: f64, why: Option<&str>) -> Str
     let why = why.map_or(String::new(), |w| format!(" after: {w}"));
     format!("step size underflow (h = {h:.3e} s, below the floor {floor:.3e} s = {set_by}){why}")
 }
+
+/// A retry from `t` with the step `h` (after `why` failed): `Err` with the
+/// underflow message when `h` is below [`min_step`].
+pub fn above_floor(h: f64, t: f64, h_first: f64, why: &str) -> Result<(), String> {
+    if h < min_step(t, h_first) {
+        Err(underflow_message(h, t, h_first, Some(why)))
+    } else {
+        Ok(())
+    }
+}

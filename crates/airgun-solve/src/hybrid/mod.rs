@@ -14,8 +14,8 @@ mod system;
 
 pub use chatter::ChatterGuard;
 pub use domain::{
-    first_step_bound, min_step, underflow_message, FIRST_STEP_OF_SPAN, MIN_STEP_OF_FIRST,
-    REFUSED_STEP_FACTOR,
+    above_floor, first_step_bound, min_step, underflow_message, FIRST_STEP_OF_SPAN,
+    MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR,
 };
 pub use executor::{
     integrate, integrate_dense, Limits, Stepper, LOCATION_RETRY_FACTOR, MAX_RELOCATIONS,

@@ -183,9 +183,8 @@ fn reference() -> Vec<f64> {
             t_end: 5.0,
             ..NdfSettings::default()
         };
-        ndf(&p, 0.0, &p.y0, (), &s, |_, _, _| {})
-            .expect("the BEAM reference run")
-            .y
+        let sol = ndf(&p.ode(), 0.0, &p.y0, (), &s, |_, _, _| {});
+        sol.expect("the BEAM reference run").y
     })
     .clone()
 }

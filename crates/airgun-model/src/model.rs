@@ -251,6 +251,18 @@ impl Model {
         interior.max(piston).sqrt()
     }
 
+    /// Segment stiffness `k` (N/m) and interior node mass `m` (kg) of the
+    /// spring when its interior nodes `1..n` obey the linear, undamped chain
+    /// `m dv_i/dt = k (x_{i-1} - 2 x_i + x_{i+1})` (EQ 7, 9) in every mode: a
+    /// finite-element spring of `n >= 2` nodes given by rate or wire
+    /// geometry, without guide friction. `None` for a force table (nonlinear
+    /// elements), guide friction, lumped springs and gas rams.
+    pub fn linear_spring(&self) -> Option<(f64, f64)> {
+        let c = &self.c;
+        (self.layout.n >= 2 && c.table.is_none() && c.guide_node == 0.0 && c.ram.is_none())
+            .then_some((c.k_seg, c.m_int))
+    }
+
     /// Force of a spring element compressed by `delta` (m), N: `k delta`
     /// (EQ 14), or for a force table `F(n delta)` (MODEL.md, "Spring from a
     /// force table"; generic for the Jacobian).

@@ -88,12 +88,13 @@ pub use error::{SolveError, SolveResult};
 pub use hybrid::{
     above_floor, colour_columns, crossing, first_crossing, first_step_bound, integrate,
     integrate_dense, locate_root, min_step, underflow_message, ChatterGuard, Event, HybridSystem,
-    Jump, Limits, LogPositive, NonStiffBlock, Ode, OdeFn, Partition, Solution, SolutionOf, Stats,
+    Jump, Limits, LinearChain, LogPositive, NonStiffBlock, Ode, OdeFn, Partition, Solution, SolutionOf, Stats,
     Stepper, StopReason, FIRST_STEP_OF_SPAN, LOCATION_RETRY_FACTOR, MAX_RELOCATIONS,
     MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR,
 };
 pub use linalg::bordered_factor::BorderedFactor;
 pub use linalg::reduced::ReducedFactor;
 pub use methods::euler::{euler, EulerSettings, EulerStepper};
+pub use methods::modal::{modal, ModalSettings, ModalStepper};
 pub use methods::ndf::{ndf, ndf_dense, Formula, NdfSettings, NdfStepper};
 pub use methods::partitioned::{partitioned, PartitionedSettings, PartitionedStepper};

@@ -4,7 +4,7 @@
 //! partitioned scheme, the spring interior as the NDF's non-stiff block).
 
 use airgun_model::{root, EventKind, Mode, Model};
-use airgun_solve::{HybridSystem, Jump, NonStiffBlock, Partition};
+use airgun_solve::{HybridSystem, Jump, LinearChain, NonStiffBlock, Partition};
 
 /// The model seen by the generic integrators.
 pub struct Hybrid<'a>(pub &'a Model);
@@ -73,6 +73,19 @@ impl HybridSystem for Hybrid<'_> {
         (!components.is_empty()).then(|| NonStiffBlock {
             components,
             omega_max: self.0.spring_omega_max(),
+        })
+    }
+    /// The spring's interior nodes `1..n` driven by the piston node `n`,
+    /// when they form a linear undamped chain ([`Model::linear_spring`]).
+    fn linear_chain(&self) -> Option<LinearChain> {
+        let (stiffness, mass) = self.0.linear_spring()?;
+        let l = self.0.layout();
+        Some(LinearChain {
+            pos: (1..l.n).map(|i| l.x(i)).collect(),
+            vel: (1..l.n).map(|i| l.v(i)).collect(),
+            mass,
+            stiffness,
+            end: (l.x(l.n), l.v(l.n)),
         })
     }
     /// Chamber and breech gas masses and energies.

@@ -6,8 +6,9 @@
 use crate::hybrid::Hybrid;
 use airgun_model::{EventKind, Mode};
 use airgun_solve::{
-    adaptive, euler, ndf, partitioned, AdaptiveSettings, EulerSettings, Formula, HybridSystem,
-    LinearSolverKind, LogPositive, Method, NdfSettings, PartitionedSettings, Solution, SolveResult,
+    adaptive, euler, modal, ndf, partitioned, AdaptiveSettings, EulerSettings, Formula,
+    HybridSystem, LinearSolverKind, LogPositive, Method, ModalSettings, NdfSettings,
+    PartitionedSettings, Solution, SolveResult,
 };
 
 /// Integrator and its settings.
@@ -57,6 +58,18 @@ pub enum Integrator {
         /// `2 / omega_max`, in (0, 1] (default
         /// [`PartitionedSettings::default`]'s 0.5).
         stability_safety: f64,
+    },
+    /// The modal scheme of [`airgun_solve::modal`]: the spring's interior
+    /// exactly in its normal modes, the piston, gas and pellet by L-stable
+    /// SDIRK2, steps independent of the element count. A gun whose spring
+    /// interior is not a linear chain ([`airgun_model::Model::linear_spring`]:
+    /// guide friction, a force table, a lumped spring) is integrated by the
+    /// native NDF at the same tolerances instead.
+    Modal {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
     },
     /// SUNDIALS CVODE's BDF (orders 1-5) with the analytic Jacobian, the
     /// bordered linear solver and its own root finding
@@ -127,7 +140,8 @@ impl Integrator {
             }
             | Self::Partitioned {
                 rtol: r, atol: a, ..
-            } => {
+            }
+            | Self::Modal { rtol: r, atol: a } => {
                 *r = rtol;
                 *a = atol;
             }
@@ -146,7 +160,8 @@ impl Integrator {
             Self::Euler { .. } => None,
             Self::Adaptive { rtol, atol, .. }
             | Self::Ndf { rtol, atol, .. }
-            | Self::Partitioned { rtol, atol, .. } => Some((rtol, atol)),
+            | Self::Partitioned { rtol, atol, .. }
+            | Self::Modal { rtol, atol } => Some((rtol, atol)),
             #[cfg(feature = "cvode")]
             Self::Cvode { rtol, atol } => Some((rtol, atol)),
         }
@@ -156,6 +171,9 @@ impl Integrator {
     pub fn describe(&self) -> String {
         match self {
             Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
+            Integrator::Modal { rtol, atol } => {
+                format!("modal spring / SDIRK2, rtol = {rtol:e}, atol = {atol:e}")
+            }
             #[cfg(feature = "cvode")]
             Integrator::Cvode { rtol, atol } => {
                 format!("SUNDIALS CVODE BDF, rtol = {rtol:e}, atol = {atol:e}")
@@ -358,6 +376,28 @@ impl Integrator {
                 };
                 partitioned(sys, 0.0, y0, mode0, &s, observe)
             }
+            Integrator::Modal { rtol, atol } => {
+                if sys.linear_chain().is_none() {
+                    let d = NdfSettings::default();
+                    let s = NdfSettings {
+                        rtol,
+                        atol,
+                        t_end,
+                        max_steps: max_steps.unwrap_or(d.max_steps),
+                        ..d
+                    };
+                    return ndf(sys, 0.0, y0, mode0, &s, observe);
+                }
+                let d = ModalSettings::default();
+                let s = ModalSettings {
+                    rtol,
+                    atol,
+                    t_end,
+                    max_steps: max_steps.unwrap_or(d.max_steps),
+                    ..d
+                };
+                modal(sys, 0.0, y0, mode0, &s, observe)
+            }
             #[cfg(feature = "cvode")]
             Integrator::Cvode { rtol, atol } => {
                 let d = airgun_solve::CvodeSettings::default();
@@ -507,6 +547,17 @@ pub const CATALOGUE: &[Entry] = &[
         summary: "Native BDF (orders 1-5) on the bordered solver, implicit",
         takes_linear_solver: false,
         build: |o| native(Formula::Bdf, o),
+    },
+    Entry {
+        name: "modal",
+        summary: "Modal: the spring's interior exact in its normal modes, piston, gas and pellet \
+                  by L-stable SDIRK2; steps independent of the element count (the NDF where the \
+                  spring is not a linear chain)",
+        takes_linear_solver: false,
+        build: |o| Integrator::Modal {
+            rtol: o.rtol,
+            atol: o.atol,
+        },
     },
     #[cfg(feature = "cvode")]
     Entry {

@@ -24,5 +24,5 @@ pub use ode::{colour_columns, Ode, OdeFn};
 pub use positive::LogPositive;
 pub use roots::{crossing, first_crossing, locate_root};
 pub use solution::{Event, Solution, SolutionOf, Stats, StopReason};
-pub use structure::{NonStiffBlock, Partition};
+pub use structure::{LinearChain, NonStiffBlock, Partition};
 pub use system::{HybridSystem, Jump};

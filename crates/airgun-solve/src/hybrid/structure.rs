@@ -31,3 +31,26 @@ pub struct NonStiffBlock {
     /// Bound on the spectral radius of the block's Jacobian, 1/s.
     pub omega_max: f64,
 }
+
+/// A uniform, undamped mass-spring chain inside the system, for
+/// [`crate::chain`]: nodes `i = 1..N` (state indices `pos[i-1]`,
+/// `vel[i-1]`) of mass `m`, elements of stiffness `k`, the base `x_0 = 0`
+/// fixed and the end `x_{N+1} = y[end.0]` (velocity `y[end.1]`) moving with
+/// the rest of the system:
+/// `dx_i/dt = v_i`, `m dv_i/dt = k (x_{i-1} - 2 x_i + x_{i+1})` in every
+/// mode. The rest of the system's right-hand side reads the chain only
+/// through the last node (`pos[N-1]`, `vel[N-1]`), and its Jacobian has no
+/// other entry in the chain's columns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinearChain {
+    /// Position indices of the nodes, base first.
+    pub pos: Vec<usize>,
+    /// Velocity indices of the nodes, base first.
+    pub vel: Vec<usize>,
+    /// Node mass `m`, kg.
+    pub mass: f64,
+    /// Element stiffness `k`, N/m.
+    pub stiffness: f64,
+    /// Position and velocity indices of the driven end.
+    pub end: (usize, usize),
+}

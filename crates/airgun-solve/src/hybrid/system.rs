@@ -1,6 +1,6 @@
 //! The problem interface every integrator works on.
 
-use super::structure::{NonStiffBlock, Partition};
+use super::structure::{LinearChain, NonStiffBlock, Partition};
 use std::fmt::Debug;
 
 /// What a system does when one of its roots fires.
@@ -77,6 +77,11 @@ pub trait HybridSystem {
     /// frequency: [`crate::ndf`] leaves their couplings out of its Newton
     /// matrices while `c omega_max` is small. `None` (the default): none.
     fn non_stiff_block(&self) -> Option<NonStiffBlock> {
+        None
+    }
+    /// A uniform linear chain inside the system that [`crate::chain`]
+    /// advances in its normal modes; `None` (the default): none.
+    fn linear_chain(&self) -> Option<LinearChain> {
         None
     }
     /// Components that are positive in every state the system can

@@ -2,5 +2,6 @@
 //! and an entry point that runs it in [`crate::integrate`].
 
 pub(crate) mod euler;
+pub(crate) mod modal;
 pub(crate) mod ndf;
 pub(crate) mod partitioned;

@@ -1,0 +1,288 @@
+//! A modal integrator for systems that contain a long uniform linear chain
+//! ([`crate::LinearChain`], the finite-element spring) coupled through its
+//! last node to a small stiff rest (piston, gas, pellet).
+//!
+//! The chain's interior is advanced **exactly** in its normal modes (a
+//! discrete sine transform of type I, `rustdct`), driven by the motion of
+//! its end; the rest, the end included, by the two-stage, L-stable, stiffly
+//! accurate SDIRK of order 2 (`gamma = 1 - 1/sqrt 2`). Over each stage the
+//! end moves on the cubic Hermite polynomial through its stage positions
+//! and velocities, and the chain's last node, which the rest reads, is the
+//! exact affine response of the modes to it, so the Newton iteration on the
+//! rest (a dense system of the rest's size) carries the chain's reaction in
+//! full. No step restriction comes from the chain: the step is set by the
+//! rest's error alone, so it does not grow with the number of nodes; a step
+//! costs `O(N log N)` (two transforms for the physical state at its end)
+//! plus `O(N)` per stage.
+//!
+//! **Order and error control.** Order 2 in the rest; the chain is exact for
+//! the end motion the stages give (its error is the error of that motion).
+//! The error estimate is the SDIRK's embedded one, `(1 - gamma) h (k_1 -
+//! k_2)`, on every component of the rest in the weighted RMS norm of
+//! `atol * scales + rtol |y|`, exponent 1/2. Steps are taken on the ladder
+//! `2^(j/4)` s (the modal coefficients of a step size are computed once,
+//! `O(N)` sines and cosines, and kept for the last
+//! few sizes), except the last one to the final time.
+//!
+//! Events are located by Illinois iteration on the fraction of the step,
+//! re-taking the step from its start, to a relative bracket of 1e-10.
+
+mod modes;
+mod step;
+
+use self::step::ModalSdirk;
+use crate::error::{require, require_adaptive, SolveError, SolveResult};
+use crate::hybrid::{
+    first_step_bound, integrate, locate_root, min_step, underflow_message, HybridSystem, Limits,
+    SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
+};
+
+/// Settings of the modal integrator.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalSettings {
+    /// Relative tolerance. Default 1e-6.
+    pub rtol: f64,
+    /// Absolute tolerance in units of [`HybridSystem::scales`]. Default 1e-6.
+    pub atol: f64,
+    /// Final time, s. Default 0.05.
+    pub t_end: f64,
+    /// Initial step, s; `None` (the default) is
+    /// [`crate::hybrid::FIRST_STEP_OF_SPAN`] of the span.
+    pub h0: Option<f64>,
+    /// Newton stops when the weighted update falls below this fraction of
+    /// the error tolerance. Default 0.03.
+    pub newton_tol: f64,
+    /// Step-count cap. Default 10 million.
+    pub max_steps: u64,
+}
+
+impl Default for ModalSettings {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-6,
+            atol: 1e-6,
+            t_end: 0.05,
+            h0: None,
+            newton_tol: 0.03,
+            max_steps: 10_000_000,
+        }
+    }
+}
+
+impl ModalSettings {
+    /// Check the settings.
+    pub fn validate(&self) -> SolveResult<()> {
+        require_adaptive(self.rtol, self.atol, self.t_end, self.h0)?;
+        require(
+            "newton_tol",
+            self.newton_tol,
+            "> 0 and < 1",
+            self.newton_tol > 0.0 && self.newton_tol < 1.0,
+        )
+    }
+}
+
+/// Integrate `sys` with the modal scheme.
+///
+/// `sys.linear_chain()` must be `Some`. `observe` is called with every
+/// accepted state (after events are applied).
+pub fn modal<S: HybridSystem>(
+    sys: &S,
+    t0: f64,
+    y0: &[f64],
+    mode0: S::Mode,
+    settings: &ModalSettings,
+    observe: impl FnMut(f64, &[f64], &S::Mode),
+) -> SolveResult<SolutionOf<S>> {
+    let limits = Limits {
+        t_end: settings.t_end,
+        max_steps: settings.max_steps,
+    };
+    let mut stepper = ModalStepper::new(sys, settings)?;
+    integrate(sys, &mut stepper, (t0, y0, mode0), &limits, observe)
+}
+
+/// The step on the ladder `2^(j/4)` s at or below `h`.
+fn on_ladder(h: f64) -> f64 {
+    ((4.0 * h.log2()).floor() * 0.25).exp2()
+}
+
+/// The modal scheme as a [`Stepper`]: step-size control around the SDIRK2
+/// step with the exact chain (`step.rs`), events located by re-stepping.
+pub struct ModalStepper<'a, S: HybridSystem> {
+    st: ModalSdirk<'a, S>,
+    /// Size of the next attempt, s.
+    h: f64,
+    /// After a Newton failure the step may regrow only slowly past this.
+    h_newton: f64,
+    /// Size of the last accepted step, s.
+    h_last: f64,
+    /// The run's first step, s (with the time, it sets the smallest step).
+    h_first: f64,
+    h0: Option<f64>,
+    started: bool,
+    y_new: Vec<f64>,
+}
+
+impl<'a, S: HybridSystem> ModalStepper<'a, S> {
+    /// A stepper for `sys` (which must provide a [`crate::LinearChain`]) with
+    /// `settings`.
+    pub fn new(sys: &'a S, settings: &ModalSettings) -> SolveResult<Self> {
+        settings.validate()?;
+        let chain = sys.linear_chain().ok_or(SolveError::BadSetting {
+            field: "integrator",
+            value: f64::NAN,
+            allowed: "a system with a linear chain (HybridSystem::linear_chain)",
+        })?;
+        let ok = !chain.pos.is_empty()
+            && chain.pos.len() == chain.vel.len()
+            && chain.mass > 0.0
+            && chain.stiffness > 0.0;
+        require(
+            "linear_chain.nodes",
+            chain.pos.len() as f64,
+            ">= 1 node with positive mass and stiffness",
+            ok,
+        )?;
+        Ok(Self {
+            st: ModalSdirk::new(sys, &chain, settings),
+            h: 0.0,
+            h_newton: f64::INFINITY,
+            h_last: 0.0,
+            h_first: 0.0,
+            h0: settings.h0,
+            started: false,
+            y_new: vec![0.0; sys.dim()],
+        })
+    }
+
+    /// Highest natural angular frequency of the chain's interior, rad/s.
+    pub fn omega_max(&self) -> f64 {
+        self.st.modes.omega_max()
+    }
+}
+
+impl<S: HybridSystem> Stepper<S> for ModalStepper<'_, S> {
+    /// The chain's modes from `y`, the derivative of the rest there.
+    fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<()> {
+        if !self.started {
+            self.started = true;
+            self.h = on_ladder(first_step_bound(self.h0, t, t_end));
+            self.h_first = self.h;
+        }
+        self.st.start_step(mode, t, y, true);
+        Ok(())
+    }
+
+    fn limit_next_step(&mut self, h: f64) {
+        self.h = self.h.min(on_ladder(h));
+    }
+
+    fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
+        loop {
+            // The last step lands on t_end (off the ladder); one only just
+            // short of it is not left behind.
+            let h_try = if t + 1.25 * self.h >= t_end {
+                t_end - t
+            } else {
+                self.h
+            };
+            let attempt = self.st.step(mode, t, y, h_try, &mut self.y_new);
+            let refused = match attempt {
+                Some(e) if e <= 1.0 => sys.check(mode, t + h_try, &self.y_new).err(),
+                _ => None,
+            };
+            let err = match (attempt, refused) {
+                (Some(e), None) if e <= 1.0 => e,
+                (other, refused) => {
+                    self.st.stats.rejected_steps += 1;
+                    let f = match (other, &refused) {
+                        (_, Some(_)) => REFUSED_STEP_FACTOR,
+                        (None, None) => 0.25,
+                        (Some(e), None) => (0.9 / e.sqrt()).clamp(0.1, 0.5),
+                    };
+                    let why = match (other, refused) {
+                        (_, Some(what)) => {
+                            format!("the state at t = {:.6e} s was refused: {what}", t + h_try)
+                        }
+                        (None, None) => "Newton did not converge".into(),
+                        (Some(e), None) => format!("the error test failed (error norm {e:.3e})"),
+                    };
+                    self.h = on_ladder(h_try * f);
+                    if other.is_none() {
+                        self.h_newton = self.h;
+                    }
+                    if self.h < min_step(t, self.h_first) {
+                        return Err(SolveError::Integrator {
+                            t,
+                            steps: self.st.stats.steps,
+                            what: underflow_message(self.h, t, self.h_first, Some(&why)),
+                            context: sys.describe(mode, t, y),
+                        });
+                    }
+                    continue;
+                }
+            };
+            self.st.stats.steps += 1;
+            self.h = on_ladder(
+                (h_try * (0.9 / err.max(1e-10).sqrt()).clamp(0.2, 4.0)).min(self.h_newton),
+            );
+            self.h_newton *= 1.25;
+            self.h_last = h_try;
+            return Ok(t + h_try);
+        }
+    }
+
+    fn y_new(&self) -> &[f64] {
+        &self.y_new
+    }
+
+    fn take_y_new(&mut self, y: &mut Vec<f64>) {
+        std::mem::swap(y, &mut self.y_new);
+    }
+
+    /// [`locate_root`] on the step fraction, re-taking the step each time,
+    /// to a bracket of 1e-10.
+    fn locate(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        _: f64,
+        g_a: &[f64],
+        g_b: &[f64],
+        out: &mut [f64],
+    ) -> SolveResult<(usize, f64)> {
+        let (st, h) = (&mut self.st, self.h_last);
+        let fail = |st: &ModalSdirk<'_, S>, theta: f64| SolveError::Integrator {
+            t: t + theta * h,
+            steps: st.stats.steps,
+            what: "the step to a root failed (Newton did not converge)".into(),
+            context: sys.describe(mode, t, y),
+        };
+        let (which, hi) = locate_root(g_a, g_b, (0.0, 1.0), 1e-10, 60, |theta, g| {
+            st.step(mode, t, y, theta * h, out)
+                .ok_or_else(|| fail(st, theta))?;
+            sys.roots(mode, t + theta * h, out, g);
+            st.stats.root_evals += 1;
+            Ok(())
+        })?;
+        st.step(mode, t, y, hi * h, out)
+            .ok_or_else(|| fail(st, hi))?;
+        Ok((which, t + hi * h))
+    }
+
+    /// The modes at the step's end become its successor's start.
+    fn accept(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64]) {
+        self.st.start_step(mode, t, y, false);
+    }
+
+    fn checks_states(&self) -> bool {
+        true
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.st.stats
+    }
+}

@@ -48,26 +48,12 @@ impl Model {
                 }
             }
         }
-        let mut guide_power = 0.0;
         if c.guide_node != 0.0 {
             for i in 1..n {
-                let vi = y[l.v(i)];
-                let f = self.guide_force(vi);
-                dy[l.v(i)] -= f / c.m_int;
-                guide_power += f * vi;
+                dy[l.v(i)] -= self.guide_force(y[l.v(i)]) / c.m_int;
             }
         }
-        let b = self.border_at(mode, y);
-        let moving = matches!(mode.piston, PistonMode::Moving(_));
-        let v_n = y[l.v(n)];
-        dy[l.x(n)] = if moving { v_n } else { 0.0 };
-        dy[l.v(n)] = b.a_n;
-        if moving {
-            guide_power += self.guide_force(v_n) * v_n;
-        }
-        dy[l.x_b()] = y[l.v_b()];
-        dy[l.v_b()] = b.a_b;
-        self.fill_non_mechanical(&b, guide_power, dy);
+        self.rhs_outside_interior(mode, y, dy);
     }
 
     /// The entries of [`Model::rhs`] outside [`Model::mechanical_pairs`] (gas
@@ -84,6 +70,33 @@ impl Model {
             }
         }
         self.fill_non_mechanical(&self.border_at(mode, y), guide_power, dy);
+    }
+
+    /// The entries of [`Model::rhs`] outside the spring's interior nodes
+    /// `1..n` (piston node, gas, pellet, ledger quadratures), leaving those
+    /// untouched: `O(1)` work without guide friction (one pass over the nodes
+    /// with it).
+    pub fn rhs_outside_interior(&self, mode: &Mode, y: &[f64], dy: &mut [f64]) {
+        let l = self.layout;
+        let n = l.n;
+        let mut guide_power = 0.0;
+        if self.c.guide_node != 0.0 {
+            for i in 1..n {
+                let vi = y[l.v(i)];
+                guide_power += self.guide_force(vi) * vi;
+            }
+        }
+        let b = self.border_at(mode, y);
+        let moving = matches!(mode.piston, PistonMode::Moving(_));
+        let v_n = y[l.v(n)];
+        dy[l.x(n)] = if moving { v_n } else { 0.0 };
+        dy[l.v(n)] = b.a_n;
+        if moving {
+            guide_power += self.guide_force(v_n) * v_n;
+        }
+        dy[l.x_b()] = y[l.v_b()];
+        dy[l.v_b()] = b.a_b;
+        self.fill_non_mechanical(&b, guide_power, dy);
     }
 
     /// Write the gas rates and the quadrature integrands (guide-friction

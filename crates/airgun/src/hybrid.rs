@@ -88,6 +88,10 @@ impl HybridSystem for Hybrid<'_> {
             end: (l.x(l.n), l.v(l.n)),
         })
     }
+    /// Piston node, gas, pellet and ledger: `O(1)` without guide friction.
+    fn rhs_outside_chain(&self, mode: &Mode, _t: f64, y: &[f64], dy: &mut [f64]) {
+        self.0.rhs_outside_interior(mode, y, dy)
+    }
     /// Chamber and breech gas masses and energies.
     fn positive_components(&self) -> Vec<usize> {
         let l = self.0.layout();

@@ -173,6 +173,57 @@ fn the_partitioned_integrator_matches_bdf_and_closes_the_budget() {
 }
 
 #[test]
+fn the_modal_integrator_matches_the_ndf_and_closes_the_budget() {
+    let m = model_with(&[]);
+    let reference = shot(&m, Integrator::ndf(1e-11));
+    let modal = |tol: f64| Integrator::Modal {
+        rtol: tol,
+        atol: tol,
+    };
+    // Measured: 3.2e-9 relative and -3.7e-7 J at 1e-8; 1.9e-8 at 1e-6.
+    let tight = shot(&m, modal(1e-8));
+    assert!(
+        rel(tight.muzzle_velocity, reference.muzzle_velocity) < 2e-8,
+        "{} vs {}",
+        tight.muzzle_velocity,
+        reference.muzzle_velocity
+    );
+    assert!(
+        tight.energy.closure.abs() < 2e-6,
+        "closure {} J",
+        tight.energy.closure
+    );
+    assert_same_events(&tight, &reference, 1e-8);
+    let loose = shot(&m, modal(1e-6));
+    assert!(rel(loose.muzzle_velocity, reference.muzzle_velocity) < 2e-7);
+    // Its steps do not grow with the element count (measured at rtol = atol
+    // = 1e-6: 2,958 at 40 elements, 2,794 at 400).
+    let fine = shot(&model_with(&["model.elements=400"]), modal(1e-6));
+    let ratio = fine.stats.steps as f64 / loose.stats.steps as f64;
+    assert!(
+        (0.9..1.1).contains(&ratio),
+        "{} vs {} steps",
+        fine.stats.steps,
+        loose.stats.steps
+    );
+}
+
+#[test]
+fn the_modal_integrator_falls_back_to_the_ndf_without_a_linear_chain() {
+    let m = model_with(&["spring.guide_friction_kgf=0.3"]);
+    let modal = shot(
+        &m,
+        Integrator::Modal {
+            rtol: 1e-7,
+            atol: 1e-7,
+        },
+    );
+    let ndf = shot(&m, Integrator::ndf(1e-7));
+    assert_eq!(modal.muzzle_velocity, ndf.muzzle_velocity);
+    assert_eq!(modal.stats.steps, ndf.stats.steps);
+}
+
+#[test]
 fn the_native_ndf_and_bdf_match_diffsol_close_the_budget_and_survive_loose_tolerances() {
     use airgun::solve::Formula;
     let m = model_with(&[]);

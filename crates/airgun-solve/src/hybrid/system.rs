@@ -84,6 +84,14 @@ pub trait HybridSystem {
     fn linear_chain(&self) -> Option<LinearChain> {
         None
     }
+    /// The entries of `dy = f(mode, t, y)` outside [`LinearChain::pos`] and
+    /// [`LinearChain::vel`] (evaluated in [`crate::modal`]'s Newton
+    /// iterations); the chain's entries may be left as they are. Default: the
+    /// whole [`HybridSystem::rhs`]. Systems with a long chain should compute
+    /// only the rest.
+    fn rhs_outside_chain(&self, mode: &Self::Mode, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.rhs(mode, t, y, dy)
+    }
     /// Components that are positive in every state the system can
     /// represent (gas masses and energies), which [`crate::LogPositive`]
     /// can integrate as logarithms. Default: none.

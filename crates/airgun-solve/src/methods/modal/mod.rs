@@ -30,7 +30,7 @@
 mod modes;
 mod step;
 
-use self::step::ModalSdirk;
+use self::step::ModalRadau;
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
     first_step_bound, integrate, locate_root, min_step, underflow_message, HybridSystem, Limits,
@@ -110,7 +110,7 @@ fn on_ladder(h: f64) -> f64 {
 /// The modal scheme as a [`Stepper`]: step-size control around the SDIRK2
 /// step with the exact chain (`step.rs`), events located by re-stepping.
 pub struct ModalStepper<'a, S: HybridSystem> {
-    st: ModalSdirk<'a, S>,
+    st: ModalRadau<'a, S>,
     /// Size of the next attempt, s.
     h: f64,
     /// After a Newton failure the step may regrow only slowly past this.
@@ -145,7 +145,7 @@ impl<'a, S: HybridSystem> ModalStepper<'a, S> {
             ok,
         )?;
         Ok(Self {
-            st: ModalSdirk::new(sys, &chain, settings),
+            st: ModalRadau::new(sys, &chain, settings),
             h: 0.0,
             h_newton: f64::INFINITY,
             h_last: 0.0,
@@ -187,7 +187,7 @@ impl<S: HybridSystem> Stepper<S> for ModalStepper<'_, S> {
             } else {
                 self.h
             };
-            let attempt = self.st.step(mode, t, y, h_try, &mut self.y_new);
+            let attempt = self.st.step(mode, t, h_try, &mut self.y_new);
             let refused = match attempt {
                 Some(e) if e <= 1.0 => sys.check(mode, t + h_try, &self.y_new).err(),
                 _ => None,
@@ -255,21 +255,20 @@ impl<S: HybridSystem> Stepper<S> for ModalStepper<'_, S> {
         out: &mut [f64],
     ) -> SolveResult<(usize, f64)> {
         let (st, h) = (&mut self.st, self.h_last);
-        let fail = |st: &ModalSdirk<'_, S>, theta: f64| SolveError::Integrator {
+        let fail = |st: &ModalRadau<'_, S>, theta: f64| SolveError::Integrator {
             t: t + theta * h,
             steps: st.stats.steps,
             what: "the step to a root failed (Newton did not converge)".into(),
             context: sys.describe(mode, t, y),
         };
         let (which, hi) = locate_root(g_a, g_b, (0.0, 1.0), 1e-10, 60, |theta, g| {
-            st.step(mode, t, y, theta * h, out)
+            st.step(mode, t, theta * h, out)
                 .ok_or_else(|| fail(st, theta))?;
             sys.roots(mode, t + theta * h, out, g);
             st.stats.root_evals += 1;
             Ok(())
         })?;
-        st.step(mode, t, y, hi * h, out)
-            .ok_or_else(|| fail(st, hi))?;
+        st.step(mode, t, hi * h, out).ok_or_else(|| fail(st, hi))?;
         Ok((which, t + hi * h))
     }
 

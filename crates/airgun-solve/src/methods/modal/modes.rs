@@ -5,18 +5,21 @@
 //! `x_0 = 0` fixed and the end `x_{N+1} = u(t)` driven:
 //! `m x_i'' = k (x_{i-1} - 2 x_i + x_{i+1})`. With the orthonormal sine
 //! vectors `s_j(i) = sqrt(2 / (N + 1)) sin(pi i j / (N + 1))` (a discrete sine
-//! transform of type I) and `x_i = sum_j s_j(i) Q_j`, each mode is a driven
+//! transform of type I, computed for positions and velocities together by
+//! one complex FFT of the odd extension, `rustfft`) and
+//! `x_i = sum_j s_j(i) Q_j`, each mode is a driven
 //! oscillator `Q_j'' + omega_j^2 Q_j = b_j u(t)`,
 //! `omega_j = 2 sqrt(k / m) sin(pi j / (2 (N + 1)))`, `b_j = (k / m) s_j(N)`.
-//! Over a span `s` with `u` the cubic Hermite polynomial of the end's
-//! position and velocity at both ends, the variation-of-constants formula
+//! Over a span `s` with `u(r) = u_0 + u_1 r + u_2 r^2` the end's position,
+//! the variation-of-constants formula
 //! `Q(s) = cos(w s) Q_0 + sin(w s) / w P_0 + b sum_k u_k G_k(s)`,
 //! `P(s) = -w sin(w s) Q_0 + cos(w s) P_0 + b sum_k u_k H_k(s)` with
 //! `G_k(s) = int_0^s sin(w (s - r)) / w r^k dr`, `H_k = G_k'` is exact; the
 //! integrals come in closed form, or as their power series where `w s` is
 //! small and the closed forms cancel.
 
-use rustdct::Dst1;
+use rustfft::num_complex::Complex64;
+use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
 /// Below this `omega s` the response integrals are summed as power series.
@@ -24,7 +27,7 @@ const SERIES_LIMIT: f64 = 2.0;
 /// Terms of the power series (the 24th is below 1e-30 of the first at the limit).
 const SERIES_TERMS: usize = 24;
 /// Spans whose coefficients are kept.
-const SPAN_CACHE: usize = 12;
+const SPAN_CACHE: usize = 32;
 
 /// Coefficients of every mode over one span.
 struct Span {
@@ -32,11 +35,11 @@ struct Span {
     s: f64,
     /// `cos(w s)`, `sin(w s) / w`, `w sin(w s)` of each mode.
     rot: Vec<[f64; 3]>,
-    /// Response of `Q_j` and of `P_j` to the end's `(x_a, v_a, x_b, v_b)`,
-    /// `b_j` included.
-    resp: Vec<[f64; 8]>,
+    /// Response of `Q_j` and of `P_j` to the end motion's coefficients
+    /// `(u_0, u_1, u_2)`, `b_j` included.
+    resp: Vec<[f64; 6]>,
     /// Response of the last node's position and velocity to the same.
-    end: [[f64; 4]; 2],
+    end: [[f64; 3]; 2],
 }
 
 /// The modal state of the chain's interior with its transforms.
@@ -50,11 +53,12 @@ pub(crate) struct Modes {
     q: Vec<f64>,
     p: Vec<f64>,
     saved: (Vec<f64>, Vec<f64>),
-    dst: Arc<dyn Dst1<f64>>,
-    /// The transform's scratch space.
-    scratch: Vec<f64>,
-    /// One vector of node values.
-    buf: Vec<f64>,
+    /// Work vectors of [`Modes::store`].
+    work: (Vec<f64>, Vec<f64>),
+    /// FFT of length `2 (N + 1)`, its buffer and scratch space.
+    fft: Arc<dyn Fft<f64>>,
+    buf: Vec<Complex64>,
+    scratch: Vec<Complex64>,
     /// Most recently used first.
     spans: Vec<Span>,
     /// Span coefficient sets computed (for the stats).
@@ -73,7 +77,7 @@ impl Modes {
             .map(|j| scale * (2.0 * half * (n * j) as f64).sin())
             .collect();
         let b = last.iter().map(|s| k_over_m * s).collect();
-        let dst = rustdct::DctPlanner::new().plan_dst1(n);
+        let fft = FftPlanner::new().plan_fft_forward(2 * (n + 1));
         Self {
             n,
             omega,
@@ -82,9 +86,10 @@ impl Modes {
             q: vec![0.0; n],
             p: vec![0.0; n],
             saved: (vec![0.0; n], vec![0.0; n]),
-            scratch: vec![0.0; dst.get_scratch_len()],
-            buf: vec![0.0; n],
-            dst,
+            work: (vec![0.0; n], vec![0.0; n]),
+            buf: vec![Complex64::new(0.0, 0.0); 2 * (n + 1)],
+            scratch: vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()],
+            fft,
             spans: Vec::new(),
             spans_computed: 0,
         }
@@ -95,42 +100,60 @@ impl Modes {
         self.omega[self.n - 1]
     }
 
-    /// The orthonormal sine transform of `v`, in place (its own inverse).
-    fn transform(dst: &dyn Dst1<f64>, scratch: &mut [f64], v: &mut [f64]) {
-        // rustdct 0.7's type-I sine transform reads its scratch space: left
-        // dirty by the previous transform, it corrupts the result (measured:
-        // the last node 1e-3 off after one step of the benchmark).
-        scratch.fill(0.0);
-        dst.process_dst1_with_scratch(v, scratch);
-        let scale = (2.0 / (v.len() as f64 + 1.0)).sqrt();
-        for x in v.iter_mut() {
-            *x *= scale;
+    /// The orthonormal sine transforms of `a` and `b` (each its own
+    /// inverse), in place: the FFT of the odd extension of `a + i b`,
+    /// `[0, c_1..c_N, 0, -c_N..-c_1]`, is `2 (DST(b) - i DST(a))` at
+    /// `1..=N`.
+    fn transform_pair(&mut self, a: &mut [f64], b: &mut [f64]) {
+        let n = self.n;
+        let buf = &mut self.buf;
+        buf[0] = Complex64::new(0.0, 0.0);
+        buf[n + 1] = Complex64::new(0.0, 0.0);
+        for i in 0..n {
+            let c = Complex64::new(a[i], b[i]);
+            buf[i + 1] = c;
+            buf[2 * n + 1 - i] = -c;
+        }
+        self.fft.process_with_scratch(buf, &mut self.scratch);
+        let scale = 0.5 * (2.0 / (n as f64 + 1.0)).sqrt();
+        for i in 0..n {
+            let f = buf[i + 1];
+            a[i] = -f.im * scale;
+            b[i] = f.re * scale;
         }
     }
 
     /// Modal state from the physical positions `y[pos[i]]` and velocities
     /// `y[vel[i]]`; it becomes the saved state too.
     pub fn load(&mut self, y: &[f64], pos: &[usize], vel: &[usize]) {
-        for (q, &i) in self.q.iter_mut().zip(pos) {
+        let (mut q, mut p) = (std::mem::take(&mut self.q), std::mem::take(&mut self.p));
+        for (q, &i) in q.iter_mut().zip(pos) {
             *q = y[i];
         }
-        for (p, &i) in self.p.iter_mut().zip(vel) {
+        for (p, &i) in p.iter_mut().zip(vel) {
             *p = y[i];
         }
-        Self::transform(&*self.dst, &mut self.scratch, &mut self.q);
-        Self::transform(&*self.dst, &mut self.scratch, &mut self.p);
+        self.transform_pair(&mut q, &mut p);
+        (self.q, self.p) = (q, p);
         self.save();
     }
 
     /// Physical positions and velocities of the current modal state into `y`.
     pub fn store(&mut self, y: &mut [f64], pos: &[usize], vel: &[usize]) {
-        for (src, idx) in [(&self.q, pos), (&self.p, vel)] {
-            self.buf.copy_from_slice(src);
-            Self::transform(&*self.dst, &mut self.scratch, &mut self.buf);
-            for (&i, x) in idx.iter().zip(&self.buf) {
-                y[i] = *x;
-            }
+        let (mut a, mut b) = (
+            std::mem::take(&mut self.work.0),
+            std::mem::take(&mut self.work.1),
+        );
+        a.copy_from_slice(&self.q);
+        b.copy_from_slice(&self.p);
+        self.transform_pair(&mut a, &mut b);
+        for (&i, x) in pos.iter().zip(&a) {
+            y[i] = *x;
         }
+        for (&i, v) in vel.iter().zip(&b) {
+            y[i] = *v;
+        }
+        self.work = (a, b);
     }
 
     /// Keep the current state as the start of the next step.
@@ -155,18 +178,17 @@ impl Modes {
         }
         let mut rot = Vec::with_capacity(self.n);
         let mut resp = Vec::with_capacity(self.n);
-        let mut end = [[0.0; 4]; 2];
+        let mut end = [[0.0; 3]; 2];
         for ((&w, &b), &l) in self.omega.iter().zip(&self.b).zip(&self.last) {
             let (sn, c) = (w * s).sin_cos();
             rot.push([c, sn / w, w * sn]);
             let (g, h) = integrals(w, s);
-            let r = hermite(&g, s).map(|x| b * x);
-            let rh = hermite(&h, s).map(|x| b * x);
-            for k in 0..4 {
+            let r = [b * g[0], b * g[1], b * g[2], b * h[0], b * h[1], b * h[2]];
+            for k in 0..3 {
                 end[0][k] += l * r[k];
-                end[1][k] += l * rh[k];
+                end[1][k] += l * r[3 + k];
             }
-            resp.push([r[0], r[1], r[2], r[3], rh[0], rh[1], rh[2], rh[3]]);
+            resp.push(r);
         }
         self.spans_computed += 1;
         self.spans.insert(0, Span { s, rot, resp, end });
@@ -174,9 +196,9 @@ impl Modes {
     }
 
     /// Position and velocity of the last node after `s` s with the end
-    /// held still at 0 (the free response), and their response to the
-    /// end's `(x_a, v_a, x_b, v_b)`.
-    pub fn end_response(&mut self, s: f64) -> ([f64; 2], [[f64; 4]; 2]) {
+    /// held still at 0 (the free response), and their response to the end
+    /// motion's coefficients `(u_0, u_1, u_2)`.
+    pub fn end_response(&mut self, s: f64) -> ([f64; 2], [[f64; 3]; 2]) {
         self.span(s);
         let sp = &self.spans[0];
         let (mut x, mut v) = (0.0, 0.0);
@@ -187,13 +209,20 @@ impl Modes {
         ([x, v], sp.end)
     }
 
-    /// Advance every mode by `s` s under the end motion `(x_a, v_a, x_b, v_b)`.
-    pub fn advance(&mut self, s: f64, u: [f64; 4]) {
+    /// Advance every mode by `s` s under the end motion
+    /// `u(r) = u_0 + u_1 r + u_2 r^2`.
+    pub fn advance(&mut self, s: f64, u: [f64; 3]) {
         self.span(s);
         let sp = &self.spans[0];
-        for (((r, g), q), p) in sp.rot.iter().zip(&sp.resp).zip(&mut self.q).zip(&mut self.p) {
-            let fq = g[0] * u[0] + g[1] * u[1] + g[2] * u[2] + g[3] * u[3];
-            let fp = g[4] * u[0] + g[5] * u[1] + g[6] * u[2] + g[7] * u[3];
+        for (((r, g), q), p) in sp
+            .rot
+            .iter()
+            .zip(&sp.resp)
+            .zip(&mut self.q)
+            .zip(&mut self.p)
+        {
+            let fq = g[0] * u[0] + g[1] * u[1] + g[2] * u[2];
+            let fp = g[3] * u[0] + g[4] * u[1] + g[5] * u[2];
             let (q0, p0) = (*q, *p);
             *q = r[0] * q0 + r[1] * p0 + fq;
             *p = r[0] * p0 - r[2] * q0 + fp;
@@ -201,21 +230,24 @@ impl Modes {
     }
 }
 
-/// `G_k(s)` and `H_k(s)`, `k = 0..3`, of a mode of angular frequency `w`.
-fn integrals(w: f64, s: f64) -> ([f64; 4], [f64; 4]) {
+/// `G_k(s)` and `H_k(s)`, `k = 0..2`, of a mode of angular frequency `w`.
+fn integrals(w: f64, s: f64) -> ([f64; 3], [f64; 3]) {
     let ws = w * s;
-    let (mut g, mut h) = ([0.0; 4], [0.0; 4]);
+    let (mut g, mut h) = ([0.0; 3], [0.0; 3]);
     if ws < SERIES_LIMIT {
         // G_k = k! sum_m (-1)^m w^2m s^(2m+k+2) / (2m+k+2)!, H_k likewise
         // with s^(2m+k+1) / (2m+k+1)!.
         let z = ws * ws;
-        for k in 0..4 {
+        for k in 0..3 {
             let kf = k as f64;
             let mut tg = s.powi(k as i32 + 2) / ((kf + 1.0) * (kf + 2.0));
             let mut th = s.powi(k as i32 + 1) / (kf + 1.0);
             for m in 0..SERIES_TERMS {
                 g[k] += tg;
                 h[k] += th;
+                if tg.abs() <= 1e-17 * g[k].abs() && th.abs() <= 1e-17 * h[k].abs() {
+                    break;
+                }
                 let a = 2.0 * m as f64 + kf;
                 tg *= -z / ((a + 3.0) * (a + 4.0));
                 th *= -z / ((a + 2.0) * (a + 3.0));
@@ -224,34 +256,15 @@ fn integrals(w: f64, s: f64) -> ([f64; 4], [f64; 4]) {
     } else {
         let (sn, c) = ws.sin_cos();
         let (w2, w3) = (w * w, w * w * w);
-        let (w4, w5) = (w2 * w2, w2 * w3);
+        let w4 = w2 * w2;
         g = [
             (1.0 - c) / w2,
             s / w2 - sn / w3,
             s * s / w2 - 2.0 * (1.0 - c) / w4,
-            s * s * s / w2 - 6.0 * s / w4 + 6.0 * sn / w5,
         ];
-        h = [
-            sn / w,
-            (1.0 - c) / w2,
-            2.0 * s / w2 - 2.0 * sn / w3,
-            3.0 * s * s / w2 - 6.0 * (1.0 - c) / w4,
-        ];
+        h = [sn / w, (1.0 - c) / w2, 2.0 * s / w2 - 2.0 * sn / w3];
     }
     (g, h)
-}
-
-/// Weights of `(x_a, v_a, x_b, v_b)` in `sum_k u_k I_k` for the cubic
-/// Hermite `u` on `[0, s]` (`u_2 = (3 (x_b - x_a) / s - 2 v_a - v_b) / s`,
-/// `u_3 = (2 (x_a - x_b) / s + v_a + v_b) / s^2`).
-fn hermite(i: &[f64; 4], s: f64) -> [f64; 4] {
-    let (a, b) = (i[2] / s, i[3] / (s * s));
-    [
-        i[0] - 3.0 * a / s + 2.0 * b / s,
-        i[1] - 2.0 * a + b,
-        3.0 * a / s - 2.0 * b / s,
-        -a + b,
-    ]
 }
 
 #[cfg(test)]
@@ -259,14 +272,10 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    /// The chain's physical equations with a cubic end motion, by classical
-    /// Runge-Kutta with a tiny step.
-    fn reference(n: usize, kk: f64, x: &mut [f64], v: &mut [f64], s: f64, u: [f64; 4]) {
-        let (u2, u3) = (
-            (3.0 * (u[2] - u[0]) / s - 2.0 * u[1] - u[3]) / s,
-            (2.0 * (u[0] - u[2]) / s + u[1] + u[3]) / (s * s),
-        );
-        let end = |t: f64| u[0] + u[1] * t + u2 * t * t + u3 * t * t * t;
+    /// The chain's physical equations with a quadratic end motion, by
+    /// classical Runge-Kutta with a tiny step.
+    fn reference(n: usize, kk: f64, x: &mut [f64], v: &mut [f64], s: f64, u: [f64; 3]) {
+        let end = |t: f64| u[0] + u[1] * t + u[2] * t * t;
         let acc = |t: f64, x: &[f64], a: &mut [f64]| {
             for i in 0..n {
                 let left = if i == 0 { 0.0 } else { x[i - 1] };
@@ -310,7 +319,7 @@ mod tests {
             let mut modes = Modes::new(n, kk);
             let mut y: Vec<f64> = (0..2 * n).map(|i| 0.01 * (i as f64 * 0.7).sin()).collect();
             let (mut x, mut v) = (y[..n].to_vec(), y[n..].to_vec());
-            let u = [0.02, -3.0, 0.025, 5.0];
+            let u = [0.02, -3.0, 4.0e3];
             modes.load(&y, &pos, &vel);
             let ([fx, fv], c) = modes.end_response(s);
             modes.advance(s, u);
@@ -320,9 +329,19 @@ mod tests {
                 assert_relative_eq!(y[i], x[i], epsilon = 1e-11, max_relative = 1e-9);
                 assert_relative_eq!(y[n + i], v[i], epsilon = 1e-8, max_relative = 1e-9);
             }
-            let dot = |w: &[f64; 4]| w.iter().zip(&u).map(|(a, b)| a * b).sum::<f64>();
-            assert_relative_eq!(fx + dot(&c[0]), x[n - 1], epsilon = 1e-11, max_relative = 1e-9);
-            assert_relative_eq!(fv + dot(&c[1]), v[n - 1], epsilon = 1e-8, max_relative = 1e-9);
+            let dot = |w: &[f64; 3]| w.iter().zip(&u).map(|(a, b)| a * b).sum::<f64>();
+            assert_relative_eq!(
+                fx + dot(&c[0]),
+                x[n - 1],
+                epsilon = 1e-11,
+                max_relative = 1e-9
+            );
+            assert_relative_eq!(
+                fv + dot(&c[1]),
+                v[n - 1],
+                epsilon = 1e-8,
+                max_relative = 1e-9
+            );
         }
     }
 
@@ -333,7 +352,7 @@ mod tests {
         let w = SERIES_LIMIT / s;
         let (g1, h1) = integrals(w * (1.0 - 1e-12), s);
         let (g2, h2) = integrals(w * (1.0 + 1e-12), s);
-        for k in 0..4 {
+        for k in 0..3 {
             assert_relative_eq!(g1[k], g2[k], max_relative = 1e-10);
             assert_relative_eq!(h1[k], h2[k], max_relative = 1e-10);
         }

@@ -33,7 +33,7 @@ pub struct NonStiffBlock {
 }
 
 /// A uniform, undamped mass-spring chain inside the system, for
-/// [`crate::chain`]: nodes `i = 1..N` (state indices `pos[i-1]`,
+/// [`crate::modal`]: nodes `i = 1..N` (state indices `pos[i-1]`,
 /// `vel[i-1]`) of mass `m`, elements of stiffness `k`, the base `x_0 = 0`
 /// fixed and the end `x_{N+1} = y[end.0]` (velocity `y[end.1]`) moving with
 /// the rest of the system:

@@ -79,7 +79,7 @@ pub trait HybridSystem {
     fn non_stiff_block(&self) -> Option<NonStiffBlock> {
         None
     }
-    /// A uniform linear chain inside the system that [`crate::chain`]
+    /// A uniform linear chain inside the system that [`crate::modal`]
     /// advances in its normal modes; `None` (the default): none.
     fn linear_chain(&self) -> Option<LinearChain> {
         None

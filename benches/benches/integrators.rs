@@ -7,7 +7,7 @@
 //!   side (target: 100x).
 //! * `elements`: cost per shot from 10 to 10,000 elements for each
 //!   integrator and linear solver where affordable (the 10,000-element case
-//!   runs the partitioned scheme and the native NDF; every integrator up to
+//!   runs the partitioned scheme, the native NDF and the modal scheme; every integrator up to
 //!   10,000 is in the study, `paper/NUMERICS.md` section 5).
 
 use airgun::solve::{LinearSolverKind as L, Method as M};
@@ -23,6 +23,7 @@ fn shot40(c: &mut Criterion) {
     g.sample_size(20).measurement_time(Duration::from_secs(5));
     let cases = [
         ("ndf", best_at_1e6()),
+        ("modal", modal_at_1e6()),
         ("bdf_bordered", diffsol_bdf_at_1e6()),
         (
             "bdf_sparse",
@@ -91,6 +92,7 @@ fn elements(c: &mut Criterion) {
         let m = benchmark_model(n);
         let mut cases: Vec<(&str, Integrator)> = vec![
             ("ndf", best_at_1e6()),
+            ("modal", modal_at_1e6()),
             ("bdf_bordered", diffsol_bdf_at_1e6()),
             ("partitioned", partitioned_at_1e6()),
         ];
@@ -149,6 +151,7 @@ fn elements_10k(c: &mut Criterion) {
     for (name, integ) in [
         ("partitioned", partitioned_at_1e6()),
         ("ndf", best_at_1e6()),
+        ("modal", modal_at_1e6()),
     ] {
         g.bench_with_input(BenchmarkId::new(name, 10_000), &10_000, |b, _| {
             b.iter(|| black_box(shoot(&m, &integ).muzzle_velocity))

@@ -33,6 +33,16 @@ pub fn partitioned_at_1e6() -> Integrator {
     Integrator::partitioned(1e-6)
 }
 
+/// The modal scheme at rtol = atol = 1e-7, its fastest setting reaching
+/// 1e-6 on the benchmark (measured errors: 1.3e-9 relative at 40 elements,
+/// 4.9e-9 at 10,000).
+pub fn modal_at_1e6() -> Integrator {
+    Integrator::Modal {
+        rtol: 1e-7,
+        atol: 1e-7,
+    }
+}
+
 /// Euler at the step whose budget closure matches the paper's 0.0033 J, s.
 pub const EULER_PAPER_DT: f64 = 2.4e-8;
 

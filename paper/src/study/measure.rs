@@ -55,6 +55,8 @@ pub const TSIT45: Scheme = s("tsit45", "tsit45", LinearSolverKind::Dense);
 pub const PARTITIONED: Scheme = s("partitioned", "partitioned", LinearSolverKind::Bordered);
 /// The native NDF.
 pub const NDF: Scheme = s("ndf", "ndf", LinearSolverKind::Bordered);
+/// The modal scheme (the spring's interior exact in its modes, Radau IIA).
+pub const MODAL: Scheme = s("modal", "modal", LinearSolverKind::Bordered);
 /// The paper's explicit Euler (tolerance = step, s).
 pub const EULER: Scheme = s("euler", "euler", LinearSolverKind::Bordered);
 
@@ -72,6 +74,7 @@ pub const SCHEMES: &[Scheme] = &[
     TSIT45,
     PARTITIONED,
     NDF,
+    MODAL,
     EULER,
     #[cfg(feature = "cvode")]
     CVODE,

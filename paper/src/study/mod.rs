@@ -9,7 +9,7 @@ mod sections;
 
 pub use figures::write_figures;
 use measure::{
-    Scheme, BDF_BORDERED, BDF_DENSE, BDF_SPARSE, ESDIRK34_BORDERED, NDF, PARTITIONED,
+    Scheme, BDF_BORDERED, BDF_DENSE, BDF_SPARSE, ESDIRK34_BORDERED, MODAL, NDF, PARTITIONED,
     TRBDF2_BORDERED, TSIT45,
 };
 pub use report::{markdown, write_data};
@@ -85,6 +85,7 @@ impl StudyConfig {
                 (TSIT45, tols(3, 10)),
                 (PARTITIONED, tols(3, 9)),
                 (NDF, tols(3, 10)),
+                (MODAL, tols(3, 10)),
                 #[cfg(feature = "cvode")]
                 (measure::CVODE, tols(3, 10)),
             ],
@@ -99,6 +100,7 @@ impl StudyConfig {
                         (TSIT45, tols(4, 7)),
                         (PARTITIONED, tols(4, 8)),
                         (NDF, tols(3, 9)),
+                        (MODAL, tols(4, 9)),
                         #[cfg(feature = "cvode")]
                         (measure::CVODE, tols(3, 9)),
                     ],
@@ -111,6 +113,7 @@ impl StudyConfig {
                         (TSIT45, tols(5, 6)),
                         (PARTITIONED, tols(5, 8)),
                         (NDF, tols(5, 8)),
+                        (MODAL, tols(5, 8)),
                         #[cfg(feature = "cvode")]
                         (measure::CVODE, tols(5, 8)),
                     ],
@@ -126,6 +129,7 @@ impl StudyConfig {
                 TSIT45,
                 PARTITIONED,
                 NDF,
+                MODAL,
             ],
             cost_accuracy: 1e-6,
             euler_counts: vec![10, 20, 40, 80, 160, 320, 640],

@@ -2,8 +2,8 @@
 //! [`Study`]: every number in the report comes from the run that wrote it.
 
 use super::measure::{
-    loglog_fit, omega_max, rel, Run, Scheme, BDF_BORDERED, ESDIRK34_BORDERED, EULER_PAPER_DT, NDF,
-    PARTITIONED, TSIT45,
+    loglog_fit, omega_max, rel, Run, Scheme, BDF_BORDERED, ESDIRK34_BORDERED, EULER_PAPER_DT,
+    MODAL, NDF, PARTITIONED, TSIT45,
 };
 use super::sections::Study;
 use crate::{PaperError, Result};
@@ -340,7 +340,7 @@ fn cost_section(w: &mut String, s: &Study) {
     );
     let _ = writeln!(
         w,
-        "Each integrator at the loosest tolerance of its section-2 sweep that reached {:.0e} at \
+        "Each integrator at the fastest tolerance of its section-2 sweep that reached {:.0e} at \
          n = {}; the last column compares each run with the \
          section-3 run at the same n (partitioned at 1e-8), so it shows whether the accuracy \
          held as n grew.\n",
@@ -441,6 +441,15 @@ fn cost_section(w: &mut String, s: &Study) {
     for (n, a, b, va, vb) in &s.surge {
         let _ = writeln!(w, "| {n} | {a} | {b} | {va:.6} | {vb:.6} |");
     }
+    let _ = writeln!(
+        w,
+        "\n* **The modal scheme** (`airgun_solve::modal`) is the exception: it advances the spring's \
+         interior exactly in its normal modes and integrates only the piston, gas and pellet, \
+         by Radau IIA, so neither the stability limit nor the surge sets its step. Measured: {}. \
+         Its cost per step is `O(n log n)` (two sine transforms, by one FFT, for the state at \
+         each step's end) plus `O(n)` per stage.\n",
+        describe(MODAL)
+    );
     let _ = writeln!(
         w,
         "\n* **Damping or amplification of undamped modes.** BDF3-5 are not A-stable: their \

@@ -2,7 +2,7 @@
 
 use super::measure::{
     benchmark, loglog_fit, measure, rel, Richardson, Run, Scheme, BDF_BORDERED, BDF_DENSE,
-    BDF_SPARSE, ESDIRK34_BORDERED, EULER, EULER_PAPER_DT, NDF, PARTITIONED, TRBDF2_BORDERED,
+    BDF_SPARSE, ESDIRK34_BORDERED, EULER, EULER_PAPER_DT, MODAL, NDF, PARTITIONED, TRBDF2_BORDERED,
     TSIT45,
 };
 use super::StudyConfig;
@@ -189,16 +189,14 @@ impl Study {
             _ => f64::NAN,
         }
     }
-    /// Section 5: the tolerance of `scheme` used for the cost growth.
+    /// Section 5: the tolerance of `scheme` used for the cost growth: the
+    /// fastest of its section-2 runs that reached the cost accuracy.
     pub fn cost_tol(&self, scheme: Scheme) -> Option<f64> {
-        let mut ok: Vec<f64> = self
-            .runs_of(self.config.base_n, scheme)
+        self.runs_of(self.config.base_n, scheme)
             .into_iter()
             .filter(|r| self.error(r) <= self.config.cost_accuracy)
+            .min_by(|a, b| a.time.total_cmp(&b.time))
             .map(|r| r.tol)
-            .collect();
-        ok.sort_by(f64::total_cmp);
-        ok.last().copied()
     }
 }
 
@@ -437,6 +435,7 @@ fn stability(c: &StudyConfig, study: &mut Study) -> Result<()> {
         TSIT45,
         PARTITIONED,
         NDF,
+        MODAL,
     ] {
         let name = sch.name;
         for &tol in dry_tols {

@@ -34,8 +34,8 @@ pub fn partitioned_at_1e6() -> Integrator {
 }
 
 /// The modal scheme at rtol = atol = 1e-7, its fastest setting reaching
-/// 1e-6 on the benchmark (measured errors: 1.3e-9 relative at 40 elements,
-/// 4.9e-9 at 10,000).
+/// 1e-6 on the benchmark (measured errors: 5.2e-9 relative at 40 elements,
+/// 2.2e-9 at 10,000).
 pub fn modal_at_1e6() -> Integrator {
     Integrator::Modal {
         rtol: 1e-7,

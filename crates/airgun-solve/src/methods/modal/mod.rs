@@ -3,26 +3,34 @@
 //! last node to a small stiff rest (piston, gas, pellet).
 //!
 //! The chain's interior is advanced **exactly** in its normal modes (a
-//! discrete sine transform of type I, `rustdct`), driven by the motion of
-//! its end; the rest, the end included, by the two-stage, L-stable, stiffly
-//! accurate SDIRK of order 2 (`gamma = 1 - 1/sqrt 2`). Over each stage the
-//! end moves on the cubic Hermite polynomial through its stage positions
-//! and velocities, and the chain's last node, which the rest reads, is the
-//! exact affine response of the modes to it, so the Newton iteration on the
-//! rest (a dense system of the rest's size) carries the chain's reaction in
-//! full. No step restriction comes from the chain: the step is set by the
-//! rest's error alone, so it does not grow with the number of nodes; a step
-//! costs `O(N log N)` (two transforms for the physical state at its end)
-//! plus `O(N)` per stage.
+//! discrete sine transform of type I, by one complex FFT for positions and
+//! velocities together, `rustfft`), driven by the motion of its end; the
+//! rest, the end included, by the two-stage Radau IIA collocation method
+//! (order 3, stage order 2, L-stable, stiffly accurate; nodes `h/3` and `h`).
+//! The end moves on its collocation polynomial, the quadratic through its
+//! positions at `0`, `h/3` and `h`; the modes' response to it is exact, and
+//! the chain's last node, which the rest reads, is the affine function of
+//! the two stage positions that the modes give, so the simplified Newton
+//! iteration on both stages of the rest (a dense system of twice the rest's
+//! size, with the Jacobian of the step's start) carries the chain's reaction
+//! in full. Newton starts from the last step's collocation polynomial,
+//! extrapolated. No step restriction comes from the chain: the step is set
+//! by the rest's error alone and does not grow with the number of nodes
+//! (`paper/NUMERICS.md` section 5 measures it from 10 to 10,000 nodes); a
+//! step costs `O(N log N)` (the
+//! transform for the physical state at its end) plus `O(N)` per node of the
+//! collocation.
 //!
-//! **Order and error control.** Order 2 in the rest; the chain is exact for
-//! the end motion the stages give (its error is the error of that motion).
-//! The error estimate is the SDIRK's embedded one, `(1 - gamma) h (k_1 -
-//! k_2)`, on every component of the rest in the weighted RMS norm of
-//! `atol * scales + rtol |y|`, exponent 1/2. Steps are taken on the ladder
-//! `2^(j/4)` s (the modal coefficients of a step size are computed once,
-//! `O(N)` sines and cosines, and kept for the last
-//! few sizes), except the last one to the final time.
+//! **Error control.** The embedded order-2 estimate
+//! `h (f_0 / 2 - 3 k_1 / 4 + k_2 / 4)` on every component of the rest,
+//! filtered through `(I - h J / 3)^-1` (so that the stiff gas's transients
+//! do not count as error, as in Hairer and Wanner's RADAU5), in the weighted
+//! RMS norm of `atol * scales + rtol |y|`, exponent 1/3. The chain's
+//! interior is not in the norm: it is exact for the end motion the rest
+//! gives. Steps are taken on the ladder `2^(j/4)` s, so the modal
+//! coefficients of a step size (`O(N)` sines, cosines and short power
+//! series) are computed once and kept for the last few sizes, except the
+//! last step to the final time.
 //!
 //! Events are located by Illinois iteration on the fraction of the step,
 //! re-taking the step from its start, to a relative bracket of 1e-10.

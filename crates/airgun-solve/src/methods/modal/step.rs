@@ -67,6 +67,11 @@ pub(crate) struct ModalRadau<'a, S: HybridSystem> {
     dz: Vec<f64>,
     err: Vec<f64>,
     mat: Vec<f64>,
+    /// The last accepted step for the predictor: its size, start and first
+    /// stage (`None` after a restart).
+    prev: Option<(f64, Vec<f64>, Vec<f64>)>,
+    /// Size of the last step taken.
+    h_last: f64,
 }
 
 /// The last node's position and velocity at the two nodes: the response
@@ -151,6 +156,8 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             dz: vec![0.0; 2 * m],
             err: vec![0.0; m],
             mat: vec![0.0; 4 * m * m],
+            prev: None,
+            h_last: f64::NAN,
             rest,
             end,
             last,
@@ -163,10 +170,20 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
     /// 4096 elements at rtol 1e-7, that takes 25% fewer steps and is 25%
     /// faster than refreshing it only after Newton failures).
     pub fn start_step(&mut self, mode: &S::Mode, t: f64, y: &[f64], reload: bool) {
+        let m = self.rest.len();
         if reload {
             self.modes.load(y, &self.pos, &self.vel);
+            self.prev = None;
         } else {
             self.modes.save();
+            // The step just accepted was the last one taken.
+            let (mut a, mut b) = self
+                .prev
+                .take()
+                .map_or((vec![0.0; m], vec![0.0; m]), |(_, a, b)| (a, b));
+            a.copy_from_slice(&self.y0);
+            b.copy_from_slice(&self.z[..m]);
+            self.prev = Some((self.h_last, a, b));
         }
         self.yw.copy_from_slice(y);
         self.sys.rhs_outside_chain(mode, t, &self.yw, &mut self.fw);
@@ -303,6 +320,33 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         self.filter.refactor(m, &self.mat[..m * m]).is_ok()
     }
 
+    /// Newton's starting stages: the last step's collocation polynomial
+    /// (through its start, first stage and end) extrapolated to `c_i h`; an
+    /// Euler step after a restart.
+    fn predict(&mut self, h: f64) {
+        let m = self.rest.len();
+        match &self.prev {
+            Some((hp, a, b)) => {
+                for (i, c) in C.iter().enumerate() {
+                    let tau = hp + c * h;
+                    let l0 = (tau - hp / 3.0) * (tau - hp) * 3.0 / (hp * hp);
+                    let l1 = -tau * (tau - hp) * 4.5 / (hp * hp);
+                    let l2 = tau * (tau - hp / 3.0) * 1.5 / (hp * hp);
+                    for k in 0..m {
+                        self.z[i * m + k] = l0 * a[k] + l1 * b[k] + l2 * self.y0[k];
+                    }
+                }
+            }
+            None => {
+                for (i, c) in C.iter().enumerate() {
+                    for k in 0..m {
+                        self.z[i * m + k] = self.y0[k] + c * h * self.f0[k];
+                    }
+                }
+            }
+        }
+    }
+
     /// Take a step of `h` from the start set by [`ModalRadau::start_step`] at `t` into
     /// `out` (the chain's interior too), leaving the modes at its end.
     /// Returns the error norm, or `None` if Newton failed.
@@ -315,11 +359,8 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         if !self.factor(h, &cp) {
             return None;
         }
-        for i in 0..2 {
-            for k in 0..m {
-                self.z[i * m + k] = self.y0[k] + C[i] * h * self.f0[k];
-            }
-        }
+        self.h_last = h;
+        self.predict(h);
         let mut converged = false;
         let mut dz_old = f64::NAN;
         for _ in 0..MAX_NEWTON {
@@ -365,10 +406,10 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             self.err[k] = h * (E[0] * self.f0[k] + E[1] * k1 + E[2] * k2);
         }
         self.filter.solve(&mut self.err);
-        let err = self.norm(&self.err);
         // The chain under the final end motion, the state at the step's end.
         let ex = self.end.0;
         let u = cp.motion(self.y0[ex], [self.z[ex], self.z[m + ex]]);
+        let err = self.norm(&self.err);
         self.modes.advance(h, u);
         // The rest and the chain are the whole state.
         for (k, &i) in self.rest.iter().enumerate() {

@@ -4,4 +4,5 @@
 pub(crate) mod euler;
 pub(crate) mod modal;
 pub(crate) mod ndf;
+pub(crate) mod one_step;
 pub(crate) mod partitioned;

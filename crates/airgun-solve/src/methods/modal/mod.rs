@@ -39,10 +39,10 @@ mod modes;
 mod step;
 
 use self::step::ModalRadau;
+use super::one_step::{locate_by_restepping, Attempt, Control};
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
-    first_step_bound, integrate, locate_root, min_step, underflow_message, HybridSystem, Limits,
-    SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
+    first_step_bound, integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper,
 };
 
 /// Settings of the modal integrator.
@@ -115,22 +115,21 @@ fn on_ladder(h: f64) -> f64 {
     ((4.0 * h.log2()).floor() * 0.25).exp2()
 }
 
-/// The modal scheme as a [`Stepper`]: step-size control around the SDIRK2
-/// step with the exact chain (`step.rs`), events located by re-stepping.
+/// The modal scheme as a [`Stepper`]: step-size control around the Radau
+/// IIA step with the exact chain (`step.rs`), events located by re-stepping.
 pub struct ModalStepper<'a, S: HybridSystem> {
     st: ModalRadau<'a, S>,
-    /// Size of the next attempt, s.
-    h: f64,
-    /// After a Newton failure the step may regrow only slowly past this.
-    h_newton: f64,
-    /// Size of the last accepted step, s.
-    h_last: f64,
-    /// The run's first step, s (with the time, it sets the smallest step).
-    h_first: f64,
+    ctl: Control,
     h0: Option<f64>,
     started: bool,
     y_new: Vec<f64>,
 }
+
+/// Exponent of the error norm in the step-size choice.
+const EXPONENT: f64 = 0.5;
+/// The last step is stretched to the final time if it would otherwise leave
+/// less than a quarter step.
+const STRETCH: f64 = 1.25;
 
 impl<'a, S: HybridSystem> ModalStepper<'a, S> {
     /// A stepper for `sys` (which must provide a [`crate::LinearChain`]) with
@@ -154,10 +153,7 @@ impl<'a, S: HybridSystem> ModalStepper<'a, S> {
         )?;
         Ok(Self {
             st: ModalRadau::new(sys, &chain, settings),
-            h: 0.0,
-            h_newton: f64::INFINITY,
-            h_last: 0.0,
-            h_first: 0.0,
+            ctl: Control::new(0.0, f64::INFINITY, EXPONENT, on_ladder, STRETCH),
             h0: settings.h0,
             started: false,
             y_new: vec![0.0; sys.dim()],
@@ -170,75 +166,42 @@ impl<'a, S: HybridSystem> ModalStepper<'a, S> {
     }
 }
 
+impl<S: HybridSystem> Attempt<S> for ModalRadau<'_, S> {
+    fn attempt(
+        &mut self,
+        mode: &S::Mode,
+        t: f64,
+        _: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) -> Option<f64> {
+        self.step(mode, t, h, out)
+    }
+    fn stats_mut(&mut self) -> &mut Stats {
+        &mut self.stats
+    }
+}
+
 impl<S: HybridSystem> Stepper<S> for ModalStepper<'_, S> {
     /// The chain's modes from `y`, the derivative of the rest there.
     fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<()> {
         if !self.started {
             self.started = true;
-            self.h = on_ladder(first_step_bound(self.h0, t, t_end));
-            self.h_first = self.h;
+            let h = first_step_bound(self.h0, t, t_end);
+            self.ctl = Control::new(h, f64::INFINITY, EXPONENT, on_ladder, STRETCH);
         }
         self.st.start_step(mode, t, y, true);
         Ok(())
     }
 
     fn limit_next_step(&mut self, h: f64) {
-        self.h = self.h.min(on_ladder(h));
+        self.ctl.limit(h);
     }
 
+    /// The last step lands on the final time (off the ladder).
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
-        loop {
-            // The last step lands on t_end (off the ladder); one only just
-            // short of it is not left behind.
-            let h_try = if t + 1.25 * self.h >= t_end {
-                t_end - t
-            } else {
-                self.h
-            };
-            let attempt = self.st.step(mode, t, h_try, &mut self.y_new);
-            let refused = match attempt {
-                Some(e) if e <= 1.0 => sys.check(mode, t + h_try, &self.y_new).err(),
-                _ => None,
-            };
-            let err = match (attempt, refused) {
-                (Some(e), None) if e <= 1.0 => e,
-                (other, refused) => {
-                    self.st.stats.rejected_steps += 1;
-                    let f = match (other, &refused) {
-                        (_, Some(_)) => REFUSED_STEP_FACTOR,
-                        (None, None) => 0.25,
-                        (Some(e), None) => (0.9 / e.sqrt()).clamp(0.1, 0.5),
-                    };
-                    let why = match (other, refused) {
-                        (_, Some(what)) => {
-                            format!("the state at t = {:.6e} s was refused: {what}", t + h_try)
-                        }
-                        (None, None) => "Newton did not converge".into(),
-                        (Some(e), None) => format!("the error test failed (error norm {e:.3e})"),
-                    };
-                    self.h = on_ladder(h_try * f);
-                    if other.is_none() {
-                        self.h_newton = self.h;
-                    }
-                    if self.h < min_step(t, self.h_first) {
-                        return Err(SolveError::Integrator {
-                            t,
-                            steps: self.st.stats.steps,
-                            what: underflow_message(self.h, t, self.h_first, Some(&why)),
-                            context: sys.describe(mode, t, y),
-                        });
-                    }
-                    continue;
-                }
-            };
-            self.st.stats.steps += 1;
-            self.h = on_ladder(
-                (h_try * (0.9 / err.max(1e-10).sqrt()).clamp(0.2, 4.0)).min(self.h_newton),
-            );
-            self.h_newton *= 1.25;
-            self.h_last = h_try;
-            return Ok(t + h_try);
-        }
+        self.ctl
+            .step(&mut self.st, sys, mode, (t, y), t_end, &mut self.y_new)
     }
 
     fn y_new(&self) -> &[f64] {
@@ -249,8 +212,7 @@ impl<S: HybridSystem> Stepper<S> for ModalStepper<'_, S> {
         std::mem::swap(y, &mut self.y_new);
     }
 
-    /// [`locate_root`] on the step fraction, re-taking the step each time,
-    /// to a bracket of 1e-10.
+    /// Re-taking the step ([`locate_by_restepping`]).
     fn locate(
         &mut self,
         sys: &S,
@@ -262,22 +224,8 @@ impl<S: HybridSystem> Stepper<S> for ModalStepper<'_, S> {
         g_b: &[f64],
         out: &mut [f64],
     ) -> SolveResult<(usize, f64)> {
-        let (st, h) = (&mut self.st, self.h_last);
-        let fail = |st: &ModalRadau<'_, S>, theta: f64| SolveError::Integrator {
-            t: t + theta * h,
-            steps: st.stats.steps,
-            what: "the step to a root failed (Newton did not converge)".into(),
-            context: sys.describe(mode, t, y),
-        };
-        let (which, hi) = locate_root(g_a, g_b, (0.0, 1.0), 1e-10, 60, |theta, g| {
-            st.step(mode, t, theta * h, out)
-                .ok_or_else(|| fail(st, theta))?;
-            sys.roots(mode, t + theta * h, out, g);
-            st.stats.root_evals += 1;
-            Ok(())
-        })?;
-        st.step(mode, t, hi * h, out).ok_or_else(|| fail(st, hi))?;
-        Ok((which, t + hi * h))
+        let h = self.ctl.h_last;
+        locate_by_restepping(&mut self.st, sys, mode, (t, y), h, g_a, g_b, out)
     }
 
     /// The modes at the step's end become its successor's start.

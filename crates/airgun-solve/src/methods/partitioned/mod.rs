@@ -26,10 +26,10 @@
 mod step;
 
 use self::step::VerletSdirk;
+use super::one_step::{locate_by_restepping, Attempt, Control};
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
-    first_step_bound, integrate, locate_root, min_step, underflow_message, HybridSystem, Limits,
-    SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
+    first_step_bound, integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper,
 };
 
 /// Settings of the partitioned integrator.
@@ -105,18 +105,9 @@ pub fn partitioned<S: HybridSystem>(
 /// the Verlet / SDIRK2 step (`step.rs`), events located by re-stepping.
 pub struct PartitionedStepper<'a, S: HybridSystem> {
     st: VerletSdirk<'a, S>,
-    /// Size of the next attempt, s.
-    h: f64,
+    ctl: Control,
     /// Step cap, s.
     h_max: f64,
-    /// After a Newton failure the step may regrow only slowly past this.
-    h_newton: f64,
-    /// Size of the last accepted step, s.
-    h_last: f64,
-    /// The run's first step, s (with the time, it sets the smallest step);
-    /// set with the first attempt `h` at the first restart, from the
-    /// settings' `h0` and the span.
-    h_first: f64,
     /// The settings' first-step bound.
     h0: Option<f64>,
     /// The first restart has been made.
@@ -143,15 +134,28 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
         let h_max = part.max_step * settings.stability_safety;
         Ok(Self {
             st: VerletSdirk::new(sys, &part, settings),
-            h: 0.0,
+            ctl: Control::new(0.0, h_max, 0.5, std::convert::identity, 1.0),
             h_max,
-            h_newton: f64::INFINITY,
-            h_last: 0.0,
-            h_first: 0.0,
             h0: settings.h0,
             started: false,
             y_new: vec![0.0; sys.dim()],
         })
+    }
+}
+
+impl<S: HybridSystem> Attempt<S> for VerletSdirk<'_, S> {
+    fn attempt(
+        &mut self,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) -> Option<f64> {
+        self.step(mode, t, y, h, out)
+    }
+    fn stats_mut(&mut self) -> &mut Stats {
+        &mut self.stats
     }
 }
 
@@ -160,8 +164,8 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
     fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<()> {
         if !self.started {
             self.started = true;
-            self.h = first_step_bound(self.h0, t, t_end).min(self.h_max);
-            self.h_first = self.h;
+            let h = first_step_bound(self.h0, t, t_end);
+            self.ctl = Control::new(h, self.h_max, 0.5, std::convert::identity, 1.0);
         }
         self.st.jacobian_stale();
         self.st.start_step(mode, t, y);
@@ -171,56 +175,12 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
     /// Steps rejected by the error test, by Newton or because the system
     /// refuses their end state shrink and retry.
     fn limit_next_step(&mut self, h: f64) {
-        self.h = self.h.min(h);
+        self.ctl.limit(h);
     }
 
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
-        loop {
-            let h_try = self.h.min(t_end - t);
-            let attempt = self.st.step(mode, t, y, h_try, &mut self.y_new);
-            let refused = match attempt {
-                Some(e) if e <= 1.0 => sys.check(mode, t + h_try, &self.y_new).err(),
-                _ => None,
-            };
-            let err = match (attempt, refused) {
-                (Some(e), None) if e <= 1.0 => e,
-                (other, refused) => {
-                    self.st.stats.rejected_steps += 1;
-                    let f = match (other, &refused) {
-                        (_, Some(_)) => REFUSED_STEP_FACTOR,
-                        (None, None) => 0.25,
-                        (Some(e), None) => (0.9 / e.sqrt()).clamp(0.1, 0.5),
-                    };
-                    let why = match (other, refused) {
-                        (_, Some(what)) => {
-                            format!("the state at t = {:.6e} s was refused: {what}", t + h_try)
-                        }
-                        (None, None) => "Newton did not converge".into(),
-                        (Some(e), None) => format!("the error test failed (error norm {e:.3e})"),
-                    };
-                    self.h = h_try * f;
-                    if other.is_none() {
-                        self.h_newton = self.h;
-                    }
-                    if self.h < min_step(t, self.h_first) {
-                        return Err(SolveError::Integrator {
-                            t,
-                            steps: self.st.stats.steps,
-                            what: underflow_message(self.h, t, self.h_first, Some(&why)),
-                            context: sys.describe(mode, t, y),
-                        });
-                    }
-                    continue;
-                }
-            };
-            self.st.stats.steps += 1;
-            self.h = (h_try * (0.9 / err.max(1e-10).sqrt()).clamp(0.2, 4.0))
-                .min(self.h_max)
-                .min(self.h_newton);
-            self.h_newton *= 1.25;
-            self.h_last = h_try;
-            return Ok(t + h_try);
-        }
+        self.ctl
+            .step(&mut self.st, sys, mode, (t, y), t_end, &mut self.y_new)
     }
 
     fn y_new(&self) -> &[f64] {
@@ -231,8 +191,7 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
         std::mem::swap(y, &mut self.y_new);
     }
 
-    /// [`locate_root`] on the step fraction, re-taking the step each time,
-    /// to a bracket of 1e-10.
+    /// Re-taking the step ([`locate_by_restepping`]).
     fn locate(
         &mut self,
         sys: &S,
@@ -244,23 +203,8 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
         g_b: &[f64],
         out: &mut [f64],
     ) -> SolveResult<(usize, f64)> {
-        let (st, h) = (&mut self.st, self.h_last);
-        let fail = |st: &VerletSdirk<'_, S>, theta: f64| SolveError::Integrator {
-            t: t + theta * h,
-            steps: st.stats.steps,
-            what: "the step to a root failed (Newton did not converge)".into(),
-            context: sys.describe(mode, t, y),
-        };
-        let (which, hi) = locate_root(g_a, g_b, (0.0, 1.0), 1e-10, 60, |theta, g| {
-            st.step(mode, t, y, theta * h, out)
-                .ok_or_else(|| fail(st, theta))?;
-            sys.roots(mode, t + theta * h, out, g);
-            st.stats.root_evals += 1;
-            Ok(())
-        })?;
-        st.step(mode, t, y, hi * h, out)
-            .ok_or_else(|| fail(st, hi))?;
-        Ok((which, t + hi * h))
+        let h = self.ctl.h_last;
+        locate_by_restepping(&mut self.st, sys, mode, (t, y), h, g_a, g_b, out)
     }
 
     fn accept(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64]) {

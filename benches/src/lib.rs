@@ -35,7 +35,7 @@ pub fn partitioned_at_1e6() -> Integrator {
 
 /// The modal scheme at rtol = atol = 1e-7, its fastest setting reaching
 /// 1e-6 on the benchmark (measured errors: 5.2e-9 relative at 40 elements,
-/// 2.2e-9 at 10,000).
+/// 1.7e-8 at 10,000).
 pub fn modal_at_1e6() -> Integrator {
     Integrator::Modal {
         rtol: 1e-7,

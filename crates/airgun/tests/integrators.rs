@@ -180,7 +180,7 @@ fn the_modal_integrator_matches_the_ndf_and_closes_the_budget() {
         rtol: tol,
         atol: tol,
     };
-    // Measured: 1.7e-11 relative and -1.7e-7 J at 1e-8; 2.8e-8 at 1e-6.
+    // Measured: 1.4e-10 relative and -1.5e-7 J at 1e-8; 3.0e-8 at 1e-6.
     let tight = shot(&m, modal(1e-8));
     assert!(
         rel(tight.muzzle_velocity, reference.muzzle_velocity) < 2e-8,
@@ -197,7 +197,7 @@ fn the_modal_integrator_matches_the_ndf_and_closes_the_budget() {
     let loose = shot(&m, modal(1e-6));
     assert!(rel(loose.muzzle_velocity, reference.muzzle_velocity) < 2e-7);
     // Its steps do not grow with the element count (measured at rtol = atol
-    // = 1e-6: 1,663 at 40 elements, 1,671 at 400).
+    // = 1e-6: 1,660 at 40 elements, 1,674 at 400).
     let fine = shot(&model_with(&["model.elements=400"]), modal(1e-6));
     let ratio = fine.stats.steps as f64 / loose.stats.steps as f64;
     assert!(

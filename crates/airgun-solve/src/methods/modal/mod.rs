@@ -126,7 +126,7 @@ pub struct ModalStepper<'a, S: HybridSystem> {
 }
 
 /// Exponent of the error norm in the step-size choice.
-const EXPONENT: f64 = 0.5;
+const EXPONENT: f64 = 1.0 / 3.0;
 /// The last step is stretched to the final time if it would otherwise leave
 /// less than a quarter step.
 const STRETCH: f64 = 1.25;

@@ -191,7 +191,8 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
         std::mem::swap(y, &mut self.y_new);
     }
 
-    /// Re-taking the step ([`locate_by_restepping`]).
+    /// By re-taking the step from its start at fractions of its length,
+    /// to a bracket of 1e-10 of the step.
     fn locate(
         &mut self,
         sys: &S,

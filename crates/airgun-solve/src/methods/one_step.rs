@@ -20,6 +20,8 @@ pub(crate) trait Attempt<S: HybridSystem> {
     ) -> Option<f64>;
     /// The method's counters.
     fn stats_mut(&mut self) -> &mut Stats;
+    /// Root location's trial steps begin (`true`) or end. Default: nothing.
+    fn locating(&mut self, _on: bool) {}
 }
 
 /// The step-size controller: growth `0.9 err^-p` within `[0.2, 4]` after an
@@ -163,16 +165,21 @@ pub(crate) fn locate_by_restepping<S: HybridSystem, A: Attempt<S>>(
         what: "the step to a root failed (Newton did not converge)".into(),
         context: sys.describe(mode, t, y),
     };
-    let (which, hi) = locate_root(g_a, g_b, (0.0, 1.0), 1e-10, 60, |theta, g| {
+    method.locating(true);
+    let found = locate_root(g_a, g_b, (0.0, 1.0), 1e-10, 60, |theta, g| {
         if method.attempt(mode, t, y, theta * h, out).is_none() {
             return Err(fail(method, theta));
         }
         sys.roots(mode, t + theta * h, out, g);
         method.stats_mut().root_evals += 1;
         Ok(())
-    })?;
-    if method.attempt(mode, t, y, hi * h, out).is_none() {
-        return Err(fail(method, hi));
-    }
-    Ok((which, t + hi * h))
+    })
+    .and_then(
+        |(which, hi)| match method.attempt(mode, t, y, hi * h, out) {
+            Some(_) => Ok((which, t + hi * h)),
+            None => Err(fail(method, hi)),
+        },
+    );
+    method.locating(false);
+    found
 }

@@ -180,6 +180,9 @@ impl<S: HybridSystem> Attempt<S> for ModalRadau<'_, S> {
     fn stats_mut(&mut self) -> &mut Stats {
         &mut self.stats
     }
+    fn locating(&mut self, on: bool) {
+        self.locating = on;
+    }
 }
 
 impl<S: HybridSystem> Stepper<S> for ModalStepper<'_, S> {

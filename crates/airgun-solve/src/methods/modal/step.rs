@@ -72,6 +72,8 @@ pub(crate) struct ModalRadau<'a, S: HybridSystem> {
     prev: Option<(f64, Vec<f64>, Vec<f64>)>,
     /// Size of the last step taken.
     h_last: f64,
+    /// The steps are trials of root location.
+    pub locating: bool,
 }
 
 /// The last node's position and velocity at the two nodes: the response
@@ -158,6 +160,7 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             mat: vec![0.0; 4 * m * m],
             prev: None,
             h_last: f64::NAN,
+            locating: false,
             rest,
             end,
             last,
@@ -321,11 +324,11 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
     }
 
     /// Newton's starting stages: the last step's collocation polynomial
-    /// (through its start, first stage and end) extrapolated to `c_i h`; an
-    /// Euler step after a restart.
-    fn predict(&mut self, h: f64) {
+    /// (through its start, first stage and end) extrapolated to `c_i h`
+    /// (`extrapolate`, and not after a restart), else an Euler step.
+    fn predict(&mut self, h: f64, extrapolate: bool) {
         let m = self.rest.len();
-        match &self.prev {
+        match self.prev.as_ref().filter(|_| extrapolate) {
             Some((hp, a, b)) => {
                 for (i, c) in C.iter().enumerate() {
                     let tau = hp + c * h;
@@ -347,20 +350,12 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         }
     }
 
-    /// Take a step of `h` from the start set by [`ModalRadau::start_step`] at `t` into
-    /// `out` (the chain's interior too), leaving the modes at its end.
-    /// Returns the error norm, or `None` if Newton failed.
+    /// Simplified Newton iterations on both stages from `z`; whether they
+    /// converged.
     // Stage and row indices as in `a_ij`.
     #[allow(clippy::needless_range_loop)]
-    pub fn step(&mut self, mode: &S::Mode, t: f64, h: f64, out: &mut [f64]) -> Option<f64> {
-        self.modes.restore();
+    fn newton(&mut self, mode: &S::Mode, t: f64, h: f64, cp: &Coupling) -> bool {
         let m = self.rest.len();
-        let cp = self.coupling(h, self.y0[self.end.0]);
-        if !self.factor(h, &cp) {
-            return None;
-        }
-        self.h_last = h;
-        self.predict(h);
         let mut converged = false;
         let mut dz_old = f64::NAN;
         for _ in 0..MAX_NEWTON {
@@ -392,6 +387,33 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
                 break;
             }
             dz_old = dz;
+        }
+        converged
+    }
+
+    /// Take a step of `h` from the start set by [`ModalRadau::start_step`] at `t` into
+    /// `out` (the chain's interior too), leaving the modes at its end.
+    /// Returns the error norm, or `None` if Newton failed.
+    // Stage and row indices as in `a_ij`.
+    #[allow(clippy::needless_range_loop)]
+    pub fn step(&mut self, mode: &S::Mode, t: f64, h: f64, out: &mut [f64]) -> Option<f64> {
+        self.modes.restore();
+        let m = self.rest.len();
+        let cp = self.coupling(h, self.y0[self.end.0]);
+        if !self.factor(h, &cp) {
+            return None;
+        }
+        self.h_last = h;
+        // Newton from the extrapolated collocation polynomial; for the trial
+        // steps of root location, which must not fail, once more from an
+        // Euler step if that fails (the extrapolation is poor for steps much
+        // shorter than the last).
+        self.predict(h, true);
+        let mut converged = self.newton(mode, t, h, &cp);
+        if !converged && self.prev.is_some() && self.locating {
+            self.stats.newton_failures += 1;
+            self.predict(h, false);
+            converged = self.newton(mode, t, h, &cp);
         }
         if !converged {
             self.stats.newton_failures += 1;

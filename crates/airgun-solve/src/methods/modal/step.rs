@@ -360,7 +360,7 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         let mut dz_old = f64::NAN;
         for _ in 0..MAX_NEWTON {
             self.stats.newton_iterations += 1;
-            self.stage_rhs(mode, t, h, &cp);
+            self.stage_rhs(mode, t, h, cp);
             for i in 0..2 {
                 for k in 0..m {
                     let af = h * (A[i][0] * self.f[k] + A[i][1] * self.f[m + k]);

@@ -19,6 +19,7 @@ CASES = [
     ({}, {}, []),
     ({"integrator": "bdf", "rtol": 1e-6, "atol": 1e-6}, {}, ["--integrator", "bdf", "--rtol", "1e-6", "--atol", "1e-6"]),
     ({"integrator": "partitioned"}, {}, ["--integrator", "partitioned"]),
+    ({"integrator": "modal"}, {"model.elements": 400}, ["--integrator", "modal", "--set", "model.elements=400"]),
     ({"integrator": "euler", "dt": 1e-6}, {}, ["--integrator", "euler", "--dt", "1e-6"]),
     (
         {},
@@ -107,4 +108,5 @@ def test_presets_and_integrators_are_listed():
     p = airgun.presets()
     assert "rs2" in p["guns"] and "jsb-0.670" in p["pellets"]
     assert "ndf" in airgun.integrators() and "euler" in airgun.integrators()
+    assert "modal" in airgun.integrators()
     assert math.isclose(airgun.DEFAULT_RTOL, 1e-7)

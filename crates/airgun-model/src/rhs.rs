@@ -48,12 +48,16 @@ impl Model {
                 }
             }
         }
+        let mut guide_power = 0.0;
         if c.guide_node != 0.0 {
             for i in 1..n {
-                dy[l.v(i)] -= self.guide_force(y[l.v(i)]) / c.m_int;
+                let vi = y[l.v(i)];
+                let f = self.guide_force(vi);
+                dy[l.v(i)] -= f / c.m_int;
+                guide_power += f * vi;
             }
         }
-        self.rhs_outside_interior(mode, y, dy);
+        self.border_rates(mode, y, guide_power, dy);
     }
 
     /// The entries of [`Model::rhs`] outside [`Model::mechanical_pairs`] (gas
@@ -78,14 +82,22 @@ impl Model {
     /// with it).
     pub fn rhs_outside_interior(&self, mode: &Mode, y: &[f64], dy: &mut [f64]) {
         let l = self.layout;
-        let n = l.n;
         let mut guide_power = 0.0;
         if self.c.guide_node != 0.0 {
-            for i in 1..n {
+            for i in 1..l.n {
                 let vi = y[l.v(i)];
                 guide_power += self.guide_force(vi) * vi;
             }
         }
+        self.border_rates(mode, y, guide_power, dy);
+    }
+
+    /// The piston node, pellet, gas and quadrature entries, with the guide
+    /// friction power of the interior nodes `interior_guide_power` (W).
+    fn border_rates(&self, mode: &Mode, y: &[f64], interior_guide_power: f64, dy: &mut [f64]) {
+        let l = self.layout;
+        let n = l.n;
+        let mut guide_power = interior_guide_power;
         let b = self.border_at(mode, y);
         let moving = matches!(mode.piston, PistonMode::Moving(_));
         let v_n = y[l.v(n)];

@@ -4,6 +4,10 @@
 
 use airgun_solve::{modal, HybridSystem, Jump, LinearChain, ModalSettings, SolveError, StopReason};
 use approx::assert_relative_eq;
+
+mod common;
+
+use common::Bare;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 /// Interior nodes.
@@ -202,33 +206,8 @@ fn end_crossing_time_matches_the_closed_form() {
 /// A system without a linear chain is refused with the reason.
 #[test]
 fn refuses_a_system_without_a_chain() {
-    struct Plain;
-    impl HybridSystem for Plain {
-        type Mode = ();
-        type Event = ();
-        fn dim(&self) -> usize {
-            1
-        }
-        fn num_roots(&self) -> usize {
-            0
-        }
-        fn rhs(&self, _: &(), _: f64, _: &[f64], dy: &mut [f64]) {
-            dy[0] = 0.0;
-        }
-        fn roots(&self, _: &(), _: f64, _: &[f64], _: &mut [f64]) {}
-        fn on_root(&self, _: &(), _: usize, _: f64, _: &mut [f64]) -> Result<Jump<(), ()>, String> {
-            Err("none".into())
-        }
-        fn check(&self, _: &(), _: f64, _: &[f64]) -> Result<(), String> {
-            Ok(())
-        }
-        fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
-            vec![]
-        }
-        fn jacobian(&self, _: &(), _: f64, _: &[f64], _: &mut [f64]) {}
-    }
     let err = modal(
-        &Plain,
+        &Bare,
         0.0,
         &[1.0],
         (),

@@ -3,11 +3,11 @@
 //! relaxation `g' = -lambda (g - x)` (implicit set), with a terminal event at
 //! the first zero of `x`.
 
-use airgun_solve::{partitioned, HybridSystem, Jump, PartitionedSettings, StopReason};
+use airgun_solve::{partitioned, PartitionedSettings, StopReason};
 
 mod common;
 
-use common::{Osc, LAMBDA, W};
+use common::{Bare, Osc, LAMBDA, W};
 
 fn run(tol: f64) -> airgun_solve::Solution<(), &'static str> {
     let s = PartitionedSettings {
@@ -45,39 +45,8 @@ fn the_event_time_and_state_match_the_closed_form() {
 
 #[test]
 fn a_system_without_a_partition_is_refused_with_a_message() {
-    struct NoPart;
-    impl HybridSystem for NoPart {
-        type Mode = ();
-        type Event = &'static str;
-        fn dim(&self) -> usize {
-            1
-        }
-        fn num_roots(&self) -> usize {
-            0
-        }
-        fn rhs(&self, _: &(), _: f64, _: &[f64], dy: &mut [f64]) {
-            dy[0] = 0.0;
-        }
-        fn roots(&self, _: &(), _: f64, _: &[f64], _: &mut [f64]) {}
-        fn on_root(
-            &self,
-            _: &(),
-            _: usize,
-            _: f64,
-            _: &mut [f64],
-        ) -> Result<Jump<(), &'static str>, String> {
-            Err("no roots".into())
-        }
-        fn check(&self, _: &(), _: f64, _: &[f64]) -> Result<(), String> {
-            Ok(())
-        }
-        fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
-            vec![]
-        }
-        fn jacobian(&self, _: &(), _: f64, _: &[f64], _: &mut [f64]) {}
-    }
     let e = partitioned(
-        &NoPart,
+        &Bare,
         0.0,
         &[0.0],
         (),

@@ -60,8 +60,8 @@ pub enum Integrator {
         stability_safety: f64,
     },
     /// The modal scheme of [`airgun_solve::modal`]: the spring's interior
-    /// exactly in its normal modes, the piston, gas and pellet by L-stable
-    /// SDIRK2, steps independent of the element count. A gun whose spring
+    /// exactly in its normal modes, the piston, gas and pellet by two-stage
+    /// Radau IIA, steps independent of the element count. A gun whose spring
     /// interior is not a linear chain ([`airgun_model::Model::linear_spring`]:
     /// guide friction, a force table, a lumped spring) is integrated by the
     /// native NDF at the same tolerances instead.
@@ -172,7 +172,7 @@ impl Integrator {
         match self {
             Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
             Integrator::Modal { rtol, atol } => {
-                format!("modal spring / SDIRK2, rtol = {rtol:e}, atol = {atol:e}")
+                format!("modal spring / Radau IIA, rtol = {rtol:e}, atol = {atol:e}")
             }
             #[cfg(feature = "cvode")]
             Integrator::Cvode { rtol, atol } => {
@@ -378,15 +378,8 @@ impl Integrator {
             }
             Integrator::Modal { rtol, atol } => {
                 if sys.linear_chain().is_none() {
-                    let d = NdfSettings::default();
-                    let s = NdfSettings {
-                        rtol,
-                        atol,
-                        t_end,
-                        max_steps: max_steps.unwrap_or(d.max_steps),
-                        ..d
-                    };
-                    return ndf(sys, 0.0, y0, mode0, &s, observe);
+                    let fallback = Integrator::native(Formula::Ndf, rtol, atol);
+                    return fallback.run_on(sys, (y0, mode0), (t_end, max_steps), observe);
                 }
                 let d = ModalSettings::default();
                 let s = ModalSettings {
@@ -551,8 +544,8 @@ pub const CATALOGUE: &[Entry] = &[
     Entry {
         name: "modal",
         summary: "Modal: the spring's interior exact in its normal modes, piston, gas and pellet \
-                  by L-stable SDIRK2; steps independent of the element count (the NDF where the \
-                  spring is not a linear chain)",
+                  by two-stage Radau IIA; steps independent of the element count (the NDF where \
+                  the spring is not a linear chain)",
         takes_linear_solver: false,
         build: |o| Integrator::Modal {
             rtol: o.rtol,

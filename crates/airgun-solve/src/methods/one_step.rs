@@ -24,6 +24,40 @@ pub(crate) trait Attempt<S: HybridSystem> {
     fn locating(&mut self, _on: bool) {}
 }
 
+/// The components a one-step method solves for in its dense Newton
+/// system: every index of `0..dim` outside `excluded` (`set`), each
+/// index's position in it (`local`), and the Jacobian pattern's entries
+/// inside it as `(value index, row, column)` in local indices (`entries`).
+pub(crate) struct DenseBlock {
+    pub set: Vec<usize>,
+    pub local: Vec<Option<usize>>,
+    pub entries: Vec<(usize, usize, usize)>,
+}
+
+impl DenseBlock {
+    pub fn new(dim: usize, excluded: &[usize], pattern: &[(usize, usize)]) -> Self {
+        let mut out = vec![false; dim];
+        for &i in excluded {
+            out[i] = true;
+        }
+        let set: Vec<usize> = (0..dim).filter(|&i| !out[i]).collect();
+        let mut local = vec![None; dim];
+        for (k, &i) in set.iter().enumerate() {
+            local[i] = Some(k);
+        }
+        let entries = pattern
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &(r, c))| Some((k, local[r]?, local[c]?)))
+            .collect();
+        Self {
+            set,
+            local,
+            entries,
+        }
+    }
+}
+
 /// The step-size controller: growth `0.9 err^-p` within `[0.2, 4]` after an
 /// accepted step, shrinking within `[0.1, 0.5]` after an error-test
 /// failure, by 1/4 after a Newton failure (and slow regrowth, 1.25 per step,
@@ -51,19 +85,25 @@ pub(crate) struct Control {
 }
 
 impl Control {
-    /// A controller with the first step `h`, capped at `h_max`.
-    pub fn new(h: f64, h_max: f64, exponent: f64, round: fn(f64) -> f64, stretch: f64) -> Self {
-        let h = round(h.min(h_max));
+    /// A controller for steps capped at `h_max`, before its first step
+    /// ([`Control::start`]).
+    pub fn new(h_max: f64, exponent: f64, round: fn(f64) -> f64, stretch: f64) -> Self {
         Self {
-            h,
+            h: 0.0,
             h_max,
             h_newton: f64::INFINITY,
             h_last: 0.0,
-            h_first: h,
+            h_first: 0.0,
             exponent,
             round,
             stretch,
         }
+    }
+
+    /// The run's first step: `h`, capped and rounded.
+    pub fn start(&mut self, h: f64) {
+        self.h = (self.round)(h.min(self.h_max));
+        self.h_first = self.h;
     }
 
     /// Bound the next attempt.

@@ -117,3 +117,38 @@ pub fn harmonic() -> Ode<'static> {
         d[1] = -y[0];
     })
 }
+
+/// `y' = 0` with no roots and no structure: for methods that need a
+/// partition or a chain to refuse.
+pub struct Bare;
+
+impl HybridSystem for Bare {
+    type Mode = ();
+    type Event = &'static str;
+    fn dim(&self) -> usize {
+        1
+    }
+    fn num_roots(&self) -> usize {
+        0
+    }
+    fn rhs(&self, _: &(), _: f64, _: &[f64], dy: &mut [f64]) {
+        dy[0] = 0.0;
+    }
+    fn roots(&self, _: &(), _: f64, _: &[f64], _: &mut [f64]) {}
+    fn on_root(
+        &self,
+        _: &(),
+        _: usize,
+        _: f64,
+        _: &mut [f64],
+    ) -> Result<Jump<(), &'static str>, String> {
+        Err("no roots".into())
+    }
+    fn check(&self, _: &(), _: f64, _: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        vec![]
+    }
+    fn jacobian(&self, _: &(), _: f64, _: &[f64], _: &mut [f64]) {}
+}

@@ -39,7 +39,7 @@ mod modes;
 mod step;
 
 use self::step::ModalRadau;
-use super::one_step::{locate_by_restepping, Attempt, Control};
+use super::one_step::{locate_by_restepping, Control};
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
     first_step_bound, integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper,
@@ -153,35 +153,11 @@ impl<'a, S: HybridSystem> ModalStepper<'a, S> {
         )?;
         Ok(Self {
             st: ModalRadau::new(sys, &chain, settings),
-            ctl: Control::new(0.0, f64::INFINITY, EXPONENT, on_ladder, STRETCH),
+            ctl: Control::new(f64::INFINITY, EXPONENT, on_ladder, STRETCH),
             h0: settings.h0,
             started: false,
             y_new: vec![0.0; sys.dim()],
         })
-    }
-
-    /// Highest natural angular frequency of the chain's interior, rad/s.
-    pub fn omega_max(&self) -> f64 {
-        self.st.modes.omega_max()
-    }
-}
-
-impl<S: HybridSystem> Attempt<S> for ModalRadau<'_, S> {
-    fn attempt(
-        &mut self,
-        mode: &S::Mode,
-        t: f64,
-        _: &[f64],
-        h: f64,
-        out: &mut [f64],
-    ) -> Option<f64> {
-        self.step(mode, t, h, out)
-    }
-    fn stats_mut(&mut self) -> &mut Stats {
-        &mut self.stats
-    }
-    fn locating(&mut self, on: bool) {
-        self.locating = on;
     }
 }
 
@@ -190,8 +166,7 @@ impl<S: HybridSystem> Stepper<S> for ModalStepper<'_, S> {
     fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<()> {
         if !self.started {
             self.started = true;
-            let h = first_step_bound(self.h0, t, t_end);
-            self.ctl = Control::new(h, f64::INFINITY, EXPONENT, on_ladder, STRETCH);
+            self.ctl.start(first_step_bound(self.h0, t, t_end));
         }
         self.st.start_step(mode, t, y, true);
         Ok(())

@@ -61,8 +61,6 @@ pub(crate) struct Modes {
     scratch: Vec<Complex64>,
     /// Most recently used first.
     spans: Vec<Span>,
-    /// Span coefficient sets computed (for the stats).
-    pub spans_computed: u64,
 }
 
 impl Modes {
@@ -91,13 +89,7 @@ impl Modes {
             scratch: vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()],
             fft,
             spans: Vec::new(),
-            spans_computed: 0,
         }
-    }
-
-    /// Highest natural angular frequency of the interior, rad/s.
-    pub fn omega_max(&self) -> f64 {
-        self.omega[self.n - 1]
     }
 
     /// The orthonormal sine transforms of `a` and `b` (each its own
@@ -190,7 +182,6 @@ impl Modes {
             }
             resp.push(r);
         }
-        self.spans_computed += 1;
         self.spans.insert(0, Span { s, rot, resp, end });
         self.spans.truncate(SPAN_CACHE);
     }

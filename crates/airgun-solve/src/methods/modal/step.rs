@@ -11,6 +11,7 @@ use super::modes::Modes;
 use super::ModalSettings;
 use crate::hybrid::{HybridSystem, LinearChain, Stats};
 use crate::linalg::banded::DenseLu;
+use crate::methods::one_step::{Attempt, DenseBlock};
 
 /// Collocation nodes of the two-stage Radau IIA method.
 const C: [f64; 2] = [1.0 / 3.0, 1.0];
@@ -103,26 +104,18 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
     pub fn new(sys: &'a S, chain: &LinearChain, settings: &ModalSettings) -> Self {
         let dim = sys.dim();
         let n = chain.pos.len();
-        let mut in_chain = vec![false; dim];
-        for &i in chain.pos.iter().chain(&chain.vel) {
-            in_chain[i] = true;
-        }
-        let rest: Vec<usize> = (0..dim).filter(|&i| !in_chain[i]).collect();
-        let mut local = vec![None; dim];
-        for (k, &i) in rest.iter().enumerate() {
-            local[i] = Some(k);
-        }
+        let pat = sys.jacobian_pattern();
+        let excluded: Vec<usize> = chain.pos.iter().chain(&chain.vel).copied().collect();
+        let DenseBlock {
+            set: rest,
+            local,
+            entries: jsel,
+        } = DenseBlock::new(dim, &excluded, &pat);
         let last = (chain.pos[n - 1], chain.vel[n - 1]);
         let end = (
             local[chain.end.0].expect("the chain's end is outside the chain"),
             local[chain.end.1].expect("the chain's end is outside the chain"),
         );
-        let pat = sys.jacobian_pattern();
-        let jsel = pat
-            .iter()
-            .enumerate()
-            .filter_map(|(k, &(r, c))| Some((k, local[r]?, local[c]?)))
-            .collect();
         let jlast = pat
             .iter()
             .enumerate()
@@ -390,13 +383,22 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         }
         converged
     }
+}
 
+impl<S: HybridSystem> Attempt<S> for ModalRadau<'_, S> {
     /// Take a step of `h` from the start set by [`ModalRadau::start_step`] at `t` into
     /// `out` (the chain's interior too), leaving the modes at its end.
     /// Returns the error norm, or `None` if Newton failed.
     // Stage and row indices as in `a_ij`.
     #[allow(clippy::needless_range_loop)]
-    pub fn step(&mut self, mode: &S::Mode, t: f64, h: f64, out: &mut [f64]) -> Option<f64> {
+    fn attempt(
+        &mut self,
+        mode: &S::Mode,
+        t: f64,
+        _: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) -> Option<f64> {
         self.modes.restore();
         let m = self.rest.len();
         let cp = self.coupling(h, self.y0[self.end.0]);
@@ -439,5 +441,13 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         }
         self.modes.store(out, &self.pos, &self.vel);
         Some(err)
+    }
+
+    fn stats_mut(&mut self) -> &mut Stats {
+        &mut self.stats
+    }
+
+    fn locating(&mut self, on: bool) {
+        self.locating = on;
     }
 }

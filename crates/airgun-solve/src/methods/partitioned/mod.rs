@@ -26,7 +26,7 @@
 mod step;
 
 use self::step::VerletSdirk;
-use super::one_step::{locate_by_restepping, Attempt, Control};
+use super::one_step::{locate_by_restepping, Control};
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
     first_step_bound, integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper,
@@ -106,8 +106,6 @@ pub fn partitioned<S: HybridSystem>(
 pub struct PartitionedStepper<'a, S: HybridSystem> {
     st: VerletSdirk<'a, S>,
     ctl: Control,
-    /// Step cap, s.
-    h_max: f64,
     /// The settings' first-step bound.
     h0: Option<f64>,
     /// The first restart has been made.
@@ -134,28 +132,11 @@ impl<'a, S: HybridSystem> PartitionedStepper<'a, S> {
         let h_max = part.max_step * settings.stability_safety;
         Ok(Self {
             st: VerletSdirk::new(sys, &part, settings),
-            ctl: Control::new(0.0, h_max, 0.5, std::convert::identity, 1.0),
-            h_max,
+            ctl: Control::new(h_max, 0.5, std::convert::identity, 1.0),
             h0: settings.h0,
             started: false,
             y_new: vec![0.0; sys.dim()],
         })
-    }
-}
-
-impl<S: HybridSystem> Attempt<S> for VerletSdirk<'_, S> {
-    fn attempt(
-        &mut self,
-        mode: &S::Mode,
-        t: f64,
-        y: &[f64],
-        h: f64,
-        out: &mut [f64],
-    ) -> Option<f64> {
-        self.step(mode, t, y, h, out)
-    }
-    fn stats_mut(&mut self) -> &mut Stats {
-        &mut self.stats
     }
 }
 
@@ -164,8 +145,7 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
     fn restart(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<()> {
         if !self.started {
             self.started = true;
-            let h = first_step_bound(self.h0, t, t_end);
-            self.ctl = Control::new(h, self.h_max, 0.5, std::convert::identity, 1.0);
+            self.ctl.start(first_step_bound(self.h0, t, t_end));
         }
         self.st.jacobian_stale();
         self.st.start_step(mode, t, y);

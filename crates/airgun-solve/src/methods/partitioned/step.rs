@@ -4,6 +4,7 @@
 use super::PartitionedSettings;
 use crate::hybrid::{HybridSystem, Partition, Stats};
 use crate::linalg::banded::DenseLu;
+use crate::methods::one_step::{Attempt, DenseBlock};
 
 /// Diagonal coefficient of the L-stable two-stage SDIRK of order 2.
 const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
@@ -55,22 +56,13 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
     pub fn new(sys: &'a S, part: &Partition, settings: &PartitionedSettings) -> Self {
         let dim = sys.dim();
         let (pos, vel): (Vec<usize>, Vec<usize>) = part.pairs.iter().copied().unzip();
-        let mut local = vec![None; dim];
-        let imp: Vec<usize> = (0..dim)
-            .filter(|i| !pos.contains(i) && !vel.contains(i))
-            .collect();
-        for (k, &i) in imp.iter().enumerate() {
-            local[i] = Some(k);
-        }
+        let pat = sys.jacobian_pattern();
+        let excluded: Vec<usize> = pos.iter().chain(&vel).copied().collect();
+        let block = DenseBlock::new(dim, &excluded, &pat);
+        let (imp, jsel) = (block.set, block.entries);
         let watched = |i: &usize| settings.monitor_all || !part.unmonitored.contains(i);
         let mon_imp = (0..imp.len()).filter(|k| watched(&imp[*k])).collect();
         let mon_vel = (0..vel.len()).filter(|k| watched(&vel[*k])).collect();
-        let pat = sys.jacobian_pattern();
-        let jsel = pat
-            .iter()
-            .enumerate()
-            .filter_map(|(k, &(r, c))| Some((k, local[r]?, local[c]?)))
-            .collect();
         let m = imp.len();
         Self {
             sys,
@@ -143,71 +135,6 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
             }
             Err(_) => false,
         }
-    }
-
-    /// Take one step of size `h` from `(t, y)` (after [`VerletSdirk::start_step`]
-    /// at that point) into `out`. Returns the weighted error estimate, or
-    /// `None` if Newton failed.
-    pub fn step(
-        &mut self,
-        mode: &S::Mode,
-        t: f64,
-        y: &[f64],
-        h: f64,
-        out: &mut [f64],
-    ) -> Option<f64> {
-        let f0 = &self.f0[..];
-        for (vh, &v) in self.vh.iter_mut().zip(&self.vel) {
-            *vh = y[v] + 0.5 * h * f0[v];
-        }
-        for (k, &i) in self.imp.iter().enumerate() {
-            self.g0[k] = y[i];
-        }
-        if !self.jac_ok {
-            self.refresh_jacobian(mode, t, y);
-        }
-        // Stage 1 at t + gamma h, from the derivative at the start.
-        self.base.copy_from_slice(&self.g0);
-        let mut k1 = std::mem::take(&mut self.k1);
-        let ok = self.solve_stage(mode, t, y, GAMMA, h, &mut k1, Guess::StartDerivative);
-        self.k1 = k1;
-        if !ok {
-            return None;
-        }
-        // Stage 2 at t + h, from the first stage.
-        for k in 0..self.imp.len() {
-            self.base[k] = self.g0[k] + (1.0 - GAMMA) * h * self.k1[k];
-        }
-        let mut k2 = std::mem::take(&mut self.k2);
-        let ok = self.solve_stage(mode, t, y, 1.0, h, &mut k2, Guess::FirstStage);
-        self.k2 = k2;
-        if !ok {
-            return None;
-        }
-        // Final kick with the velocity extrapolated to the end of the step.
-        out.copy_from_slice(&self.ys);
-        for (&vh, &v) in self.vh.iter().zip(&self.vel) {
-            out[v] = 2.0 * vh - y[v];
-        }
-        self.sys.rhs(mode, t + h, out, &mut self.f1);
-        self.stats.rhs_evals += 1;
-        let f1 = &self.f1[..];
-        for (&vh, &v) in self.vh.iter().zip(&self.vel) {
-            out[v] = vh + 0.5 * h * f1[v];
-        }
-        let w = |i: usize, out: &[f64]| self.atol[i] + self.rtol * y[i].abs().max(out[i].abs());
-        let mut err: f64 = 0.0;
-        for &k in &self.mon_imp {
-            let i = self.imp[k];
-            let e = (1.0 - GAMMA) * h * (self.k1[k] - self.k2[k]);
-            err = err.max(e.abs() / w(i, out));
-        }
-        for &j in &self.mon_vel {
-            let v = self.vel[j];
-            let e = 0.5 * h * (self.f1[v] - self.f0[v]);
-            err = err.max(e.abs() / w(v, out));
-        }
-        err.is_finite().then_some(err)
     }
 
     /// Newton's starting value for a stage.
@@ -297,5 +224,76 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
         }
         self.stats.newton_failures += 1;
         false
+    }
+}
+
+impl<S: HybridSystem> Attempt<S> for VerletSdirk<'_, S> {
+    /// Take one step of size `h` from `(t, y)` (after [`VerletSdirk::start_step`]
+    /// at that point) into `out`. Returns the weighted error estimate, or
+    /// `None` if Newton failed.
+    fn attempt(
+        &mut self,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) -> Option<f64> {
+        let f0 = &self.f0[..];
+        for (vh, &v) in self.vh.iter_mut().zip(&self.vel) {
+            *vh = y[v] + 0.5 * h * f0[v];
+        }
+        for (k, &i) in self.imp.iter().enumerate() {
+            self.g0[k] = y[i];
+        }
+        if !self.jac_ok {
+            self.refresh_jacobian(mode, t, y);
+        }
+        // Stage 1 at t + gamma h, from the derivative at the start.
+        self.base.copy_from_slice(&self.g0);
+        let mut k1 = std::mem::take(&mut self.k1);
+        let ok = self.solve_stage(mode, t, y, GAMMA, h, &mut k1, Guess::StartDerivative);
+        self.k1 = k1;
+        if !ok {
+            return None;
+        }
+        // Stage 2 at t + h, from the first stage.
+        for k in 0..self.imp.len() {
+            self.base[k] = self.g0[k] + (1.0 - GAMMA) * h * self.k1[k];
+        }
+        let mut k2 = std::mem::take(&mut self.k2);
+        let ok = self.solve_stage(mode, t, y, 1.0, h, &mut k2, Guess::FirstStage);
+        self.k2 = k2;
+        if !ok {
+            return None;
+        }
+        // Final kick with the velocity extrapolated to the end of the step.
+        out.copy_from_slice(&self.ys);
+        for (&vh, &v) in self.vh.iter().zip(&self.vel) {
+            out[v] = 2.0 * vh - y[v];
+        }
+        self.sys.rhs(mode, t + h, out, &mut self.f1);
+        self.stats.rhs_evals += 1;
+        let f1 = &self.f1[..];
+        for (&vh, &v) in self.vh.iter().zip(&self.vel) {
+            out[v] = vh + 0.5 * h * f1[v];
+        }
+        let w = |i: usize, out: &[f64]| self.atol[i] + self.rtol * y[i].abs().max(out[i].abs());
+        let mut err: f64 = 0.0;
+        for &k in &self.mon_imp {
+            let i = self.imp[k];
+            let e = (1.0 - GAMMA) * h * (self.k1[k] - self.k2[k]);
+            err = err.max(e.abs() / w(i, out));
+        }
+        for &j in &self.mon_vel {
+            let v = self.vel[j];
+            let e = 0.5 * h * (self.f1[v] - self.f0[v]);
+            err = err.max(e.abs() / w(v, out));
+        }
+        err.is_finite().then_some(err)
+    }
+
+    fn stats_mut(&mut self) -> &mut Stats {
+        &mut self.stats
     }
 }

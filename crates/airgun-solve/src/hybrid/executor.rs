@@ -16,13 +16,15 @@ use crate::error::{require, SolveError, SolveResult};
 use std::cmp::Ordering;
 use std::time::Instant;
 
-/// Retries of one step whose state at a located root the system refuses
-/// (each from the step's start, see [`LOCATION_RETRY_FACTOR`]) before the
+/// Retries of one step whose state at a located root the system refuses,
+/// or inside which the root could not be located (a trial step failed),
+/// each from the step's start (see [`LOCATION_RETRY_FACTOR`]), before the
 /// run fails.
 pub const MAX_RELOCATIONS: usize = 8;
 
 /// A step whose located root state was refused is retaken no longer than
-/// this fraction of the time from its start to the root.
+/// this fraction of the time from its start to the root (one whose root
+/// could not be located, of its length).
 pub const LOCATION_RETRY_FACTOR: f64 = 0.5;
 
 /// Where and how long an integration may run.
@@ -284,7 +286,19 @@ pub fn integrate_dense<S: HybridSystem, St: Stepper<S>>(
                 sys.roots(&mode, t_new, stepper.y_new(), &mut g_b);
                 root_evals += 1;
                 if crossing(&g_a, &g_b) {
-                    Some(stepper.locate(sys, &mode, t, &y, t_new, &g_a, &g_b, &mut y_root)?)
+                    match stepper.locate(sys, &mode, t, &y, t_new, &g_a, &g_b, &mut y_root) {
+                        Ok(found) => Some(found),
+                        // A trial step inside the step failed (Newton, in a
+                        // method that locates by re-stepping): the step is
+                        // void, retaken from its start at most half as long.
+                        Err(_) if relocations < MAX_RELOCATIONS => {
+                            relocations += 1;
+                            stepper.limit_next_step(LOCATION_RETRY_FACTOR * (t_new - t));
+                            stepper.restart(sys, &mode, t, &y, t_end)?;
+                            continue;
+                        }
+                        Err(e) => return Err(e),
+                    }
                 } else {
                     None
                 }

@@ -148,6 +148,7 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
             self.ctl.start(first_step_bound(self.h0, t, t_end));
         }
         self.st.jacobian_stale();
+        self.st.drop_last_stage();
         self.st.start_step(mode, t, y);
         Ok(())
     }
@@ -189,6 +190,7 @@ impl<S: HybridSystem> Stepper<S> for PartitionedStepper<'_, S> {
     }
 
     fn accept(&mut self, _: &S, mode: &S::Mode, t: f64, y: &[f64]) {
+        self.st.carry_last_stage();
         self.st.start_step(mode, t, y);
     }
 

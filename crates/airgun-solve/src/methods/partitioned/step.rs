@@ -13,11 +13,20 @@ const MAX_NEWTON: usize = 10;
 /// Newton stops when the weighted update falls below this fraction of the
 /// error tolerance.
 const NEWTON_TOL: f64 = 0.03;
+/// Halvings of a Newton increment that did not contract, per stage.
+const NEWTON_BACKTRACKS: usize = 2;
+/// Iterations of the full-Newton rescue.
+const FULL_NEWTON_MAXITER: usize = 8;
+/// Halvings of an increment in the full-Newton rescue.
+const FULL_NEWTON_HALVINGS: usize = 4;
 
 /// Where Newton starts for a stage.
 #[derive(Clone, Copy)]
 enum Guess {
-    /// The derivative at the start of the step.
+    /// The last accepted step's final stage derivative (which satisfies
+    /// that stage's equation, where the derivative at the start of the step
+    /// carries the stiff components' Newton residual magnified by their
+    /// eigenvalues), or after an event the derivative at the start.
     StartDerivative,
     /// The first stage's derivative.
     FirstStage,
@@ -49,6 +58,13 @@ pub(crate) struct VerletSdirk<'a, S: HybridSystem> {
     k1: Vec<f64>,
     k2: Vec<f64>,
     res: Vec<f64>,
+    /// The previous step's last stage derivative, and whether it is valid.
+    k_start: Vec<f64>,
+    carried: bool,
+    /// Root location's trial steps are being taken.
+    locating: bool,
+    /// The last Newton increment (for a backtrack).
+    last: Vec<f64>,
     vh: Vec<f64>,
 }
 
@@ -83,6 +99,10 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
             k1: vec![0.0; m],
             k2: vec![0.0; m],
             res: vec![0.0; m],
+            last: vec![0.0; m],
+            k_start: vec![0.0; m],
+            carried: false,
+            locating: false,
             vh: vec![0.0; vel.len()],
             mon_imp,
             mon_vel,
@@ -102,6 +122,18 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
         self.sys.rhs(mode, t, y, &mut self.f0);
         self.stats.rhs_evals += 1;
         self.jac_current = false;
+    }
+
+    /// The step ending at the new start was accepted: its last stage
+    /// derivative starts the next step's Newton iterations.
+    pub fn carry_last_stage(&mut self) {
+        self.k_start.copy_from_slice(&self.k2);
+        self.carried = true;
+    }
+
+    /// After an event: the next step starts Newton from the derivative.
+    pub fn drop_last_stage(&mut self) {
+        self.carried = false;
     }
 
     fn refresh_jacobian(&mut self, mode: &S::Mode, t: f64, y: &[f64]) {
@@ -140,6 +172,7 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
     /// Newton's starting value for a stage.
     fn guess(&self, k: &mut [f64], from: Guess) {
         match from {
+            Guess::StartDerivative if self.carried => k.copy_from_slice(&self.k_start),
             Guess::StartDerivative => {
                 for (k, &i) in k.iter_mut().zip(&self.imp) {
                     *k = self.f0[i];
@@ -171,7 +204,95 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
         }
         self.refresh_jacobian(mode, t, y);
         self.guess(k, from);
-        self.stage(mode, t, y, c, h, k)
+        self.stage(mode, t, y, c, h, k) || self.stage_full(mode, t, c, h, k, from)
+    }
+
+    /// The stage's weighted residual solve at `k` into `self.res`: the
+    /// Newton increment with the current factors, and its norm.
+    fn increment(&mut self, mode: &S::Mode, ts: f64, gh: f64, k: &[f64]) -> f64 {
+        for (q, &i) in self.imp.iter().enumerate() {
+            self.ys[i] = self.base[q] + gh * k[q];
+        }
+        self.sys.rhs_implicit_part(mode, ts, &self.ys, &mut self.f1);
+        self.stats.rhs_evals += 1;
+        self.stats.newton_iterations += 1;
+        for (q, &i) in self.imp.iter().enumerate() {
+            self.res[q] = self.f1[i] - k[q];
+        }
+        if let Some((_, lu)) = &self.lu {
+            lu.solve(&mut self.res);
+        }
+        let mut d: f64 = 0.0;
+        for (q, &i) in self.imp.iter().enumerate() {
+            let w = self.atol[i] + self.rtol * self.base[q].abs();
+            d = d.max((gh * self.res[q]).abs() / w);
+        }
+        d
+    }
+
+    /// The rescue when modified Newton fails with a fresh Jacobian: full
+    /// Newton (the Jacobian at every iterate), damped by Deuflhard's natural
+    /// monotonicity test (an increment is taken whole only if the simplified
+    /// increment at the new point is smaller; otherwise halved, at most
+    /// [`FULL_NEWTON_HALVINGS`] times), as the NDF's. The stage's slope at
+    /// the start of the step is not its slope at the solution near a kink of
+    /// the right-hand side (the port law near equal pressures).
+    fn stage_full(
+        &mut self,
+        mode: &S::Mode,
+        t: f64,
+        c: f64,
+        h: f64,
+        k: &mut [f64],
+        from: Guess,
+    ) -> bool {
+        let (gh, ts) = (GAMMA * h, t + c * h);
+        self.guess(k, from);
+        let mut trial = vec![0.0; k.len()];
+        for _ in 0..FULL_NEWTON_MAXITER {
+            for (q, &i) in self.imp.iter().enumerate() {
+                self.ys[i] = self.base[q] + gh * k[q];
+            }
+            let ys = std::mem::take(&mut self.ys);
+            self.refresh_jacobian(mode, ts, &ys);
+            self.ys = ys;
+            if !self.factor(gh) {
+                break;
+            }
+            let d = self.increment(mode, ts, gh, k);
+            if !d.is_finite() {
+                break;
+            }
+            if d <= NEWTON_TOL {
+                for (k, r) in k.iter_mut().zip(&self.res) {
+                    *k += r;
+                }
+                for (q, &i) in self.imp.iter().enumerate() {
+                    self.ys[i] = self.base[q] + gh * k[q];
+                }
+                return true;
+            }
+            let step = self.res.clone();
+            let mut lambda = 1.0;
+            let mut taken = false;
+            for _ in 0..=FULL_NEWTON_HALVINGS {
+                for ((t, k), s) in trial.iter_mut().zip(k.iter()).zip(&step) {
+                    *t = k + lambda * s;
+                }
+                let d_bar = self.increment(mode, ts, gh, &trial);
+                if d_bar.is_finite() && d_bar <= (1.0 - 0.5 * lambda) * d {
+                    k.copy_from_slice(&trial);
+                    taken = true;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            if !taken {
+                break;
+            }
+        }
+        self.stats.newton_failures += 1;
+        false
     }
 
     /// Solve stage `k = f(t + c h, mech(c h), base + gamma h k)` by modified
@@ -188,8 +309,10 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
             ys[v] = vh;
         }
         let ts = t + c * h;
-        let mut prev = f64::INFINITY;
-        for _ in 0..MAX_NEWTON {
+        let mut prev = f64::NAN;
+        let (mut it, mut backtracks) = (0, 0);
+        while it < MAX_NEWTON + 2 * backtracks {
+            it += 1;
             for (q, &i) in self.imp.iter().enumerate() {
                 self.ys[i] = self.base[q] + gh * k[q];
             }
@@ -204,21 +327,45 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
             }
             let mut d: f64 = 0.0;
             for (q, &i) in self.imp.iter().enumerate() {
-                k[q] += self.res[q];
                 let w = self.atol[i] + self.rtol * self.base[q].abs();
                 d = d.max((gh * self.res[q]).abs() / w);
             }
             if !d.is_finite() {
                 break;
             }
-            if d > NEWTON_TOL && d > prev {
-                break;
+            if d >= prev && backtracks < NEWTON_BACKTRACKS {
+                // No contraction: take back half of the previous increment
+                // instead (as the NDF: near equal port pressures the residual
+                // goes like `sign(x) sqrt|x|`, on which whole steps jump from
+                // `x` to `-x` while the half step lands on the root).
+                backtracks += 1;
+                for (k, l) in k.iter_mut().zip(self.last.iter_mut()) {
+                    *l *= 0.5;
+                    *k -= *l;
+                }
+                prev = f64::NAN;
+                continue;
             }
-            if d <= NEWTON_TOL {
+            for (k, r) in k.iter_mut().zip(&self.res) {
+                *k += r;
+            }
+            std::mem::swap(&mut self.last, &mut self.res);
+            // Converged when the remaining error, estimated from the
+            // contraction rate as `rate / (1 - rate) d`, is below the
+            // tolerance (Hairer and Wanner's test); a first update must be
+            // ten times smaller, having no rate yet.
+            let rate = d / prev;
+            if d <= 1e-3 * NEWTON_TOL
+                || (rate < 1.0 && rate / (1.0 - rate) * d <= NEWTON_TOL)
+                || (prev.is_nan() && d <= 0.1 * NEWTON_TOL)
+            {
                 for (q, &i) in self.imp.iter().enumerate() {
                     self.ys[i] = self.base[q] + gh * k[q];
                 }
                 return true;
+            }
+            if rate > 0.9 {
+                break;
             }
             prev = d;
         }
@@ -227,11 +374,11 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
     }
 }
 
-impl<S: HybridSystem> Attempt<S> for VerletSdirk<'_, S> {
+impl<S: HybridSystem> VerletSdirk<'_, S> {
     /// Take one step of size `h` from `(t, y)` (after [`VerletSdirk::start_step`]
     /// at that point) into `out`. Returns the weighted error estimate, or
     /// `None` if Newton failed.
-    fn attempt(
+    fn try_step(
         &mut self,
         mode: &S::Mode,
         t: f64,
@@ -280,9 +427,19 @@ impl<S: HybridSystem> Attempt<S> for VerletSdirk<'_, S> {
         }
         let w = |i: usize, out: &[f64]| self.atol[i] + self.rtol * y[i].abs().max(out[i].abs());
         let mut err: f64 = 0.0;
+        // The implicit set's estimate, filtered by `(I - gamma h J)^-1` so
+        // that its stiff components (where `h (k1 - k2)` magnifies the Newton
+        // residual by `h |lambda|`) are damped as the method damps them
+        // (the device of Hairer and Wanner's RADAU5).
+        for (q, r) in self.res.iter_mut().enumerate() {
+            *r = (1.0 - GAMMA) * h * (self.k1[q] - self.k2[q]);
+        }
+        if let Some((_, lu)) = &self.lu {
+            lu.solve(&mut self.res);
+        }
         for &k in &self.mon_imp {
             let i = self.imp[k];
-            let e = (1.0 - GAMMA) * h * (self.k1[k] - self.k2[k]);
+            let e = self.res[k];
             err = err.max(e.abs() / w(i, out));
         }
         for &j in &self.mon_vel {
@@ -292,8 +449,38 @@ impl<S: HybridSystem> Attempt<S> for VerletSdirk<'_, S> {
         }
         err.is_finite().then_some(err)
     }
+}
+
+impl<S: HybridSystem> Attempt<S> for VerletSdirk<'_, S> {
+    /// Take one step of size `h` from `(t, y)` (after [`VerletSdirk::start_step`]
+    /// at that point) into `out`. Returns the weighted error estimate, or
+    /// `None` if Newton failed. A trial step of root location whose Newton
+    /// iterations fail from the carried stage derivative is retried from the
+    /// derivative at the start (its size differs from the step's that
+    /// carried it).
+    fn attempt(
+        &mut self,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        out: &mut [f64],
+    ) -> Option<f64> {
+        let first = self.try_step(mode, t, y, h, out);
+        if first.is_some() || !(self.locating && self.carried) {
+            return first;
+        }
+        self.carried = false;
+        let second = self.try_step(mode, t, y, h, out);
+        self.carried = true;
+        second
+    }
 
     fn stats_mut(&mut self) -> &mut Stats {
         &mut self.stats
+    }
+
+    fn locating(&mut self, on: bool) {
+        self.locating = on;
     }
 }

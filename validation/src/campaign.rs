@@ -297,7 +297,8 @@ impl Plan {
 
     /// The full campaign at `guns` guns: the native NDF and BDF and diffsol's
     /// BDF at `guns` guns with 40 elements and a tenth at 400; the partitioned
-    /// scheme, TR-BDF2, ESDIRK34 and Tsit45 at a tenth and a hundredth;
+    /// and modal schemes, TR-BDF2, ESDIRK34 and Tsit45 at a tenth and a
+    /// hundredth;
     /// every tolerance from 1e-2 to 1e-9; at most 10^6 steps a shot.
     pub fn full(guns: usize) -> Self {
         let tenth = (guns / 10).max(1);
@@ -314,6 +315,7 @@ impl Plan {
                 #[cfg(feature = "cvode")]
                 ("cvode", fast),
                 ("partitioned", slow.clone()),
+                ("modal", slow.clone()),
                 ("trbdf2", slow.clone()),
                 ("esdirk34", slow.clone()),
                 ("tsit45", slow),

@@ -26,6 +26,8 @@ const E: [f64; 3] = [0.5, -0.75, 0.25];
 const FILTER: f64 = 1.0 / 3.0;
 /// Newton iterations before giving up.
 const MAX_NEWTON: usize = 10;
+/// Halvings of a Newton increment that did not contract, per step.
+const NEWTON_BACKTRACKS: usize = 2;
 
 /// Work arrays and counters of the stepper.
 pub(crate) struct ModalRadau<'a, S: HybridSystem> {
@@ -66,6 +68,8 @@ pub(crate) struct ModalRadau<'a, S: HybridSystem> {
     z: Vec<f64>,
     f: Vec<f64>,
     dz: Vec<f64>,
+    /// The last Newton increment (for a backtrack).
+    dz_last: Vec<f64>,
     err: Vec<f64>,
     mat: Vec<f64>,
     /// The last accepted step for the predictor: its size, start and first
@@ -149,6 +153,7 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             z: vec![0.0; 2 * m],
             f: vec![0.0; 2 * m],
             dz: vec![0.0; 2 * m],
+            dz_last: vec![0.0; 2 * m],
             err: vec![0.0; m],
             mat: vec![0.0; 4 * m * m],
             prev: None,
@@ -351,7 +356,9 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         let m = self.rest.len();
         let mut converged = false;
         let mut dz_old = f64::NAN;
-        for _ in 0..MAX_NEWTON {
+        let (mut it, mut backtracks) = (0, 0);
+        while it < MAX_NEWTON + 2 * backtracks {
+            it += 1;
             self.stats.newton_iterations += 1;
             self.stage_rhs(mode, t, h, cp);
             for i in 0..2 {
@@ -365,9 +372,22 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             }
             self.lu.solve(&mut self.dz);
             let dz = self.norm(&self.dz);
+            if dz >= dz_old && backtracks < NEWTON_BACKTRACKS {
+                // No contraction: take back half of the previous increment
+                // instead (as the NDF, for the port law's `sign(x) sqrt|x|`
+                // near equal pressures).
+                backtracks += 1;
+                for (z, l) in self.z.iter_mut().zip(self.dz_last.iter_mut()) {
+                    *l *= 0.5;
+                    *z -= *l;
+                }
+                dz_old = f64::NAN;
+                continue;
+            }
             for (z, d) in self.z.iter_mut().zip(&self.dz) {
                 *z += d;
             }
+            std::mem::swap(&mut self.dz, &mut self.dz_last);
             let rate = dz / dz_old;
             if dz <= 1e-3 * self.newton_tol
                 || (rate < 1.0 && rate / (1.0 - rate) * dz <= self.newton_tol)

@@ -182,8 +182,9 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
         }
     }
 
-    /// [`Stepper::stage`] from `from`; if Newton fails with a Jacobian from an
-    /// earlier step, once more with a fresh one.
+    /// Solve a stage from `from` by modified Newton; if that fails with a
+    /// Jacobian from an earlier step, once more with a fresh one; then by
+    /// damped full Newton ([`VerletSdirk::stage_full`]).
     #[allow(clippy::too_many_arguments)]
     fn solve_stage(
         &mut self,
@@ -199,12 +200,14 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
         if self.stage(mode, t, y, c, h, k) {
             return true;
         }
-        if self.jac_current {
-            return false;
+        if !self.jac_current {
+            self.refresh_jacobian(mode, t, y);
+            self.guess(k, from);
+            if self.stage(mode, t, y, c, h, k) {
+                return true;
+            }
         }
-        self.refresh_jacobian(mode, t, y);
-        self.guess(k, from);
-        self.stage(mode, t, y, c, h, k) || self.stage_full(mode, t, c, h, k, from)
+        self.stage_full(mode, t, c, h, k, from)
     }
 
     /// The stage's weighted residual solve at `k` into `self.res`: the

@@ -10,9 +10,17 @@
 //! iterations, so each step solves a small dense system instead of one the size
 //! of the chain.
 //!
+//! Newton (modified, on each stage) starts from the last accepted step's
+//! final stage derivative, halves an increment that does not contract, stops
+//! on the rate-based estimate of the remaining error and, failing with a
+//! fresh Jacobian, falls back to damped full Newton.
+//!
 //! Error control (exponent 1/2): on the implicit set, the difference between
 //! the SDIRK result and the backward-Euler-like `y_n + h k_2`,
-//! `(1 - gamma) h (k_1 - k_2)`; on the velocities, the difference between
+//! `(1 - gamma) h (k_1 - k_2)`, filtered by `(I - gamma h J)^-1` (without the
+//! filter the estimate on a stiff component is the Newton residual magnified
+//! by `h |lambda|`: at loose tolerances on wide ports, steps of 1e-8 s at
+//! error norm 0.85); on the velocities, the difference between
 //! Verlet and symplectic Euler, `h/2 (a_{n+1} - a_n)`. Components listed in
 //! [`crate::Partition::unmonitored`] (the interior of a spring, whose surge the
 //! quantities of interest barely feel) are left out of the norm; the step is

@@ -74,6 +74,43 @@ fn loose_ndf_renews_a_jacobian_that_failed_to_factorise() {
     );
 }
 
+/// Campaign gun 0 with the one-step implicit schemes: the partitioned one
+/// took 2,139,134 steps (21 s) at 1e-3 and reached the campaign's step limit,
+/// its Newton starting each stage from the derivative at the step's start
+/// (the stiff gas components' residual times their eigenvalue); now about
+/// 4,000 steps at every loose tolerance (measured 2,819 / 3,831 / 4,834).
+#[test]
+fn one_step_schemes_stay_cheap_on_a_wide_port_at_loose_tolerances() {
+    let s = setup(GUN_0, &[]);
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    for tol in [1e-2, 1e-3, 1e-4] {
+        let schemes = [
+            ("partitioned", Integrator::partitioned(tol)),
+            (
+                "modal",
+                Integrator::Modal {
+                    rtol: tol,
+                    atol: tol,
+                },
+            ),
+        ];
+        for (name, integrator) in schemes {
+            let shot = shoot(&s, integrator).expect("fires");
+            assert_eq!(shot.outcome, Outcome::MuzzleExit, "{name} at {tol:e}");
+            assert!(
+                shot.stats.steps < 20_000,
+                "{name} at {tol:e}: {} steps",
+                shot.stats.steps
+            );
+            assert_relative_eq!(
+                shot.muzzle_velocity,
+                tight.muzzle_velocity,
+                max_relative = 10.0 * tol
+            );
+        }
+    }
+}
+
 #[test]
 fn diffsol_bdf_restarts_after_its_own_newton_gives_up() {
     let s = setup(GUN_10, &[]);

@@ -17,5 +17,5 @@ mod report;
 mod run;
 
 pub use problem::{DenseJacobian, Problem, Rhs};
-pub use report::{markdown, TestsetConfig};
+pub use report::{least_squares_slope, markdown, TestsetConfig};
 pub use run::{measure, solve, Method, Run};

@@ -54,6 +54,12 @@ pub fn digits_per_decade(runs: &[&Run]) -> Option<f64> {
         .iter()
         .filter_map(|r| r.outcome.as_ref().ok().map(|&d| (-r.rtol.log10(), d)))
         .collect();
+    least_squares_slope(&pts)
+}
+
+/// Least-squares slope of `y` against `x` over the points `(x, y)` (at
+/// least two).
+pub fn least_squares_slope(pts: &[(f64, f64)]) -> Option<f64> {
     if pts.len() < 2 {
         return None;
     }

@@ -77,8 +77,9 @@ fn loose_ndf_renews_a_jacobian_that_failed_to_factorise() {
 /// Campaign gun 0 with the one-step implicit schemes: the partitioned one
 /// took 2,139,134 steps (21 s) at 1e-3 and reached the campaign's step limit,
 /// its Newton starting each stage from the derivative at the step's start
-/// (the stiff gas components' residual times their eigenvalue); now about
-/// 4,000 steps at every loose tolerance (measured 2,819 / 3,831 / 4,834).
+/// (the stiff gas components' residual times their eigenvalue); now under a
+/// thousand at every loose tolerance (measured 745 / 754 / 297 at 1e-2 /
+/// 1e-3 / 1e-4; the modal scheme 5,832 / 1,588 at 1e-2 / 1e-3).
 #[test]
 fn one_step_schemes_stay_cheap_on_a_wide_port_at_loose_tolerances() {
     let s = setup(GUN_0, &[]);

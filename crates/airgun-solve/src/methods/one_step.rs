@@ -24,6 +24,18 @@ pub(crate) trait Attempt<S: HybridSystem> {
     fn locating(&mut self, _on: bool) {}
 }
 
+/// Take back half of the last Newton increment `last` from the iterate `x`
+/// (and halve `last`), instead of a step that did not contract: near equal
+/// port pressures the residual goes like `sign(x) sqrt|x|`, on which whole
+/// steps jump from `x` to `-x` while the half step lands on the root (as the
+/// NDF's backtrack).
+pub(crate) fn take_back_half(x: &mut [f64], last: &mut [f64]) {
+    for (x, l) in x.iter_mut().zip(last.iter_mut()) {
+        *l *= 0.5;
+        *x -= *l;
+    }
+}
+
 /// The components a one-step method solves for in its dense Newton
 /// system: every index of `0..dim` outside `excluded` (`set`), each
 /// index's position in it (`local`), and the Jacobian pattern's entries

@@ -11,7 +11,7 @@ use super::modes::Modes;
 use super::ModalSettings;
 use crate::hybrid::{HybridSystem, LinearChain, Stats};
 use crate::linalg::banded::DenseLu;
-use crate::methods::one_step::{Attempt, DenseBlock};
+use crate::methods::one_step::{take_back_half, Attempt, DenseBlock};
 
 /// Collocation nodes of the two-stage Radau IIA method.
 const C: [f64; 2] = [1.0 / 3.0, 1.0];
@@ -373,14 +373,8 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             self.lu.solve(&mut self.dz);
             let dz = self.norm(&self.dz);
             if dz >= dz_old && backtracks < NEWTON_BACKTRACKS {
-                // No contraction: take back half of the previous increment
-                // instead (as the NDF, for the port law's `sign(x) sqrt|x|`
-                // near equal pressures).
                 backtracks += 1;
-                for (z, l) in self.z.iter_mut().zip(self.dz_last.iter_mut()) {
-                    *l *= 0.5;
-                    *z -= *l;
-                }
+                take_back_half(&mut self.z, &mut self.dz_last);
                 dz_old = f64::NAN;
                 continue;
             }

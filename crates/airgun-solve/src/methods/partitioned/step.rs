@@ -4,7 +4,7 @@
 use super::PartitionedSettings;
 use crate::hybrid::{HybridSystem, Partition, Stats};
 use crate::linalg::banded::DenseLu;
-use crate::methods::one_step::{Attempt, DenseBlock};
+use crate::methods::one_step::{take_back_half, Attempt, DenseBlock};
 
 /// Diagonal coefficient of the L-stable two-stage SDIRK of order 2.
 const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
@@ -207,15 +207,31 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
                 return true;
             }
         }
-        self.stage_full(mode, t, c, h, k, from)
+        self.stage_full(mode, t, y, c, h, k, from)
+    }
+
+    /// The stage state's mechanical part: positions on the drift line at
+    /// `c h`, velocities at the half step. Every component is a pair member
+    /// or implicit, so no full copy is needed.
+    fn place_mechanics(&mut self, y: &[f64], c: f64, h: f64) {
+        let ys = &mut self.ys[..];
+        for ((&p, &v), &vh) in self.pos.iter().zip(&self.vel).zip(&self.vh) {
+            ys[p] = y[p] + c * h * vh;
+            ys[v] = vh;
+        }
+    }
+
+    /// The stage state's implicit part, `base + gamma h k`.
+    fn place_implicit(&mut self, gh: f64, k: &[f64]) {
+        for (q, &i) in self.imp.iter().enumerate() {
+            self.ys[i] = self.base[q] + gh * k[q];
+        }
     }
 
     /// The stage's weighted residual solve at `k` into `self.res`: the
     /// Newton increment with the current factors, and its norm.
     fn increment(&mut self, mode: &S::Mode, ts: f64, gh: f64, k: &[f64]) -> f64 {
-        for (q, &i) in self.imp.iter().enumerate() {
-            self.ys[i] = self.base[q] + gh * k[q];
-        }
+        self.place_implicit(gh, k);
         self.sys.rhs_implicit_part(mode, ts, &self.ys, &mut self.f1);
         self.stats.rhs_evals += 1;
         self.stats.newton_iterations += 1;
@@ -240,22 +256,23 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
     /// [`FULL_NEWTON_HALVINGS`] times), as the NDF's. The stage's slope at
     /// the start of the step is not its slope at the solution near a kink of
     /// the right-hand side (the port law near equal pressures).
+    #[allow(clippy::too_many_arguments)]
     fn stage_full(
         &mut self,
         mode: &S::Mode,
         t: f64,
+        y: &[f64],
         c: f64,
         h: f64,
         k: &mut [f64],
         from: Guess,
     ) -> bool {
         let (gh, ts) = (GAMMA * h, t + c * h);
+        self.place_mechanics(y, c, h);
         self.guess(k, from);
         let mut trial = vec![0.0; k.len()];
         for _ in 0..FULL_NEWTON_MAXITER {
-            for (q, &i) in self.imp.iter().enumerate() {
-                self.ys[i] = self.base[q] + gh * k[q];
-            }
+            self.place_implicit(gh, k);
             let ys = std::mem::take(&mut self.ys);
             self.refresh_jacobian(mode, ts, &ys);
             self.ys = ys;
@@ -270,16 +287,15 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
                 for (k, r) in k.iter_mut().zip(&self.res) {
                     *k += r;
                 }
-                for (q, &i) in self.imp.iter().enumerate() {
-                    self.ys[i] = self.base[q] + gh * k[q];
-                }
+                self.place_implicit(gh, k);
                 return true;
             }
-            let step = self.res.clone();
+            // The full increment, kept while the trials overwrite `res`.
+            std::mem::swap(&mut self.last, &mut self.res);
             let mut lambda = 1.0;
             let mut taken = false;
             for _ in 0..=FULL_NEWTON_HALVINGS {
-                for ((t, k), s) in trial.iter_mut().zip(k.iter()).zip(&step) {
+                for ((t, k), s) in trial.iter_mut().zip(k.iter()).zip(&self.last) {
                     *t = k + lambda * s;
                 }
                 let d_bar = self.increment(mode, ts, gh, &trial);
@@ -305,47 +321,19 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
         if !self.factor(gh) {
             return false;
         }
-        // Every component is a pair member or implicit: no full copy needed.
-        let ys = &mut self.ys[..];
-        for ((&p, &v), &vh) in self.pos.iter().zip(&self.vel).zip(&self.vh) {
-            ys[p] = y[p] + c * h * vh;
-            ys[v] = vh;
-        }
+        self.place_mechanics(y, c, h);
         let ts = t + c * h;
         let mut prev = f64::NAN;
         let (mut it, mut backtracks) = (0, 0);
         while it < MAX_NEWTON + 2 * backtracks {
             it += 1;
-            for (q, &i) in self.imp.iter().enumerate() {
-                self.ys[i] = self.base[q] + gh * k[q];
-            }
-            self.sys.rhs_implicit_part(mode, ts, &self.ys, &mut self.f1);
-            self.stats.rhs_evals += 1;
-            self.stats.newton_iterations += 1;
-            for (q, &i) in self.imp.iter().enumerate() {
-                self.res[q] = self.f1[i] - k[q];
-            }
-            if let Some((_, lu)) = &self.lu {
-                lu.solve(&mut self.res);
-            }
-            let mut d: f64 = 0.0;
-            for (q, &i) in self.imp.iter().enumerate() {
-                let w = self.atol[i] + self.rtol * self.base[q].abs();
-                d = d.max((gh * self.res[q]).abs() / w);
-            }
+            let d = self.increment(mode, ts, gh, k);
             if !d.is_finite() {
                 break;
             }
             if d >= prev && backtracks < NEWTON_BACKTRACKS {
-                // No contraction: take back half of the previous increment
-                // instead (as the NDF: near equal port pressures the residual
-                // goes like `sign(x) sqrt|x|`, on which whole steps jump from
-                // `x` to `-x` while the half step lands on the root).
                 backtracks += 1;
-                for (k, l) in k.iter_mut().zip(self.last.iter_mut()) {
-                    *l *= 0.5;
-                    *k -= *l;
-                }
+                take_back_half(k, &mut self.last);
                 prev = f64::NAN;
                 continue;
             }
@@ -362,9 +350,7 @@ impl<'a, S: HybridSystem> VerletSdirk<'a, S> {
                 || (rate < 1.0 && rate / (1.0 - rate) * d <= NEWTON_TOL)
                 || (prev.is_nan() && d <= 0.1 * NEWTON_TOL)
             {
-                for (q, &i) in self.imp.iter().enumerate() {
-                    self.ys[i] = self.base[q] + gh * k[q];
-                }
+                self.place_implicit(gh, k);
                 return true;
             }
             if rate > 0.9 {
@@ -455,12 +441,10 @@ impl<S: HybridSystem> VerletSdirk<'_, S> {
 }
 
 impl<S: HybridSystem> Attempt<S> for VerletSdirk<'_, S> {
-    /// Take one step of size `h` from `(t, y)` (after [`VerletSdirk::start_step`]
-    /// at that point) into `out`. Returns the weighted error estimate, or
-    /// `None` if Newton failed. A trial step of root location whose Newton
-    /// iterations fail from the carried stage derivative is retried from the
-    /// derivative at the start (its size differs from the step's that
-    /// carried it).
+    /// [`VerletSdirk::try_step`]; a trial step of root location whose
+    /// Newton iterations fail from the carried stage derivative is retried
+    /// from the derivative at the start (its size differs from the step's
+    /// that carried it).
     fn attempt(
         &mut self,
         mode: &S::Mode,

@@ -17,8 +17,8 @@ pub use self::jac_matrix::JacMatrix;
 
 use crate::error::{panic_message, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
-    above_floor, first_step_bound, integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper,
-    REFUSED_STEP_FACTOR,
+    above_floor, crossing, first_step_bound, integrate, locate_root, HybridSystem, Limits,
+    SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
 };
 use ::diffsol::{
     FaerSparseLU, FaerSparseMat, LinearSolver, NalgebraLU, NalgebraMat, OdeBuilder,
@@ -205,6 +205,8 @@ struct DiffsolStepper<'a, S: HybridSystem, M: JacMatrix, Solver> {
     root: Option<(f64, usize)>,
     /// Root functions at the start of a step with a reported root.
     g_a: Vec<f64>,
+    /// Root functions at the end of that step.
+    g_b: Vec<f64>,
     /// Steps whose end state the system refused.
     refusals: u64,
     /// The run's first step, s (with the time, it sets the smallest step).
@@ -233,6 +235,7 @@ where
             dy: vec![0.0; n],
             root: None,
             g_a: Vec::new(),
+            g_b: Vec::new(),
             refusals: 0,
             h_first,
             last_h: h_first,
@@ -407,8 +410,14 @@ where
     }
 
     /// The root diffsol found in the last step, if it crosses from positive
-    /// (at the step's start, `(t, y)`): the state moved back to it. A
-    /// crossing from below is no event of this mode, and the step stands.
+    /// (at the step's start, `(t, y)`): the state moved back to it. diffsol
+    /// reports the first sign change in either direction; one from below is
+    /// no event of this mode, but a crossing from positive later in the same
+    /// step would be lost with it (campaign gun 124 at 1e-2: the piston
+    /// released a hair off the wall while its velocity changed sign crossed
+    /// the wall unseen), so then the stepper searches the step's interpolant
+    /// itself ([`locate_root`], to a bracket of 4 ulps). Without such a
+    /// crossing the step stands.
     fn own_root(
         &mut self,
         sys: &S,
@@ -420,12 +429,31 @@ where
         let Some((t_root, which)) = self.root.take() else {
             return Some(Ok(None));
         };
-        self.g_a.resize(sys.num_roots(), 0.0);
+        let nr = sys.num_roots();
+        self.g_a.resize(nr, 0.0);
         sys.roots(mode, t, y, &mut self.g_a);
-        if self.g_a[which] <= 0.0 {
-            return Some(Ok(None));
-        }
         let steps = self.steps();
+        let (which, t_root) = if self.g_a[which] > 0.0 {
+            (which, t_root)
+        } else {
+            let t_new = self.solver.state().t;
+            self.g_b.resize(nr, 0.0);
+            sys.roots(mode, t_new, &self.y_new, &mut self.g_b);
+            if !crossing(&self.g_a, &self.g_b) {
+                return Some(Ok(None));
+            }
+            let tol = 4.0 * f64::EPSILON * t_new.abs().max(t.abs()).max(f64::MIN_POSITIVE);
+            let solver = &self.solver;
+            let found = locate_root(&self.g_a, &self.g_b, (t, t_new), tol, 200, |s, g| {
+                let ys = solver.interpolate(s)?;
+                sys.roots(mode, s, &ys.clone_as_vec(), g);
+                Ok::<(), ::diffsol::error::DiffsolError>(())
+            });
+            match found {
+                Ok(found) => found,
+                Err(e) => return Some(Err(diffsol_err(t_new, steps, e))),
+            }
+        };
         Some(match self.solver.state_mut_back(t_root) {
             Ok(()) => {
                 out.copy_from_slice(&self.solver.state().y.clone_as_vec());

@@ -347,6 +347,17 @@ impl Model {
                     _ if self.piston_net_force(y) > 0.0 => Dir::Forward,
                     _ => Dir::Backward,
                 };
+                // A piston at rest starts from rest: whatever velocity (and,
+                // against the end, position) the integrator let drift in
+                // the rest mode is removed. Else a piston released backward
+                // with a forward drift starts with both its reversal and
+                // wall roots below zero, and neither fires (campaign gun
+                // 162 at 1e-2 with diffsol's BDF: 8e-3 m/s forward at the
+                // release, 0.9 mm into the seal cavity afterwards).
+                y[l.v(l.n)] = 0.0;
+                if mode.piston == PistonMode::AtWall {
+                    y[l.x(l.n)] = c.x_s0 + c.stroke;
+                }
                 m.piston = PistonMode::Moving(dir);
                 (EventKind::PistonRelease, false)
             }

@@ -12,6 +12,7 @@ mod model;
 mod momentum;
 mod params;
 mod port;
+mod project;
 mod rhs;
 mod scalar;
 mod spring;
@@ -29,5 +30,6 @@ pub use params::{
     SpringModel, MAX_ELEMENTS,
 };
 pub use port::{PortFlow, PortLaw};
+pub use project::TRACE_OF_TOLERANCE;
 pub use scalar::{Dual, Scalar};
 pub use spring::{Spring, SpringSpec, SpringStress};

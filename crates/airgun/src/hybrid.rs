@@ -97,6 +97,11 @@ impl HybridSystem for Hybrid<'_> {
         let l = self.0.layout();
         vec![l.m_c(), l.u_c(), l.m_b(), l.e_b()]
     }
+    /// A nearly empty chamber or breech left with a trace of gas, the totals
+    /// kept ([`airgun_model::Model::project_into_domain`]).
+    fn project(&self, mode: &Mode, t: f64, y: &mut [f64], atol: &[f64]) -> bool {
+        self.0.project_into_domain(mode, t, y, atol)
+    }
     fn check(&self, mode: &Mode, t: f64, y: &[f64]) -> Result<(), String> {
         self.0.check_state(mode, t, y).map_err(|e| match e {
             airgun_model::ModelError::InvalidState { what, .. } => what,

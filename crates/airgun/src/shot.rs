@@ -159,6 +159,9 @@ pub struct ShotStats {
     pub newton_iterations: u64,
     /// Newton failures.
     pub newton_failures: u64,
+    /// Refused step ends moved back into the domain instead of being
+    /// retried smaller (a nearly empty gas volume left with a trace).
+    pub projections: u64,
     /// Wall time of the integration, s.
     pub wall_time_s: f64,
 }
@@ -173,6 +176,7 @@ impl From<&Stats> for ShotStats {
             factorisations: s.factorisations,
             newton_iterations: s.newton_iterations,
             newton_failures: s.newton_failures,
+            projections: s.projections,
             wall_time_s: s.wall_time_s,
         }
     }

@@ -46,6 +46,19 @@ const GUN_127: &str = "chamber.diameter_mm=16.003714508901414 chamber.stroke_mm=
 /// state had a breech gas mass of -2e-12 kg, and the run stopped there.
 const GUN_3292: &str = "chamber.diameter_mm=34.701154123932994 chamber.stroke_mm=112.5198775815782 chamber.seal_cavity_depth_mm=0.99464686226636 chamber.port_diameter_mm=2.1196487042954626 chamber.port_length_mm=33.43736852210628 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.182385376060673 piston.seal_friction_kgf=3.201426942728649 spring.precompression_mm=18.291691858165233 spring.total_coils=50 spring.wire_diameter_mm=1.948919863559235 spring.outside_diameter_mm=14.80697951840352 spring.free_length_mm=261.3922309604442 barrel.bore_mm=6.35 barrel.length_m=0.2326485176716305 barrel.breech_gap_mm=0.7959065887536403 pellet.mass_g=0.26215426910758277 pellet.moment_of_inertia_kg_m2=0.0000000010570715516090506 pellet.breaking_force_kgf=1.7082941751867813 pellet.elastic_friction_kgf=0.9206604659169683 pellet.skirt_depth_mm=2.8285666364621393 pellet.skirt_friction=0.13682672894237388 barrel.twist_m_per_turn=none model.elements=40";
 
+/// Campaign gun 124 of `just campaign-fast` (40 elements): at 1e-2 diffsol's
+/// BDF reported a piston-velocity sign change from below (no event) in the
+/// step where the released piston also crossed the chamber's end, and the
+/// crossing was lost with it: the piston went 8 mm through the end.
+const GUN_124: &str = "chamber.diameter_mm=17.095440405946867 chamber.stroke_mm=96.72701524225407 chamber.seal_cavity_depth_mm=0.4211640771175025 chamber.port_diameter_mm=12.914161998753903 chamber.port_length_mm=13.587846381041452 chamber.heat_transfer_w_m2k=190.5919298935977 piston.mass_kg=0.45339369513580746 piston.seal_friction_kgf=3.1935464883847686 spring.precompression_mm=61.35727894853523 spring.total_coils=46 spring.wire_diameter_mm=3.3166829264953885 spring.outside_diameter_mm=16.164350542790487 spring.free_length_mm=343.9917381627418 barrel.bore_mm=4.5 barrel.length_m=0.5927581437456209 barrel.breech_gap_mm=0.27988091796052506 pellet.mass_g=0.18303167260132108 pellet.moment_of_inertia_kg_m2=0.0000000003706391370176753 pellet.breaking_force_kgf=4.10467407461225 pellet.elastic_friction_kgf=0.2381022791144618 pellet.skirt_depth_mm=1.5661536745450224 pellet.skirt_friction=0.2401904909900688 barrel.twist_m_per_turn=0.7746545426147204 model.elements=40";
+
+/// Campaign gun 162 of `just campaign-fast` (40 elements): at 1e-2 diffsol's
+/// BDF released the piston from the wall with the forward velocity it had
+/// drifted to there, in the backward mode, so neither its reversal nor its
+/// wall root could fire; and the chamber, nearly emptied, kept taking steps
+/// to a mass of -1e-9 kg (its tolerance: 1e-7 kg) down to step underflow.
+const GUN_162: &str = "chamber.diameter_mm=17.019829560996627 chamber.stroke_mm=41.18493057416407 chamber.seal_cavity_depth_mm=0.8929650350097053 chamber.port_diameter_mm=4.306925069194436 chamber.port_length_mm=0 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.5929337555513537 piston.seal_friction_kgf=0.9575630835373489 spring.precompression_mm=13.910440289644237 spring.total_coils=28 spring.wire_diameter_mm=2.026187363594894 spring.outside_diameter_mm=13.36841079883024 spring.free_length_mm=161.38858737840155 barrel.bore_mm=6.35 barrel.length_m=0.5802601403253651 barrel.breech_gap_mm=0.570623519903914 pellet.mass_g=0.4573054681611851 pellet.moment_of_inertia_kg_m2=0.0000000018439699739929388 pellet.breaking_force_kgf=0.2906713113010577 pellet.elastic_friction_kgf=0.06486141063870687 pellet.skirt_depth_mm=2.612749553201037 pellet.skirt_friction=0.2649974555791857 barrel.twist_m_per_turn=0.6058836502778898 model.elements=40";
+
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
     all.extend_from_slice(extra);
@@ -247,4 +260,77 @@ fn a_refused_state_at_a_located_root_retakes_the_step_shorter() {
     let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
     assert_eq!(loose.outcome, tight.outcome);
     assert_relative_eq!(loose.piston_travel, tight.piston_travel, max_relative = 0.1);
+}
+
+#[test]
+fn diffsol_sees_a_crossing_behind_a_root_it_reports_from_below() {
+    let s = setup(GUN_124, &[]);
+    let loose = shoot(&s, Integrator::bdf(1e-2)).expect("fires at 1e-2");
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    assert_eq!(loose.outcome, Outcome::MuzzleExit);
+    assert!(
+        loose.piston_travel <= 0.09672701524225407 * 1.000001,
+        "{}",
+        loose.piston_travel
+    );
+    assert_relative_eq!(
+        loose.muzzle_velocity,
+        tight.muzzle_velocity,
+        max_relative = 0.05
+    );
+}
+
+#[test]
+fn a_released_piston_starts_from_rest_and_an_emptied_chamber_keeps_a_trace() {
+    let s = setup(GUN_162, &[]);
+    let loose = shoot(&s, Integrator::bdf(1e-2)).expect("fires at 1e-2");
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    assert_eq!(loose.outcome, tight.outcome);
+    assert!(
+        loose.stats.projections > 0,
+        "the projection is what this gun needs"
+    );
+    assert_relative_eq!(loose.pellet_travel, tight.pellet_travel, max_relative = 0.1);
+}
+
+/// The projection of a nearly empty gas volume keeps the gas totals exactly
+/// and refuses anything beyond the tolerance.
+#[test]
+fn a_gas_volume_within_its_tolerance_of_empty_is_projected_with_the_totals_kept() {
+    let model = setup_with(&[]).model().expect("the benchmark");
+    let l = model.layout();
+    let mode = model.initial_mode(&model.initial_state());
+    let atol: Vec<f64> = model.scales().iter().map(|s| 1e-2 * s).collect();
+    let mut y = model.initial_state();
+    // The breech: half its mass tolerance below zero, its energy with it.
+    y[l.m_b()] = -0.5 * atol[l.m_b()];
+    y[l.e_b()] = -0.5 * atol[l.e_b()];
+    let before = y.clone();
+    assert!(model.check_state(&mode, 0.0, &y).is_err());
+    assert!(model.project_into_domain(&mode, 0.0, &mut y, &atol));
+    assert!(model.check_state(&mode, 0.0, &y).is_ok());
+    let total = |y: &[f64], a: usize, b: usize| y[a] + y[b];
+    assert_relative_eq!(
+        total(&y, l.m_c(), l.m_b()),
+        total(&before, l.m_c(), l.m_b()),
+        max_relative = 1e-15
+    );
+    assert_relative_eq!(
+        total(&y, l.u_c(), l.e_b()),
+        total(&before, l.u_c(), l.e_b()),
+        max_relative = 1e-15
+    );
+    assert_relative_eq!(y[l.m_b()], airgun_model::TRACE_OF_TOLERANCE * atol[l.m_b()]);
+    // The trace has the chamber's specific energy (its temperature).
+    assert_relative_eq!(
+        y[l.e_b()] / y[l.m_b()],
+        before[l.u_c()] / before[l.m_c()],
+        max_relative = 1e-6
+    );
+    // Twice the tolerance below zero is a real refusal: nothing changes.
+    let mut far = model.initial_state();
+    far[l.m_b()] = -2.0 * atol[l.m_b()];
+    let untouched = far.clone();
+    assert!(!model.project_into_domain(&mode, 0.0, &mut far, &atol));
+    assert_eq!(far, untouched);
 }

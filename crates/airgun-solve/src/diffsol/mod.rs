@@ -209,6 +209,10 @@ struct DiffsolStepper<'a, S: HybridSystem, M: JacMatrix, Solver> {
     g_b: Vec<f64>,
     /// Steps whose end state the system refused.
     refusals: u64,
+    /// Refused step ends the system moved back into the domain.
+    projections: u64,
+    /// The absolute tolerance of each component (the bound on a projection).
+    atol: Vec<f64>,
     /// The run's first step, s (with the time, it sets the smallest step).
     h_first: f64,
     /// The last accepted step (the first step before any), s.
@@ -237,6 +241,8 @@ where
             g_a: Vec::new(),
             g_b: Vec::new(),
             refusals: 0,
+            projections: 0,
+            atol: problem.atol.clone_as_vec(),
             h_first,
             last_h: h_first,
             cap: f64::INFINITY,
@@ -272,6 +278,7 @@ where
             newton_iterations: st.number_of_nonlinear_solver_iterations as u64,
             newton_failures: st.number_of_nonlinear_solver_fails as u64,
             root_evals: 0,
+            projections: self.projections,
             wall_time_s: 0.0,
         };
     }
@@ -342,6 +349,19 @@ where
                         self.last_h = t_new - t;
                         return Ok(t_new);
                     };
+                    // Within the tolerance of the domain (a gas volume that
+                    // has all but emptied): the state moved back into it,
+                    // and diffsol restarts from there. Not with a root in
+                    // the step (the interpolant the root needs is void).
+                    if self.root.is_none() && sys.project(mode, t_new, &mut self.y_new, &self.atol) {
+                        self.projections += 1;
+                        self.update_stats();
+                        let y_new = std::mem::take(&mut self.y_new);
+                        self.load_state(sys, mode, t_new, &y_new);
+                        self.y_new = y_new;
+                        self.last_h = t_new - t;
+                        return Ok(t_new);
+                    }
                     (
                         format!("the state at t = {t_new:.6e} s was refused: {what}"),
                         (t_new - t) * REFUSED_STEP_FACTOR,

@@ -42,6 +42,9 @@ pub struct Stats {
     pub newton_failures: u64,
     /// Root-function evaluations.
     pub root_evals: u64,
+    /// Refused step ends moved back into the domain
+    /// ([`crate::HybridSystem::project`]) instead of being retried smaller.
+    pub projections: u64,
     /// Wall-clock time of the integration, s.
     pub wall_time_s: f64,
 }

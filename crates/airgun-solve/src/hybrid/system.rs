@@ -98,4 +98,15 @@ pub trait HybridSystem {
     fn positive_components(&self) -> Vec<usize> {
         Vec::new()
     }
+    /// Move a state [`HybridSystem::check`] refused back into the domain by
+    /// a change of no component larger than its absolute tolerance `atol`
+    /// (the integrator cannot tell the two states apart), where the system
+    /// knows a change that keeps what it conserves (a gas volume holding
+    /// less than its tolerance). Returns whether `y` was changed into a
+    /// state `check` accepts; a method that checks its states tries this
+    /// before it retries the step smaller ([`crate::REFUSED_STEP_FACTOR`]).
+    /// Default: `false`, `y` untouched.
+    fn project(&self, _mode: &Self::Mode, _t: f64, _y: &mut [f64], _atol: &[f64]) -> bool {
+        false
+    }
 }

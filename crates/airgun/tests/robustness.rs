@@ -4,6 +4,7 @@
 
 mod common;
 
+use airgun::solve::{LinearSolverKind, Method};
 use airgun::{fire, Integrator, Outcome, Setup, ShotSettings};
 use approx::assert_relative_eq;
 use common::setup_with;
@@ -58,6 +59,11 @@ const GUN_124: &str = "chamber.diameter_mm=17.095440405946867 chamber.stroke_mm=
 /// wall root could fire; and the chamber, nearly emptied, kept taking steps
 /// to a mass of -1e-9 kg (its tolerance: 1e-7 kg) down to step underflow.
 const GUN_162: &str = "chamber.diameter_mm=17.019829560996627 chamber.stroke_mm=41.18493057416407 chamber.seal_cavity_depth_mm=0.8929650350097053 chamber.port_diameter_mm=4.306925069194436 chamber.port_length_mm=0 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.5929337555513537 piston.seal_friction_kgf=0.9575630835373489 spring.precompression_mm=13.910440289644237 spring.total_coils=28 spring.wire_diameter_mm=2.026187363594894 spring.outside_diameter_mm=13.36841079883024 spring.free_length_mm=161.38858737840155 barrel.bore_mm=6.35 barrel.length_m=0.5802601403253651 barrel.breech_gap_mm=0.570623519903914 pellet.mass_g=0.4573054681611851 pellet.moment_of_inertia_kg_m2=0.0000000018439699739929388 pellet.breaking_force_kgf=0.2906713113010577 pellet.elastic_friction_kgf=0.06486141063870687 pellet.skirt_depth_mm=2.612749553201037 pellet.skirt_friction=0.2649974555791857 barrel.twist_m_per_turn=0.6058836502778898 model.elements=40";
+
+/// Campaign gun 1 (40 elements): at 1e-5 diffsol's ESDIRK34 panicked in
+/// its root finder (`InterpolationTimeOutsideCurrentStep`) with the piston
+/// creeping back at 5e-5 m/s; the panic was caught and the shot failed.
+const GUN_1: &str = "chamber.diameter_mm=22.94192136200189 chamber.stroke_mm=32.13742205819017 chamber.seal_cavity_depth_mm=0.7409934230669704 chamber.port_diameter_mm=17.863633413936032 chamber.port_length_mm=13.691206374035545 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.08247590450757131 piston.seal_friction_kgf=3.6708485100125223 spring.precompression_mm=15.19465834147767 spring.total_coils=26 spring.wire_diameter_mm=2.8890096745116223 spring.outside_diameter_mm=18.584793099334558 spring.free_length_mm=148.12153059112163 barrel.bore_mm=6.35 barrel.length_m=0.2831313571730868 barrel.breech_gap_mm=1.4871113144921029 pellet.mass_g=0.2813250474297299 pellet.moment_of_inertia_kg_m2=0.0000000011343729224985283 pellet.breaking_force_kgf=4.703991679447895 pellet.elastic_friction_kgf=0.278871871622821 pellet.skirt_depth_mm=2.0431003732380275 pellet.skirt_friction=0.17392607477299077 barrel.twist_m_per_turn=none model.elements=40";
 
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
@@ -333,4 +339,14 @@ fn a_gas_volume_within_its_tolerance_of_empty_is_projected_with_the_totals_kept(
     let untouched = far.clone();
     assert!(!model.project_into_domain(&mode, 0.0, &mut far, &atol));
     assert_eq!(far, untouched);
+}
+
+#[test]
+fn a_panic_inside_diffsol_is_a_step_retried_smaller() {
+    let s = setup(GUN_1, &[]);
+    let esdirk = Integrator::adaptive(Method::Esdirk34, LinearSolverKind::Bordered, 1e-5, 1e-5);
+    let shot = shoot(&s, esdirk).expect("fires at 1e-5");
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    assert_eq!(shot.outcome, tight.outcome);
+    assert_relative_eq!(shot.piston_travel, tight.piston_travel, max_relative = 1e-3);
 }

@@ -385,12 +385,24 @@ where
                         context: context(),
                     })
                 }
+                // A panic inside diffsol's step (its root finder asking for
+                // a time outside the step it just took): the solver's state
+                // is replaced by the step's start below, so the step is
+                // retried like a diffsol error, smaller, at most
+                // MAX_SOLVER_ERRORS times in a row.
+                Err(panic) if errors < MAX_SOLVER_ERRORS => {
+                    errors += 1;
+                    let h = self.last_h * SOLVER_ERROR_STEP_FACTOR.powi(errors);
+                    (format!("diffsol panicked: {}", panic_message(panic.as_ref())), h)
+                }
                 Err(panic) => {
                     let what = panic_message(panic.as_ref());
                     return Err(SolveError::Integrator {
                         t,
                         steps: self.steps(),
-                        what: format!("diffsol panicked: {what}"),
+                        what: format!(
+                            "diffsol panicked: {what} ({MAX_SOLVER_ERRORS} restarts from t = {t:.6e} s at smaller steps failed too)"
+                        ),
                         context: context(),
                     });
                 }

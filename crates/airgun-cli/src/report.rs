@@ -166,6 +166,13 @@ pub fn text(
         "\n{} steps, {} rhs evaluations, {:.3} s wall time",
         s.steps, s.rhs_evals, s.wall_time_s
     );
+    if s.projections > 0 {
+        let _ = writeln!(
+            o,
+            "{} step ends with a nearly empty gas volume projected to a trace of gas (MODEL.md choice 18)",
+            s.projections
+        );
+    }
     o
 }
 

@@ -342,23 +342,31 @@ impl Model {
                 (kind, false)
             }
             root::RELEASE => {
+                // A piston at rest starts from rest, and not past the end:
+                // whatever velocity (and position) the integrator let drift
+                // in the rest mode is removed. Else a piston released
+                // backward with a forward drift starts with both its
+                // reversal and wall roots below zero, and neither fires
+                // (campaign gun 162 at 1e-2 with diffsol's BDF: 8e-3 m/s
+                // forward at the release, 0.9 mm into the seal cavity
+                // afterwards), and one released forward from sticking a
+                // hair past the end runs through it (gun 1276).
+                y[l.v(l.n)] = 0.0;
+                if mode.piston == PistonMode::AtWall || self.piston_travel(y[l.x(l.n)]) > c.stroke {
+                    y[l.x(l.n)] = c.x_s0 + c.stroke;
+                }
                 let dir = match mode.piston {
                     PistonMode::AtWall => Dir::Backward,
                     _ if self.piston_net_force(y) > 0.0 => Dir::Forward,
                     _ => Dir::Backward,
                 };
-                // A piston at rest starts from rest: whatever velocity (and,
-                // against the end, position) the integrator let drift in
-                // the rest mode is removed. Else a piston released backward
-                // with a forward drift starts with both its reversal and
-                // wall roots below zero, and neither fires (campaign gun
-                // 162 at 1e-2 with diffsol's BDF: 8e-3 m/s forward at the
-                // release, 0.9 mm into the seal cavity afterwards).
-                y[l.v(l.n)] = 0.0;
-                if mode.piston == PistonMode::AtWall {
-                    y[l.x(l.n)] = c.x_s0 + c.stroke;
-                }
-                m.piston = PistonMode::Moving(dir);
+                // Pushed forward against the end, the wall holds it (its
+                // root would start at zero and never be seen to cross).
+                m.piston = if dir == Dir::Forward && self.at_wall(y) {
+                    PistonMode::AtWall
+                } else {
+                    PistonMode::Moving(dir)
+                };
                 (EventKind::PistonRelease, false)
             }
             _ => {

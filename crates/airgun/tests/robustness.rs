@@ -65,6 +65,12 @@ const GUN_162: &str = "chamber.diameter_mm=17.019829560996627 chamber.stroke_mm=
 /// creeping back at 5e-5 m/s; the panic was caught and the shot failed.
 const GUN_1: &str = "chamber.diameter_mm=22.94192136200189 chamber.stroke_mm=32.13742205819017 chamber.seal_cavity_depth_mm=0.7409934230669704 chamber.port_diameter_mm=17.863633413936032 chamber.port_length_mm=13.691206374035545 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.08247590450757131 piston.seal_friction_kgf=3.6708485100125223 spring.precompression_mm=15.19465834147767 spring.total_coils=26 spring.wire_diameter_mm=2.8890096745116223 spring.outside_diameter_mm=18.584793099334558 spring.free_length_mm=148.12153059112163 barrel.bore_mm=6.35 barrel.length_m=0.2831313571730868 barrel.breech_gap_mm=1.4871113144921029 pellet.mass_g=0.2813250474297299 pellet.moment_of_inertia_kg_m2=0.0000000011343729224985283 pellet.breaking_force_kgf=4.703991679447895 pellet.elastic_friction_kgf=0.278871871622821 pellet.skirt_depth_mm=2.0431003732380275 pellet.skirt_friction=0.17392607477299077 barrel.twist_m_per_turn=none model.elements=40";
 
+/// Campaign gun 1276 of `just campaign-fast` (40 elements, no seal cavity):
+/// at 1e-2 diffsol's BDF released the piston forward from sticking a hair
+/// past the chamber's end, where the wall root starts below zero: it ran
+/// 0.7 mm through the end and the chamber's gas mass went negative.
+const GUN_1276: &str = "chamber.diameter_mm=18.5473346757097 chamber.stroke_mm=36.00291937291017 chamber.seal_cavity_depth_mm=0 chamber.port_diameter_mm=6.11539450623238 chamber.port_length_mm=6.810497358197538 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.0684038208640294 piston.seal_friction_kgf=0.2574805587910439 spring.precompression_mm=71.02242148618599 spring.total_coils=23 spring.wire_diameter_mm=1.9368731702278292 spring.outside_diameter_mm=10.692318140557749 spring.free_length_mm=179.1177834001674 barrel.bore_mm=4.5 barrel.length_m=0.5048602568262122 barrel.breech_gap_mm=1.2371616938363856 pellet.mass_g=1.8834443766670412 pellet.moment_of_inertia_kg_m2=0.00000000381397486275076 pellet.breaking_force_kgf=4.083866477001588 pellet.elastic_friction_kgf=0.6041252028409226 pellet.skirt_depth_mm=0.9633831576961559 pellet.skirt_friction=0.054585900075475 barrel.twist_m_per_turn=0.6302989508790864 model.elements=40";
+
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
     all.extend_from_slice(extra);
@@ -349,4 +355,24 @@ fn a_panic_inside_diffsol_is_a_step_retried_smaller() {
     let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
     assert_eq!(shot.outcome, tight.outcome);
     assert_relative_eq!(shot.piston_travel, tight.piston_travel, max_relative = 1e-3);
+}
+
+#[test]
+fn a_piston_released_forward_at_the_end_stays_against_it() {
+    let s = setup(GUN_1276, &[]);
+    let loose = shoot(&s, Integrator::bdf(1e-2)).expect("fires at 1e-2");
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    assert_eq!(loose.outcome, Outcome::MuzzleExit);
+    assert!(
+        loose.piston_travel <= 0.03600291937291017 * 1.000001,
+        "{}",
+        loose.piston_travel
+    );
+    // 10 x rtol is the campaign's criterion for the median, not for one
+    // gun: this one lands at 1.1e-1 (28.08 against 25.43 m/s).
+    assert_relative_eq!(
+        loose.muzzle_velocity,
+        tight.muzzle_velocity,
+        max_relative = 0.15
+    );
 }

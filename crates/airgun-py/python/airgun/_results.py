@@ -91,6 +91,9 @@ class Stats:
     factorisations: int
     newton_iterations: int
     newton_failures: int
+    projections: int
+    """Refused step ends moved back into the domain (a nearly empty gas
+    volume left with a trace) instead of being retried smaller."""
     wall_time_s: float
     """Wall time of the integration, s."""
 

@@ -230,7 +230,11 @@ where
 {
     fn new(problem: &'a OdeSolverProblem<HybridEqn<'a, S, M>>, solver: Solver) -> Self {
         let n = problem.eqn.sys.dim();
-        let h_first = solver.state().h;
+        // The floor's scale: diffsol's own first step, but no more than the
+        // bound the problem was built with (diffsol's Tsit45 starts from an
+        // estimate of its own, 2.4e-2 s on campaign gun 26, which would put
+        // the floor at 2.4e-8 s, above the steps the shot needs).
+        let h_first = solver.state().h.abs().min(problem.h0.abs());
         Self {
             problem,
             solver,

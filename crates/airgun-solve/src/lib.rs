@@ -87,10 +87,10 @@ pub use crate::diffsol::{
 pub use error::{SolveError, SolveResult};
 pub use hybrid::{
     above_floor, colour_columns, crossing, first_crossing, first_step_bound, integrate,
-    integrate_dense, locate_root, min_step, underflow_message, ChatterGuard, Event, HybridSystem,
-    Jump, Limits, LinearChain, LogPositive, NonStiffBlock, Ode, OdeFn, Partition, Solution,
-    SolutionOf, Stats, Stepper, StopReason, FIRST_STEP_OF_SPAN, LOCATION_RETRY_FACTOR,
-    MAX_RELOCATIONS, MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR,
+    integrate_dense, interpolant_root_tol, locate_root, min_step, underflow_message, ChatterGuard,
+    Event, HybridSystem, Jump, Limits, LinearChain, LogPositive, NonStiffBlock, Ode, OdeFn,
+    Partition, Solution, SolutionOf, Stats, Stepper, StopReason, FIRST_STEP_OF_SPAN,
+    LOCATION_RETRY_FACTOR, MAX_RELOCATIONS, MIN_STEP_OF_FIRST, REFUSED_STEP_FACTOR,
 };
 pub use linalg::bordered_factor::BorderedFactor;
 pub use linalg::reduced::ReducedFactor;

@@ -17,8 +17,8 @@ pub use self::jac_matrix::JacMatrix;
 
 use crate::error::{panic_message, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
-    above_floor, crossing, first_step_bound, integrate, locate_root, HybridSystem, Limits,
-    SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
+    above_floor, crossing, first_step_bound, integrate, interpolant_root_tol, locate_root,
+    HybridSystem, Limits, SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
 };
 use ::diffsol::{
     FaerSparseLU, FaerSparseMat, LinearSolver, NalgebraLU, NalgebraMat, OdeBuilder,
@@ -478,7 +478,7 @@ where
             if !crossing(&self.g_a, &self.g_b) {
                 return Some(Ok(None));
             }
-            let tol = 4.0 * f64::EPSILON * t_new.abs().max(t.abs()).max(f64::MIN_POSITIVE);
+            let tol = interpolant_root_tol(t, t_new);
             let solver = &self.solver;
             let found = locate_root(&self.g_a, &self.g_b, (t, t_new), tol, 200, |s, g| {
                 let ys = solver.interpolate(s)?;

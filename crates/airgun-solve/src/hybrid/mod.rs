@@ -22,7 +22,7 @@ pub use executor::{
 };
 pub use ode::{colour_columns, Ode, OdeFn};
 pub use positive::LogPositive;
-pub use roots::{crossing, first_crossing, locate_root};
+pub use roots::{crossing, first_crossing, interpolant_root_tol, locate_root};
 pub use solution::{Event, Solution, SolutionOf, Stats, StopReason};
 pub use structure::{LinearChain, NonStiffBlock, Partition};
 pub use system::{HybridSystem, Jump};

@@ -7,6 +7,13 @@ pub fn crossing(g_a: &[f64], g_b: &[f64]) -> bool {
     (0..g_a.len()).any(|i| g_a[i] > 0.0 && g_b[i] <= 0.0)
 }
 
+/// The bracket width at which a root search inside the step from `t` to
+/// `t_new` on an interpolant stops: 4 ulps of the larger time.
+#[inline]
+pub fn interpolant_root_tol(t: f64, t_new: f64) -> f64 {
+    4.0 * f64::EPSILON * t_new.abs().max(t.abs()).max(f64::MIN_POSITIVE)
+}
+
 /// The root that crosses first between `g_a` and `g_b` if each varied
 /// linearly: the crossing (positive to zero or below) with the smallest
 /// fraction `g_a / (g_a - g_b)` of the way (the first such root on a tie),

@@ -26,8 +26,8 @@ use self::coefficients::MAX_ORDER;
 use self::step::NdfCore;
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
-    first_step_bound, integrate_dense, locate_root, HybridSystem, Limits, SolutionOf, Stats,
-    Stepper,
+    first_step_bound, integrate_dense, interpolant_root_tol, locate_root, HybridSystem, Limits,
+    SolutionOf, Stats, Stepper,
 };
 
 /// Which multistep formulas.
@@ -255,7 +255,7 @@ impl<S: HybridSystem> Stepper<S> for NdfStepper<'_, S> {
         out: &mut [f64],
     ) -> SolveResult<(usize, f64)> {
         let core = &mut self.core;
-        let tol = 4.0 * f64::EPSILON * t_new.abs().max(t.abs()).max(f64::MIN_POSITIVE);
+        let tol = interpolant_root_tol(t, t_new);
         let found = locate_root(g_a, g_b, (t, t_new), tol, 200, |s, g| {
             core.interpolate(t_new, s, out);
             sys.roots(mode, s, out, g);

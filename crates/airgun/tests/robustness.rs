@@ -85,6 +85,25 @@ fn shoot(s: &Setup, integrator: Integrator) -> airgun::Result<airgun::Shot> {
     fire(&s.model()?, &settings)
 }
 
+/// `gun` fired with `integrator` and, as the independent reference, with the
+/// NDF at 1e-9.
+fn against_reference(gun: &str, integrator: Integrator) -> (airgun::Shot, airgun::Shot) {
+    let s = setup(gun, &[]);
+    let shot = shoot(&s, integrator).expect("fires");
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    (shot, tight)
+}
+
+/// The piston ends no further than the chamber's end, `stroke` m (to 1e-6
+/// relative).
+fn assert_within_stroke(shot: &airgun::Shot, stroke: f64) {
+    assert!(
+        shot.piston_travel <= stroke * 1.000001,
+        "{}",
+        shot.piston_travel
+    );
+}
+
 #[test]
 fn loose_ndf_renews_a_jacobian_that_failed_to_factorise() {
     let s = setup(GUN_0, &[]);
@@ -252,11 +271,7 @@ fn a_piston_released_from_the_wall_cannot_pass_through_it() {
     for tol in [1e-3, 1e-5] {
         let shot = shoot(&s, Integrator::ndf(tol)).expect("fires");
         assert_eq!(shot.outcome, tight.outcome);
-        assert!(
-            shot.piston_travel <= 0.110310201232869 * 1.000001,
-            "{}",
-            shot.piston_travel
-        );
+        assert_within_stroke(&shot, 0.110310201232869);
         assert_relative_eq!(
             shot.muzzle_velocity,
             tight.muzzle_velocity,
@@ -267,24 +282,16 @@ fn a_piston_released_from_the_wall_cannot_pass_through_it() {
 
 #[test]
 fn a_refused_state_at_a_located_root_retakes_the_step_shorter() {
-    let s = setup(GUN_3292, &[]);
-    let loose = shoot(&s, Integrator::ndf(1e-2)).expect("fires at 1e-2");
-    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    let (loose, tight) = against_reference(GUN_3292, Integrator::ndf(1e-2));
     assert_eq!(loose.outcome, tight.outcome);
     assert_relative_eq!(loose.piston_travel, tight.piston_travel, max_relative = 0.1);
 }
 
 #[test]
 fn diffsol_sees_a_crossing_behind_a_root_it_reports_from_below() {
-    let s = setup(GUN_124, &[]);
-    let loose = shoot(&s, Integrator::bdf(1e-2)).expect("fires at 1e-2");
-    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    let (loose, tight) = against_reference(GUN_124, Integrator::bdf(1e-2));
     assert_eq!(loose.outcome, Outcome::MuzzleExit);
-    assert!(
-        loose.piston_travel <= 0.09672701524225407 * 1.000001,
-        "{}",
-        loose.piston_travel
-    );
+    assert_within_stroke(&loose, 0.09672701524225407);
     assert_relative_eq!(
         loose.muzzle_velocity,
         tight.muzzle_velocity,
@@ -294,9 +301,7 @@ fn diffsol_sees_a_crossing_behind_a_root_it_reports_from_below() {
 
 #[test]
 fn a_released_piston_starts_from_rest_and_an_emptied_chamber_keeps_a_trace() {
-    let s = setup(GUN_162, &[]);
-    let loose = shoot(&s, Integrator::bdf(1e-2)).expect("fires at 1e-2");
-    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    let (loose, tight) = against_reference(GUN_162, Integrator::bdf(1e-2));
     assert_eq!(loose.outcome, tight.outcome);
     assert!(
         loose.stats.projections > 0,
@@ -349,25 +354,17 @@ fn a_gas_volume_within_its_tolerance_of_empty_is_projected_with_the_totals_kept(
 
 #[test]
 fn a_panic_inside_diffsol_is_a_step_retried_smaller() {
-    let s = setup(GUN_1, &[]);
     let esdirk = Integrator::adaptive(Method::Esdirk34, LinearSolverKind::Bordered, 1e-5, 1e-5);
-    let shot = shoot(&s, esdirk).expect("fires at 1e-5");
-    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    let (shot, tight) = against_reference(GUN_1, esdirk);
     assert_eq!(shot.outcome, tight.outcome);
     assert_relative_eq!(shot.piston_travel, tight.piston_travel, max_relative = 1e-3);
 }
 
 #[test]
 fn a_piston_released_forward_at_the_end_stays_against_it() {
-    let s = setup(GUN_1276, &[]);
-    let loose = shoot(&s, Integrator::bdf(1e-2)).expect("fires at 1e-2");
-    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    let (loose, tight) = against_reference(GUN_1276, Integrator::bdf(1e-2));
     assert_eq!(loose.outcome, Outcome::MuzzleExit);
-    assert!(
-        loose.piston_travel <= 0.03600291937291017 * 1.000001,
-        "{}",
-        loose.piston_travel
-    );
+    assert_within_stroke(&loose, 0.03600291937291017);
     // 10 x rtol is the campaign's criterion for the median, not for one
     // gun: this one lands at 1.1e-1 (28.08 against 25.43 m/s).
     assert_relative_eq!(

@@ -211,8 +211,6 @@ struct DiffsolStepper<'a, S: HybridSystem, M: JacMatrix, Solver> {
     refusals: u64,
     /// Refused step ends the system moved back into the domain.
     projections: u64,
-    /// The absolute tolerance of each component (the bound on a projection).
-    atol: Vec<f64>,
     /// The run's first step, s (with the time, it sets the smallest step).
     h_first: f64,
     /// The last accepted step (the first step before any), s.
@@ -246,7 +244,6 @@ where
             g_b: Vec::new(),
             refusals: 0,
             projections: 0,
-            atol: problem.atol.clone_as_vec(),
             h_first,
             last_h: h_first,
             cap: f64::INFINITY,
@@ -337,10 +334,23 @@ where
             // diffsol 0.19 can panic inside its root finder
             // (`InterpolationTimeOutsideCurrentStep`, found by the campaign):
             // an error here, not a crash.
-            let stepped = catch_unwind(AssertUnwindSafe(|| self.solver.step()));
+            // diffsol's own failure or a panic: what the retry says, what
+            // the final error says, and the time it names.
+            let stepped = match catch_unwind(AssertUnwindSafe(|| self.solver.step())) {
+                Ok(Ok(reason)) => Ok(reason),
+                Ok(Err(e)) => Err((
+                    format!("diffsol failed: {e}"),
+                    e.to_string(),
+                    self.solver.state().t,
+                )),
+                Err(panic) => {
+                    let what = format!("diffsol panicked: {}", panic_message(panic.as_ref()));
+                    Err((what.clone(), what, t))
+                }
+            };
             let context = || format!("last accepted state: {}", sys.describe(mode, t, y));
             let (why, h) = match stepped {
-                Ok(Ok(reason)) => {
+                Ok(reason) => {
                     self.root = match reason {
                         OdeSolverStopReason::RootFound(t_root, which) => Some((t_root, which)),
                         _ => None,
@@ -357,7 +367,11 @@ where
                     // has all but emptied): the state moved back into it,
                     // and diffsol restarts from there. Not with a root in
                     // the step (the interpolant the root needs is void).
-                    if self.root.is_none() && sys.project(mode, t_new, &mut self.y_new, &self.atol) {
+                    // (The absolute tolerances, the projection's bound, are
+                    // the problem's; a refused step is rare enough to copy
+                    // them.)
+                    let atol = self.problem.atol.clone_as_vec();
+                    if self.root.is_none() && sys.project(mode, t_new, &mut self.y_new, &atol) {
                         self.projections += 1;
                         self.update_stats();
                         let y_new = std::mem::take(&mut self.y_new);
@@ -372,43 +386,24 @@ where
                     )
                 }
                 // diffsol's own failure (its Newton iteration failing at
-                // every step size it tried, typically): taken again from the
-                // step's start at order one with the last accepted step
-                // times SOLVER_ERROR_STEP_FACTOR^k at the k-th restart in a
-                // row, at most MAX_SOLVER_ERRORS times.
-                Ok(Err(e)) if errors < MAX_SOLVER_ERRORS => {
+                // every step size it tried, typically) or a panic inside its
+                // step (its root finder asking for a time outside the step
+                // it just took; the solver's state is replaced by the step's
+                // start below): taken again from the step's start at order
+                // one with the last accepted step times
+                // SOLVER_ERROR_STEP_FACTOR^k at the k-th restart in a row, at
+                // most MAX_SOLVER_ERRORS times.
+                Err((why, _, _)) if errors < MAX_SOLVER_ERRORS => {
                     errors += 1;
-                    let h = self.last_h * SOLVER_ERROR_STEP_FACTOR.powi(errors);
-                    (format!("diffsol failed: {e}"), h)
+                    (why, self.last_h * SOLVER_ERROR_STEP_FACTOR.powi(errors))
                 }
-                Ok(Err(e)) => {
+                Err((_, what, t_err)) => {
                     return Err(SolveError::Integrator {
-                        t: self.solver.state().t,
+                        t: t_err,
                         steps: self.steps(),
-                        what: format!("{e} ({MAX_SOLVER_ERRORS} restarts from t = {t:.6e} s at smaller steps failed too)"),
+                        what: format!("{what} ({MAX_SOLVER_ERRORS} restarts from t = {t:.6e} s at smaller steps failed too)"),
                         context: context(),
                     })
-                }
-                // A panic inside diffsol's step (its root finder asking for
-                // a time outside the step it just took): the solver's state
-                // is replaced by the step's start below, so the step is
-                // retried like a diffsol error, smaller, at most
-                // MAX_SOLVER_ERRORS times in a row.
-                Err(panic) if errors < MAX_SOLVER_ERRORS => {
-                    errors += 1;
-                    let h = self.last_h * SOLVER_ERROR_STEP_FACTOR.powi(errors);
-                    (format!("diffsol panicked: {}", panic_message(panic.as_ref())), h)
-                }
-                Err(panic) => {
-                    let what = panic_message(panic.as_ref());
-                    return Err(SolveError::Integrator {
-                        t,
-                        steps: self.steps(),
-                        what: format!(
-                            "diffsol panicked: {what} ({MAX_SOLVER_ERRORS} restarts from t = {t:.6e} s at smaller steps failed too)"
-                        ),
-                        context: context(),
-                    });
                 }
             };
             self.refusals += 1;

@@ -14,7 +14,9 @@
 //! iteration on both stages of the rest (a dense system of twice the rest's
 //! size, with the Jacobian of the step's start) carries the chain's reaction
 //! in full. Newton starts from the last step's collocation polynomial,
-//! extrapolated. No step restriction comes from the chain: the step is set
+//! extrapolated; the Jacobian is kept across steps while Newton contracts
+//! fast, and the components no equation reads (the ledger) are split off
+//! the Newton matrix exactly, so only the coupled block is factorised. No step restriction comes from the chain: the step is set
 //! by the rest's error alone and does not grow with the number of nodes
 //! (`paper/NUMERICS.md` section 5 measures it from 10 to 10,000 nodes); a
 //! step costs `O(N log N)` (the

@@ -26,13 +26,21 @@ use std::sync::Arc;
 const SERIES_LIMIT: f64 = 2.0;
 /// Terms of the power series (the 24th is below 1e-30 of the first at the limit).
 const SERIES_TERMS: usize = 24;
-/// Spans whose coefficients are kept.
-const SPAN_CACHE: usize = 32;
+/// Memory for the coefficients of the spans kept, bytes: a step uses two
+/// spans (`h / 3` and `h`) on a ladder of sizes, root location and the last
+/// step others, and a cache too small for them recomputes a few spans every
+/// step (on the benchmark at 40 nodes, 32 spans missed 348 times in 666
+/// steps).
+const SPAN_CACHE_BYTES: usize = 16 << 20;
+/// Spans kept at least, and at most.
+const SPAN_CACHE: (usize, usize) = (32, 256);
 
 /// Coefficients of every mode over one span.
 struct Span {
     /// Length, s.
     s: f64,
+    /// When it was last used ([`Modes::clock`]).
+    used: u64,
     /// `cos(w s)`, `sin(w s) / w`, `w sin(w s)` of each mode.
     rot: Vec<[f64; 3]>,
     /// Response of `Q_j` and of `P_j` to the end motion's coefficients
@@ -59,8 +67,10 @@ pub(crate) struct Modes {
     fft: Arc<dyn Fft<f64>>,
     buf: Vec<Complex64>,
     scratch: Vec<Complex64>,
-    /// Most recently used first.
+    /// Cached spans, at most `span_cache`, and the count of lookups.
     spans: Vec<Span>,
+    span_cache: usize,
+    clock: u64,
 }
 
 impl Modes {
@@ -89,6 +99,9 @@ impl Modes {
             scratch: vec![Complex64::new(0.0, 0.0); fft.get_inplace_scratch_len()],
             fft,
             spans: Vec::new(),
+            span_cache: (SPAN_CACHE_BYTES / (std::mem::size_of::<[f64; 9]>() * n))
+                .clamp(SPAN_CACHE.0, SPAN_CACHE.1),
+            clock: 0,
         }
     }
 
@@ -160,13 +173,13 @@ impl Modes {
         self.p.copy_from_slice(&self.saved.1);
     }
 
-    /// The coefficients over a span of `s` s, computed if not cached; its
-    /// index is 0 afterwards.
-    fn span(&mut self, s: f64) {
+    /// The index of the coefficients over a span of `s` s, computed if not
+    /// cached (in place of the least recently used, once the cache is full).
+    fn span(&mut self, s: f64) -> usize {
+        self.clock += 1;
         if let Some(k) = self.spans.iter().position(|sp| sp.s == s) {
-            let sp = self.spans.remove(k);
-            self.spans.insert(0, sp);
-            return;
+            self.spans[k].used = self.clock;
+            return k;
         }
         let mut rot = Vec::with_capacity(self.n);
         let mut resp = Vec::with_capacity(self.n);
@@ -182,16 +195,30 @@ impl Modes {
             }
             resp.push(r);
         }
-        self.spans.insert(0, Span { s, rot, resp, end });
-        self.spans.truncate(SPAN_CACHE);
+        let span = Span {
+            s,
+            used: self.clock,
+            rot,
+            resp,
+            end,
+        };
+        if self.spans.len() < self.span_cache {
+            self.spans.push(span);
+            return self.spans.len() - 1;
+        }
+        let k = (0..self.spans.len())
+            .min_by_key(|&k| self.spans[k].used)
+            .expect("the span cache is not empty");
+        self.spans[k] = span;
+        k
     }
 
     /// Position and velocity of the last node after `s` s with the end
     /// held still at 0 (the free response), and their response to the end
     /// motion's coefficients `(u_0, u_1, u_2)`.
     pub fn end_response(&mut self, s: f64) -> ([f64; 2], [[f64; 3]; 2]) {
-        self.span(s);
-        let sp = &self.spans[0];
+        let k = self.span(s);
+        let sp = &self.spans[k];
         let (mut x, mut v) = (0.0, 0.0);
         for (((r, q), p), l) in sp.rot.iter().zip(&self.q).zip(&self.p).zip(&self.last) {
             x += l * (r[0] * q + r[1] * p);
@@ -203,8 +230,8 @@ impl Modes {
     /// Advance every mode by `s` s under the end motion
     /// `u(r) = u_0 + u_1 r + u_2 r^2`.
     pub fn advance(&mut self, s: f64, u: [f64; 3]) {
-        self.span(s);
-        let sp = &self.spans[0];
+        let k = self.span(s);
+        let sp = &self.spans[k];
         for (((r, g), q), p) in sp
             .rot
             .iter()

@@ -10,7 +10,7 @@
 use super::modes::Modes;
 use super::ModalSettings;
 use crate::hybrid::{HybridSystem, LinearChain, Stats};
-use crate::linalg::banded::DenseLu;
+use crate::linalg::passive::PassiveLu;
 use crate::methods::one_step::{take_back_half, Attempt, DenseBlock};
 
 /// Collocation nodes of the two-stage Radau IIA method.
@@ -28,6 +28,14 @@ const FILTER: f64 = 1.0 / 3.0;
 const MAX_NEWTON: usize = 10;
 /// Halvings of a Newton increment that did not contract, per step.
 const NEWTON_BACKTRACKS: usize = 2;
+/// The Jacobian is kept for the next step when Newton's contraction rate on
+/// the step just accepted was at most this (RADAU5's rule, with its 0.001
+/// raised: on the benchmark at 40 nodes and rtol 1e-7, 0.1 halves the
+/// Jacobians and cuts the factorisations by 40% for 3% more Newton
+/// iterations, and the criterion bench `shot40/modal` ran in 11.3-13.6 ms
+/// against 15.5-18.2 ms refreshing every step), and with it the
+/// factorisation while the step size repeats.
+const THETA_REUSE: f64 = 0.1;
 
 /// Work arrays and counters of the stepper.
 pub(crate) struct ModalRadau<'a, S: HybridSystem> {
@@ -55,9 +63,11 @@ pub(crate) struct ModalRadau<'a, S: HybridSystem> {
     /// node's position and velocity.
     jac: Vec<f64>,
     jl: Vec<[f64; 2]>,
-    /// Factors of the two-stage Newton matrix and of the error filter.
-    lu: DenseLu,
-    filter: DenseLu,
+    /// Factors of the two-stage Newton matrix and of the error filter; the
+    /// components no equation reads (the ledger's quadratures) are split
+    /// off exactly, so only the rest's coupled block is factorised.
+    lu: PassiveLu,
+    filter: PassiveLu,
     /// The full state the right-hand side is evaluated on, its derivative.
     yw: Vec<f64>,
     fw: Vec<f64>,
@@ -72,6 +82,16 @@ pub(crate) struct ModalRadau<'a, S: HybridSystem> {
     dz_last: Vec<f64>,
     err: Vec<f64>,
     mat: Vec<f64>,
+    fmat: Vec<f64>,
+    /// The full state at the step's start (for a Jacobian refreshed there
+    /// after Newton failed with a kept one).
+    ystart: Vec<f64>,
+    /// The Jacobian was evaluated at this step's start.
+    jac_fresh: bool,
+    /// The step size the factors are for (`None` after a new Jacobian).
+    factored: Option<f64>,
+    /// Newton's largest contraction rate on the last step taken.
+    theta: f64,
     /// The last accepted step for the predictor: its size, start and first
     /// stage (`None` after a restart).
     prev: Option<(f64, Vec<f64>, Vec<f64>)>,
@@ -129,6 +149,16 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             })
             .collect();
         let m = rest.len();
+        // The rest's components no equation reads: their columns of the
+        // Newton matrix and of the filter are unit vectors.
+        let mut read = vec![false; dim];
+        for &(_, c) in &pat {
+            read[c] = true;
+        }
+        let passive: Vec<usize> = (0..m).filter(|&k| !read[rest[k]]).collect();
+        let stage_passive: Vec<usize> = (0..2)
+            .flat_map(|i| passive.iter().map(move |&k| i * m + k))
+            .collect();
         let scales = sys.scales();
         Self {
             sys,
@@ -144,8 +174,8 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             jvals: vec![0.0; pat.len()],
             jac: vec![0.0; m * m],
             jl: vec![[0.0; 2]; m],
-            lu: DenseLu::default(),
-            filter: DenseLu::default(),
+            lu: PassiveLu::new(2 * m, &stage_passive),
+            filter: PassiveLu::new(m, &passive),
             yw: vec![0.0; dim],
             fw: vec![0.0; dim],
             y0: vec![0.0; m],
@@ -156,7 +186,12 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             dz_last: vec![0.0; 2 * m],
             err: vec![0.0; m],
             mat: vec![0.0; 4 * m * m],
+            fmat: vec![0.0; m * m],
             prev: None,
+            ystart: vec![0.0; dim],
+            jac_fresh: false,
+            factored: None,
+            theta: f64::INFINITY,
             h_last: f64::NAN,
             locating: false,
             rest,
@@ -167,9 +202,11 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
 
     /// Prepare a step from `(t, y)`: the modes of the chain (`reload`: from
     /// `y`, after a restart; else they are already there), the derivative of
-    /// the rest and its Jacobian (every step: on the benchmark, with 40 and
-    /// 4096 elements at rtol 1e-7, that takes 25% fewer steps and is 25%
-    /// faster than refreshing it only after Newton failures).
+    /// the rest and its Jacobian (after a restart, and when Newton contracted
+    /// slowly on the last step, [`THETA_REUSE`]; a kept Jacobian with which
+    /// Newton fails is refreshed at once, before the step is cut: keeping it
+    /// until Newton failed, without that rule, took 25% more steps on the
+    /// benchmark at 40 and 4096 elements and rtol 1e-7).
     pub fn start_step(&mut self, mode: &S::Mode, t: f64, y: &[f64], reload: bool) {
         let m = self.rest.len();
         if reload {
@@ -186,19 +223,26 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             b.copy_from_slice(&self.z[..m]);
             self.prev = Some((self.h_last, a, b));
         }
+        self.ystart.copy_from_slice(y);
         self.yw.copy_from_slice(y);
-        self.sys.rhs_outside_chain(mode, t, &self.yw, &mut self.fw);
+        self.sys
+            .rhs_outside_chain(mode, t, &self.ystart, &mut self.fw);
         self.stats.rhs_evals += 1;
         for (k, &i) in self.rest.iter().enumerate() {
             self.f0[k] = self.fw[i];
             self.y0[k] = y[i];
         }
-        self.refresh_jacobian(mode, t);
+        self.jac_fresh = false;
+        if reload || self.theta > THETA_REUSE {
+            self.refresh_jacobian(mode, t);
+        }
     }
 
-    /// The Jacobian at the step's start (`yw`).
+    /// The Jacobian at the step's start (`ystart`).
     fn refresh_jacobian(&mut self, mode: &S::Mode, t: f64) {
-        self.sys.jacobian(mode, t, &self.yw, &mut self.jvals);
+        self.jac_fresh = true;
+        self.factored = None;
+        self.sys.jacobian(mode, t, &self.ystart, &mut self.jvals);
         self.stats.jacobian_evals += 1;
         self.jac.fill(0.0);
         self.jl.fill([0.0; 2]);
@@ -305,11 +349,11 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             self.mat[k * mm + k] += 1.0;
         }
         self.stats.factorisations += 1;
-        if self.lu.refactor(mm, &self.mat).is_err() {
+        if self.lu.refactor(&self.mat).is_err() {
             return false;
         }
         // The error filter I - h J_eff / 3 with the end's reaction at h.
-        let fm = &mut self.mat[..m * m];
+        let fm = &mut self.fmat;
         for r in 0..m {
             for c in 0..m {
                 fm[r * m + c] = -FILTER * h * self.jac[r * m + c];
@@ -318,7 +362,7 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             fm[r * m + ex] -= FILTER * h * (jx * cp.d[1][0][1] + jv * cp.d[1][1][1]);
             fm[r * m + r] += 1.0;
         }
-        self.filter.refactor(m, &self.mat[..m * m]).is_ok()
+        self.filter.refactor(&self.fmat).is_ok()
     }
 
     /// Newton's starting stages: the last step's collocation polynomial
@@ -348,13 +392,14 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         }
     }
 
-    /// Simplified Newton iterations on both stages from `z`; whether they
-    /// converged.
+    /// Simplified Newton iterations on both stages from `z`; on convergence,
+    /// the largest contraction rate seen (0 if it converged at once).
     // Stage and row indices as in `a_ij`.
     #[allow(clippy::needless_range_loop)]
-    fn newton(&mut self, mode: &S::Mode, t: f64, h: f64, cp: &Coupling) -> bool {
+    fn newton(&mut self, mode: &S::Mode, t: f64, h: f64, cp: &Coupling) -> Option<f64> {
         let m = self.rest.len();
-        let mut converged = false;
+        let mut converged = None;
+        let mut theta: f64 = 0.0;
         let mut dz_old = f64::NAN;
         let (mut it, mut backtracks) = (0, 0);
         while it < MAX_NEWTON + 2 * backtracks {
@@ -383,11 +428,14 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             }
             std::mem::swap(&mut self.dz, &mut self.dz_last);
             let rate = dz / dz_old;
+            if rate.is_finite() {
+                theta = theta.max(rate);
+            }
             if dz <= 1e-3 * self.newton_tol
                 || (rate < 1.0 && rate / (1.0 - rate) * dz <= self.newton_tol)
                 || (dz_old.is_nan() && dz <= 0.1 * self.newton_tol)
             {
-                converged = true;
+                converged = Some(theta);
                 break;
             }
             if rate > 0.9 {
@@ -416,25 +464,40 @@ impl<S: HybridSystem> Attempt<S> for ModalRadau<'_, S> {
         self.modes.restore();
         let m = self.rest.len();
         let cp = self.coupling(h, self.y0[self.end.0]);
-        if !self.factor(h, &cp) {
-            return None;
+        if self.factored != Some(h) {
+            if !self.factor(h, &cp) {
+                return None;
+            }
+            self.factored = Some(h);
         }
         self.h_last = h;
-        // Newton from the extrapolated collocation polynomial; for the trial
+        // Newton from the extrapolated collocation polynomial; if that fails
+        // with a kept Jacobian, once more with a fresh one; for the trial
         // steps of root location, which must not fail, once more from an
         // Euler step if that fails (the extrapolation is poor for steps much
         // shorter than the last).
         self.predict(h, true);
         let mut converged = self.newton(mode, t, h, &cp);
-        if !converged && self.prev.is_some() && self.locating {
+        if converged.is_none() && !self.jac_fresh {
+            self.stats.newton_failures += 1;
+            self.refresh_jacobian(mode, t);
+            if !self.factor(h, &cp) {
+                return None;
+            }
+            self.factored = Some(h);
+            self.predict(h, true);
+            converged = self.newton(mode, t, h, &cp);
+        }
+        if converged.is_none() && self.prev.is_some() && self.locating {
             self.stats.newton_failures += 1;
             self.predict(h, false);
             converged = self.newton(mode, t, h, &cp);
         }
-        if !converged {
+        let Some(theta) = converged else {
             self.stats.newton_failures += 1;
             return None;
-        }
+        };
+        self.theta = theta;
         // Stage derivatives from the increments (k = A^-1 (Y - y0) / h), the
         // filtered error estimate.
         for k in 0..m {

@@ -278,3 +278,39 @@ fn per_component_absolute_tolerances_and_step_bounds_are_honoured() {
     // Measured: 5.2e-6 relative with the shared atol, 1.7e-7 with its own.
     assert!(ef < 1e-6 && ef < 0.1 * ec, "coarse {ec:e}, fine {ef:e}");
 }
+
+/// The RMS error norm over many components lets one of them carry up to
+/// `sqrt(n)` times its tolerance; the component bound holds each to a few
+/// times its own. An oscillator (`y = cos t`, `y' = -sin t`) among 398
+/// constant components at rtol = atol = 1e-6 to t = 20: unbounded, its
+/// error is 5.6e-4 (118 steps); bounded at 1, 8.5e-5 (169 steps).
+#[test]
+fn the_component_bound_keeps_one_component_from_hiding_among_many() {
+    let n = 400;
+    let ode = Ode::new(n, |_t, y: &[f64], d: &mut [f64]| {
+        d.fill(0.0);
+        d[0] = y[1];
+        d[1] = -y[0];
+    })
+    .with_pattern(vec![(0, 1), (1, 0)]);
+    let mut y0 = vec![1.0; n];
+    y0[1] = 0.0;
+    let error = |bound: f64| {
+        let s = NdfSettings {
+            rtol: 1e-6,
+            atol: 1e-6,
+            t_end: 20.0,
+            component_bound: bound,
+            ..NdfSettings::default()
+        };
+        let sol = ndf(&ode, 0.0, &y0, (), &s, |_, _, _| {}).unwrap();
+        ((sol.y[0] - 20f64.cos()).abs(), sol.stats.steps)
+    };
+    let (free, free_steps) = error(f64::INFINITY);
+    let (bounded, bounded_steps) = error(1.0);
+    assert!(
+        bounded * 4.0 < free,
+        "bounded {bounded:e} ({bounded_steps} steps), free {free:e} ({free_steps} steps)"
+    );
+    assert!(bounded_steps > free_steps);
+}

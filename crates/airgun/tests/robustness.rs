@@ -71,6 +71,18 @@ const GUN_1: &str = "chamber.diameter_mm=22.94192136200189 chamber.stroke_mm=32.
 /// 0.7 mm through the end and the chamber's gas mass went negative.
 const GUN_1276: &str = "chamber.diameter_mm=18.5473346757097 chamber.stroke_mm=36.00291937291017 chamber.seal_cavity_depth_mm=0 chamber.port_diameter_mm=6.11539450623238 chamber.port_length_mm=6.810497358197538 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.0684038208640294 piston.seal_friction_kgf=0.2574805587910439 spring.precompression_mm=71.02242148618599 spring.total_coils=23 spring.wire_diameter_mm=1.9368731702278292 spring.outside_diameter_mm=10.692318140557749 spring.free_length_mm=179.1177834001674 barrel.bore_mm=4.5 barrel.length_m=0.5048602568262122 barrel.breech_gap_mm=1.2371616938363856 pellet.mass_g=1.8834443766670412 pellet.moment_of_inertia_kg_m2=0.00000000381397486275076 pellet.breaking_force_kgf=4.083866477001588 pellet.elastic_friction_kgf=0.6041252028409226 pellet.skirt_depth_mm=0.9633831576961559 pellet.skirt_friction=0.054585900075475 barrel.twist_m_per_turn=0.6302989508790864 model.elements=40";
 
+/// Campaign gun 3300 of `just campaign-fast` (40 elements): at 1e-3 the
+/// native BDF took the breech (7e-9 m^3 behind a port of 20.8 mm in a
+/// 21.6 mm chamber) from 2.6e-8 to 2.4e-11 kg of gas in 5 accepted steps,
+/// against the sign of its derivative, its weighted errors up to 8 hidden
+/// in the RMS norm over 94 components; at 2e14 K Newton then failed to a
+/// step-size underflow.
+const GUN_3300: &str = "chamber.diameter_mm=21.611074436213553 chamber.stroke_mm=118.52085676649918 chamber.seal_cavity_depth_mm=0.10157334558698705 chamber.port_diameter_mm=20.810420378016783 chamber.port_length_mm=19.547558072763135 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.08986862734415997 piston.seal_friction_kgf=1.4165766756828218 spring.precompression_mm=76.27095439234353 spring.free_length_mm=309.385512874204 spring.rate_n_per_m=1625.9729327812063 spring.mass_kg=0.3854409260876485 barrel.bore_mm=4.5 barrel.length_m=0.3887700224121651 barrel.breech_gap_mm=0.2000870445136841 pellet.mass_g=0.35804941192583667 pellet.moment_of_inertia_kg_m2=0.0000000007250500591498196 pellet.breaking_force_kgf=4.290167334433149 pellet.elastic_friction_kgf=0.40756856601841907 pellet.skirt_depth_mm=0.7361083997686015 pellet.skirt_friction=0.20374757113954595 spring.total_coils=none spring.outside_diameter_mm=none spring.wire_diameter_mm=none spring.shear_modulus_gpa=none spring.density_kg_m3=none barrel.twist_m_per_turn=0.6080724305974068 model.elements=40";
+
+/// Campaign gun 421 of `just campaign-fast` (400 elements, no seal cavity):
+/// at 1e-3 the native NDF failed in the same way.
+const GUN_421: &str = "chamber.diameter_mm=37.777137884073476 chamber.stroke_mm=60.8841326300731 chamber.seal_cavity_depth_mm=0 chamber.port_diameter_mm=25.41677276608881 chamber.port_length_mm=37.69428999035103 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.3197614547369757 piston.seal_friction_kgf=3.665016829131884 spring.precompression_mm=18.58471980719043 spring.total_coils=53 spring.wire_diameter_mm=3.0509895023132767 spring.outside_diameter_mm=22.26589356291209 spring.free_length_mm=279.19702355434737 barrel.bore_mm=6.35 barrel.length_m=0.12183642001951181 barrel.breech_gap_mm=0.5160564841424325 pellet.mass_g=0.153908858274421 pellet.moment_of_inertia_kg_m2=0.0000000006205989937770342 pellet.breaking_force_kgf=1.732250118858203 pellet.elastic_friction_kgf=0.37165747224206214 pellet.skirt_depth_mm=1.006427194584512 pellet.skirt_friction=0.24245586274464692 barrel.twist_m_per_turn=0.9148120510230322 model.elements=400";
+
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
     all.extend_from_slice(extra);
@@ -104,18 +116,33 @@ fn assert_within_stroke(shot: &airgun::Shot, stroke: f64) {
     );
 }
 
+/// The gun is marginal: its peak breech pressure (2.17 MPa) is 1.5% above
+/// what starts the pellet, so at 1e-2 the outcome may flip (with the error
+/// test's component bound the pellet does not start; without it, it did).
+/// What must hold at 1e-2 is a loose answer, not an error: the peak breech
+/// pressure within 10 x rtol of the tight one; at 1e-3 the muzzle velocity
+/// too.
 #[test]
 fn loose_ndf_renews_a_jacobian_that_failed_to_factorise() {
     let s = setup(GUN_0, &[]);
-    let loose = shoot(&s, Integrator::ndf(1e-2)).expect("fires at 1e-2");
     let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
-    assert_eq!(loose.outcome, Outcome::MuzzleExit);
-    // A loose answer, not an error: within 10 x rtol of the tight one.
-    assert_relative_eq!(
-        loose.muzzle_velocity,
-        tight.muzzle_velocity,
-        max_relative = 0.1
-    );
+    assert_eq!(tight.outcome, Outcome::MuzzleExit);
+    for tol in [1e-2, 1e-3] {
+        let loose = shoot(&s, Integrator::ndf(tol)).expect("fires");
+        assert_relative_eq!(
+            loose.peaks.breech_pressure.value,
+            tight.peaks.breech_pressure.value,
+            max_relative = 10.0 * tol
+        );
+        if tol < 1e-2 {
+            assert_eq!(loose.outcome, Outcome::MuzzleExit);
+            assert_relative_eq!(
+                loose.muzzle_velocity,
+                tight.muzzle_velocity,
+                max_relative = 10.0 * tol
+            );
+        }
+    }
 }
 
 /// Campaign gun 0 with the one-step implicit schemes: the partitioned one
@@ -371,5 +398,32 @@ fn a_piston_released_forward_at_the_end_stays_against_it() {
         loose.muzzle_velocity,
         tight.muzzle_velocity,
         max_relative = 0.15
+    );
+}
+
+/// Gun 3300 and gun 421 fire at 1e-3 with the component bound of the error
+/// test (`NdfSettings::component_bound`): the outcome is the reference's and
+/// the piston's travel close to it. (At gun 421's 400 elements the breech's
+/// peak temperature is still 4e4 K against the reference's 421 K: the
+/// breech holds 1e-3 of its gas mass tolerance at that tolerance.)
+#[test]
+fn one_component_cannot_hide_its_error_among_the_springs() {
+    let (loose, tight) = against_reference(
+        GUN_3300,
+        Integrator::native(airgun::solve::Formula::Bdf, 1e-3, 1e-3),
+    );
+    assert_eq!(loose.outcome, tight.outcome);
+    assert_relative_eq!(loose.piston_travel, tight.piston_travel, max_relative = 0.1);
+    assert_relative_eq!(
+        loose.peaks.breech_temperature.value,
+        tight.peaks.breech_temperature.value,
+        max_relative = 0.5
+    );
+    let (loose, tight) = against_reference(GUN_421, Integrator::ndf(1e-3));
+    assert_eq!(loose.outcome, tight.outcome);
+    assert_relative_eq!(
+        loose.piston_travel,
+        tight.piston_travel,
+        max_relative = 0.05
     );
 }

@@ -31,6 +31,14 @@ pub(crate) fn predict<const K: usize>(
     }
 }
 
+/// Weighted max norm `max |v_i w_i|` of `v` with weights `w`.
+#[inline(always)]
+pub(crate) fn wmax(v: &[f64], w: &[f64]) -> f64 {
+    v.iter()
+        .zip(&w[..v.len()])
+        .fold(0.0, |m: f64, (a, b)| m.max((a * b).abs()))
+}
+
 /// Weighted RMS norm `sqrt(mean((v_i w_i)^2))` of `v` with weights `w`,
 /// summed in eight interleaved partial sums: independent additions that
 /// vector units run side by side, instead of one chain of dependent ones.

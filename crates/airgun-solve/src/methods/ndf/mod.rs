@@ -75,6 +75,22 @@ pub struct NdfSettings {
     /// fresh Jacobian, then with full Newton (Jacobian at every iterate) on
     /// the partial matrix, and only then with the full matrix. Default 0.25.
     pub non_stiff_rate: f64,
+    /// A step is also rejected when one component's estimated error exceeds
+    /// this many times its own tolerance, whatever the RMS norm over all
+    /// components says (that norm lets one of `n` components carry up to
+    /// `sqrt(n)` times its tolerance: on the campaign's gun 3300, 94
+    /// components at 40 elements, a breech of 7e-9 m^3 behind a port of
+    /// nearly the chamber's bore lost 99.9% of its gas mass in 5 accepted
+    /// steps against the sign of its derivative, its weighted errors up to
+    /// 8, until Newton failed on a breech at 2e14 K). The step is then sized
+    /// by that component. `f64::INFINITY` turns the bound off. Default 5:
+    /// over the campaign's first 1000 guns at 40 elements and 100 at 400,
+    /// rtol = atol from 1e-2 to 1e-9, NDF and BDF (`airgun campaign --guns
+    /// 1000 --only ndf,native-bdf`), it lowered the median muzzle-velocity
+    /// error in 16 of the 20 cells (by up to half), raised it in 3 (by up to
+    /// 24%, at 1e-2) and left the campaign's wall time unchanged (167 s
+    /// against 169 s).
+    pub component_bound: f64,
     /// Smallest step, s: a step the error test or Newton would cut below it
     /// is an error naming it. `None` (the default): only the floor of
     /// [`crate::min_step`] (10 ulps of `t`, 1e-6 of the first step).
@@ -97,6 +113,7 @@ impl Default for NdfSettings {
             h0: None,
             newton_tol: 0.03,
             non_stiff_rate: 0.25,
+            component_bound: 5.0,
             h_min: None,
             h_max: None,
             max_steps: 10_000_000,
@@ -126,6 +143,14 @@ impl NdfSettings {
             ">= 0 and < 1",
             (0.0..1.0).contains(&self.non_stiff_rate),
         )?;
+        if self.component_bound != f64::INFINITY {
+            require(
+                "component_bound",
+                self.component_bound,
+                ">= 1 (infinity: off)",
+                self.component_bound >= 1.0,
+            )?;
+        }
         if let Some(h) = self.h_max {
             require("h_max", h, "> 0 s", h > 0.0)?;
         }

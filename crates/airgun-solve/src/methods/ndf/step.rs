@@ -18,7 +18,7 @@ mod history;
 mod newton;
 
 use super::coefficients::{Coefficients, MAX_ORDER};
-use super::kernels::{predict, wrms};
+use super::kernels::{predict, wmax, wrms};
 use super::matrix::{NewtonMatrix, JAC_MAX_AGE};
 use super::NdfSettings;
 use crate::hybrid::{min_step, underflow_message, HybridSystem, Stats, REFUSED_STEP_FACTOR};
@@ -54,6 +54,8 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
     n_equal_steps: usize,
     coef: Coefficients,
     newton_tol: f64,
+    /// [`super::NdfSettings::component_bound`].
+    component_bound: f64,
     /// The Newton matrix, its factors and when to renew them.
     matrix: NewtonMatrix,
     /// Scratch vectors of the Newton iterations.
@@ -95,6 +97,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             n_equal_steps: 0,
             coef: Coefficients::new(settings.formula),
             newton_tol,
+            component_bound: settings.component_bound,
             matrix: NewtonMatrix::new(n, sys.jacobian_pattern(), block, partial_rate),
             scratch: Scratch::new(n),
             scale: vec![0.0; n],
@@ -312,6 +315,11 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
             let ec = self.coef.error_const[order];
             let err = ec.abs() * self.rms(&self.scratch.corr);
+            // A step whose worst component exceeds `component_bound` times
+            // its own tolerance is rejected too, sized by that component
+            // (`NdfSettings::component_bound`).
+            let worst = ec.abs() * wmax(&self.scratch.corr, &self.scale) / self.component_bound;
+            let err = if worst > 1.0 { err.max(worst) } else { err };
             let rejected_state = if err <= 1.0 {
                 self.sys.check(mode, t_new, &self.scratch.y_new).err()
             } else {

@@ -447,7 +447,9 @@ fn cost_section(w: &mut String, s: &Study) {
          interior exactly in its normal modes and integrates only the piston, gas and pellet, \
          by Radau IIA, so neither the stability limit nor the surge sets its step. Measured: {}. \
          Its cost per step is `O(n log n)` (two sine transforms, by one FFT, for the state at \
-         each step's end) plus `O(n)` per stage.\n",
+         each step's end) plus `O(n)` per stage; the Newton matrix of its two stages is dense in \
+         the piston, gas and pellet (the ledger's quadratures, read by no equation, are split \
+         off exactly), kept with its Jacobian while Newton contracts at a rate of at most 0.1.\n",
         describe(MODAL)
     );
     let _ = writeln!(
@@ -606,7 +608,9 @@ fn ndf_section(w: &mut String, s: &Study) {
          a corrector that does not converge gets a fresh Jacobian, then full Newton with that \
          matrix, the full matrix only last); the vector loops run 4 lanes wide where the CPU has \
          AVX2 (chosen at run time, same results); a state the model rejects is a \
-         rejected step, not an error; events are located on the step's interpolating \
+         rejected step, not an error; besides the RMS error test, a step whose worst component \
+         exceeds 5 times its own tolerance is rejected (`NdfSettings::component_bound`: the \
+         RMS over many spring components let a tiny breech's error hide); events are located on the step's interpolating \
          polynomial. Side by side with diffsol's BDF on the bordered solver, same tolerances \
          (rtol = atol):\n"
     );

@@ -11,7 +11,9 @@
 //! ```
 //!
 //! The cost is that of the active block alone, `O(n_a^3)` instead of
-//! `O(n^3)`.
+//! `O(n^3)`. This is the dense counterpart of the sinks of
+//! [`super::bordered_factor`] (border unknowns whose column holds only the
+//! diagonal), for the dense Newton matrices of the one-step schemes.
 
 use super::banded::DenseLu;
 
@@ -19,7 +21,6 @@ use super::banded::DenseLu;
 /// unknowns.
 #[derive(Clone, Debug, Default)]
 pub struct PassiveLu {
-    n: usize,
     /// Indices of the active unknowns, then of the passive ones.
     active: Vec<usize>,
     passive: Vec<usize>,
@@ -41,7 +42,6 @@ impl PassiveLu {
         let active: Vec<usize> = (0..n).filter(|&i| !is_passive[i]).collect();
         let passive: Vec<usize> = (0..n).filter(|&i| is_passive[i]).collect();
         Self {
-            n,
             coupling: vec![0.0; passive.len() * active.len()],
             block: vec![0.0; active.len() * active.len()],
             work: vec![0.0; active.len()],
@@ -54,7 +54,8 @@ impl PassiveLu {
     /// Factorise the row-major `n x n` matrix `a`. Returns the column (in
     /// `0..n`) of a zero pivot.
     pub fn refactor(&mut self, a: &[f64]) -> Result<(), usize> {
-        let (n, na) = (self.n, self.active.len());
+        let na = self.active.len();
+        let n = na + self.passive.len();
         for (k, &r) in self.active.iter().enumerate() {
             for (l, &c) in self.active.iter().enumerate() {
                 self.block[k * na + l] = a[r * n + c];

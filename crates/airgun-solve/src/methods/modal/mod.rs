@@ -16,7 +16,8 @@
 //! in full. Newton starts from the last step's collocation polynomial,
 //! extrapolated; the Jacobian is kept across steps while Newton contracts
 //! fast, and the components no equation reads (the ledger) are split off
-//! the Newton matrix exactly, so only the coupled block is factorised. No step restriction comes from the chain: the step is set
+//! the Newton matrix exactly, so only the coupled block is factorised. No
+//! step restriction comes from the chain: the step is set
 //! by the rest's error alone and does not grow with the number of nodes
 //! (`paper/NUMERICS.md` section 5 measures it from 10 to 10,000 nodes); a
 //! step costs `O(N log N)` (the

@@ -81,6 +81,7 @@ pub(crate) struct ModalRadau<'a, S: HybridSystem> {
     /// The last Newton increment (for a backtrack).
     dz_last: Vec<f64>,
     err: Vec<f64>,
+    /// The two-stage Newton matrix and the filter matrix, assembled.
     mat: Vec<f64>,
     fmat: Vec<f64>,
     /// The full state at the step's start (for a Jacobian refreshed there
@@ -318,7 +319,8 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         }
     }
 
-    /// Factorise the Newton matrix `I - h (A (x) J_eff)` of both stages.
+    /// Factorise the Newton matrix `I - h (A (x) J_eff)` of both stages and
+    /// the error filter for steps of `h` (recorded in `factored`).
     // Stage and row indices as in `a_ij`.
     #[allow(clippy::needless_range_loop)]
     fn factor(&mut self, h: f64, cp: &Coupling) -> bool {
@@ -350,6 +352,7 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         }
         self.stats.factorisations += 1;
         if self.lu.refactor(&self.mat).is_err() {
+            self.factored = None;
             return false;
         }
         // The error filter I - h J_eff / 3 with the end's reaction at h.
@@ -362,7 +365,9 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             fm[r * m + ex] -= FILTER * h * (jx * cp.d[1][0][1] + jv * cp.d[1][1][1]);
             fm[r * m + r] += 1.0;
         }
-        self.filter.refactor(&self.fmat).is_ok()
+        let ok = self.filter.refactor(&self.fmat).is_ok();
+        self.factored = ok.then_some(h);
+        ok
     }
 
     /// Newton's starting stages: the last step's collocation polynomial
@@ -464,11 +469,8 @@ impl<S: HybridSystem> Attempt<S> for ModalRadau<'_, S> {
         self.modes.restore();
         let m = self.rest.len();
         let cp = self.coupling(h, self.y0[self.end.0]);
-        if self.factored != Some(h) {
-            if !self.factor(h, &cp) {
-                return None;
-            }
-            self.factored = Some(h);
+        if self.factored != Some(h) && !self.factor(h, &cp) {
+            return None;
         }
         self.h_last = h;
         // Newton from the extrapolated collocation polynomial; if that fails
@@ -484,7 +486,6 @@ impl<S: HybridSystem> Attempt<S> for ModalRadau<'_, S> {
             if !self.factor(h, &cp) {
                 return None;
             }
-            self.factored = Some(h);
             self.predict(h, true);
             converged = self.newton(mode, t, h, &cp);
         }

@@ -83,6 +83,13 @@ const GUN_3300: &str = "chamber.diameter_mm=21.611074436213553 chamber.stroke_mm
 /// at 1e-3 the native NDF failed in the same way.
 const GUN_421: &str = "chamber.diameter_mm=37.777137884073476 chamber.stroke_mm=60.8841326300731 chamber.seal_cavity_depth_mm=0 chamber.port_diameter_mm=25.41677276608881 chamber.port_length_mm=37.69428999035103 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.3197614547369757 piston.seal_friction_kgf=3.665016829131884 spring.precompression_mm=18.58471980719043 spring.total_coils=53 spring.wire_diameter_mm=3.0509895023132767 spring.outside_diameter_mm=22.26589356291209 spring.free_length_mm=279.19702355434737 barrel.bore_mm=6.35 barrel.length_m=0.12183642001951181 barrel.breech_gap_mm=0.5160564841424325 pellet.mass_g=0.153908858274421 pellet.moment_of_inertia_kg_m2=0.0000000006205989937770342 pellet.breaking_force_kgf=1.732250118858203 pellet.elastic_friction_kgf=0.37165747224206214 pellet.skirt_depth_mm=1.006427194584512 pellet.skirt_friction=0.24245586274464692 barrel.twist_m_per_turn=0.9148120510230322 model.elements=400";
 
+/// Campaign gun 648 of `just campaign-fast` (400 elements, no seal cavity, a
+/// port of nearly the chamber's bore): at 1e-5 the native BDF's component
+/// bound, as first written, cut the step from 1e-6 s to 7e-9 s at the port
+/// law's kink, where the breech energy's error did not fall with h, until
+/// the 10^6-step limit.
+const GUN_648: &str = "chamber.diameter_mm=16.84382801299883 chamber.stroke_mm=28.534341666782893 chamber.seal_cavity_depth_mm=0 chamber.port_diameter_mm=16.45694273607164 chamber.port_length_mm=5.568545954457487 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.18007463976337437 piston.seal_friction_kgf=1.6262374421340668 spring.precompression_mm=71.51667848555458 spring.total_coils=22 spring.wire_diameter_mm=1.918801627848512 spring.outside_diameter_mm=12.632331563289323 spring.free_length_mm=170.62155022654377 barrel.bore_mm=5.5 barrel.length_m=0.140377304501367 barrel.breech_gap_mm=0.7318151988494829 pellet.mass_g=2.1831873301574536 pellet.moment_of_inertia_kg_m2=0.000000006604141673726296 pellet.breaking_force_kgf=3.968559363333281 pellet.elastic_friction_kgf=0.6882063830868888 pellet.skirt_depth_mm=0.07034022740587964 pellet.skirt_friction=0.23998193593603206 barrel.twist_m_per_turn=0.3166380604070124 model.elements=400";
+
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
     all.extend_from_slice(extra);
@@ -425,5 +432,22 @@ fn one_component_cannot_hide_its_error_among_the_springs() {
         loose.piston_travel,
         tight.piston_travel,
         max_relative = 0.05
+    );
+}
+
+/// The component bound stops cutting a step once the component it names
+/// does not answer to a smaller step (`NdfSettings::component_bound`).
+#[test]
+fn the_component_bound_does_not_chase_an_error_that_does_not_fall_with_h() {
+    let (loose, tight) = against_reference(
+        GUN_648,
+        Integrator::native(airgun::solve::Formula::Bdf, 1e-5, 1e-5),
+    );
+    assert_eq!(loose.outcome, tight.outcome);
+    assert!(loose.stats.steps < 100_000, "{} steps", loose.stats.steps);
+    assert_relative_eq!(
+        loose.peaks.chamber_pressure.value,
+        tight.peaks.chamber_pressure.value,
+        max_relative = 1e-4
     );
 }

@@ -83,7 +83,13 @@ pub struct NdfSettings {
     /// nearly the chamber's bore lost 99.9% of its gas mass in 5 accepted
     /// steps against the sign of its derivative, its weighted errors up to
     /// 8, until Newton failed on a breech at 2e14 K). The step is then sized
-    /// by that component. `f64::INFINITY` turns the bound off. Default 5:
+    /// by that component; once the bound has cut a step and the retry's
+    /// worst error has not fallen by at least the square root of the fall
+    /// the order predicts, `(h_new / h_old)^((k+1)/2)`, the bound is lifted
+    /// for that step and the RMS norm decides (at the port law's kink a
+    /// component's error need not fall with h: campaign gun 648, 400
+    /// elements, native BDF at 1e-5, had its step cut from 1e-6 s to 7e-9 s
+    /// there, to the 10^6-step limit). `f64::INFINITY` turns the bound off. Default 5:
     /// over the campaign's first 1000 guns at 40 elements and 100 at 400,
     /// rtol = atol from 1e-2 to 1e-9, NDF and BDF (`airgun campaign --guns
     /// 1000 --only ndf,native-bdf`), it lowered the median muzzle-velocity

@@ -214,6 +214,11 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         let floor = min_step(t, self.h_first);
         // Why the last attempt was refused (for the underflow message).
         let mut last_rejected: Option<String> = None;
+        // The step size and worst weighted error of this step's last
+        // rejection by the component bound alone, and whether the bound still
+        // applies to this step (see the error test below).
+        let mut bound_last: Option<(f64, f64)> = None;
+        let mut bound_applies = true;
         // Error weights from y_n for the whole step (as CVODE).
         let yn = std::mem::take(&mut self.d);
         self.set_scale(&yn[..n]);
@@ -314,12 +319,28 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             self.safety =
                 0.9 * (2 * NEWTON_MAXITER + 1) as f64 / (2 * NEWTON_MAXITER + iters) as f64;
             let ec = self.coef.error_const[order];
-            let err = ec.abs() * self.rms(&self.scratch.corr);
+            let mut err = ec.abs() * self.rms(&self.scratch.corr);
             // A step whose worst component exceeds `component_bound` times
             // its own tolerance is rejected too, sized by that component
-            // (`NdfSettings::component_bound`).
+            // (`NdfSettings::component_bound`), unless the bound has already
+            // cut this step once and that component's error did not fall
+            // with h at even half the order (a component at a kink of its
+            // law, where shrinking the step does not help).
             let worst = ec.abs() * wmax(&self.scratch.corr, &self.scale) / self.component_bound;
-            let err = if worst > 1.0 { err.max(worst) } else { err };
+            if bound_applies && worst > 1.0 {
+                if err <= 1.0 {
+                    if let Some((h_last, worst_last)) = bound_last {
+                        let expected = (h / h_last).powi(order as i32 + 1);
+                        bound_applies = worst <= worst_last * expected.sqrt();
+                    }
+                    if bound_applies {
+                        bound_last = Some((h, worst));
+                        err = worst;
+                    }
+                } else {
+                    err = err.max(worst);
+                }
+            }
             let rejected_state = if err <= 1.0 {
                 self.sys.check(mode, t_new, &self.scratch.y_new).err()
             } else {

@@ -44,6 +44,10 @@ pub struct StudyConfig {
     pub cost_schemes: Vec<Scheme>,
     /// Target relative muzzle-velocity error of section 5.
     pub cost_accuracy: f64,
+    /// Section 5: schemes also timed at the largest of `cost_counts` at
+    /// these tolerances, against the reference there (whether they keep the
+    /// accuracy at that n, and at what cost).
+    pub cost_check: Vec<(Scheme, Vec<f64>)>,
     /// Element counts for the Euler stability measurement of section 5.
     pub euler_counts: Vec<usize>,
     /// Element counts of the surge measurement (spring interior in or out of
@@ -132,6 +136,7 @@ impl StudyConfig {
                 MODAL,
             ],
             cost_accuracy: 1e-6,
+            cost_check: vec![(MODAL, tols(5, 7)), (PARTITIONED, tols(6, 7))],
             euler_counts: vec![10, 20, 40, 80, 160, 320, 640],
             surge_counts: vec![64, 256, 1024],
             dry: (160, tols(3, 7)),
@@ -165,6 +170,7 @@ impl StudyConfig {
         )];
         c.element_counts = (0..=8).map(|k| 1usize << k).collect();
         c.cost_counts = vec![16, 32, 64, 128, 256];
+        c.cost_check = vec![(MODAL, tols(5, 6))];
         c.surge_counts = vec![64, 256];
         c.repeats = 1;
         c
@@ -189,6 +195,7 @@ impl StudyConfig {
             cost_counts: vec![2, 4, 8],
             cost_schemes: vec![BDF_BORDERED, PARTITIONED, NDF],
             cost_accuracy: 1e-5,
+            cost_check: vec![(NDF, tols(5, 6))],
             euler_counts: vec![2, 4],
             surge_counts: vec![8],
             dry: (8, tols(4, 5)),

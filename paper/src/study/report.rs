@@ -342,15 +342,20 @@ fn cost_section(w: &mut String, s: &Study) {
         w,
         "Each integrator at the fastest tolerance of its section-2 sweep that reached {:.0e} at \
          n = {}; the last column compares each run with the \
-         section-3 run at the same n (partitioned at 1e-8), so it shows whether the accuracy \
-         held as n grew.\n",
+         section-3 run at the same n (partitioned at 1e-8; at counts section 3 does not run, \
+         the same scheme run here), so it shows whether the accuracy held as n grew.\n",
         c.cost_accuracy, c.base_n
     );
     let _ = writeln!(w, "| integrator | rtol = atol | n | wall (ms) | steps | steps / (T omega_max) | rel. error vs section 3 |");
     let _ = writeln!(w, "|---|---|---|---|---|---|---|");
     for run in &s.cost {
         if let Ok(sh) = &run.shot {
-            let same = s.elements.iter().find(|p| p.n == run.n);
+            let same = s
+                .elements
+                .iter()
+                .map(|p| (p.n, p.v))
+                .chain(s.cost_references.iter().copied())
+                .find(|p| p.0 == run.n);
             let _ = writeln!(
                 w,
                 "| {} | {:.0e} | {} | {} | {} | {:.3} | {} |",
@@ -360,8 +365,42 @@ fn cost_section(w: &mut String, s: &Study) {
                 ms(run.time),
                 sh.stats.steps,
                 surge_ratio(run),
-                same.map_or("n/a".into(), |p| e(rel(sh.muzzle_velocity, p.v)))
+                same.map_or("n/a".into(), |p| e(rel(sh.muzzle_velocity, p.1)))
             );
+        }
+    }
+    if let Some(first) = s.cost_check.first() {
+        let reference = s
+            .elements
+            .iter()
+            .map(|p| (p.n, p.v))
+            .chain(s.cost_references.iter().copied())
+            .find(|p| p.0 == first.n);
+        let _ = writeln!(
+            w,
+            "\nAt n = {}, schemes at further tolerances (the target of a spring integrator \
+             whose cost does not grow with n: the muzzle velocity within {:.0e} of the \
+             reference at n = 10^4 in at most 1 s): the error against the reference of the \
+             table above and the median wall time.\n",
+            first.n, c.cost_accuracy
+        );
+        let _ = writeln!(
+            w,
+            "| integrator | rtol = atol | steps | wall (ms) | rel. error |"
+        );
+        let _ = writeln!(w, "|---|---|---|---|---|");
+        for run in &s.cost_check {
+            if let Ok(sh) = &run.shot {
+                let _ = writeln!(
+                    w,
+                    "| {} | {:.0e} | {} | {} | {} |",
+                    run.scheme,
+                    run.tol,
+                    sh.stats.steps,
+                    ms(run.time),
+                    reference.map_or("n/a".into(), |p| e(rel(sh.muzzle_velocity, p.1)))
+                );
+            }
         }
     }
     let n_min = c.cost_counts[c.cost_counts.len() / 2];

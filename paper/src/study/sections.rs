@@ -96,6 +96,12 @@ pub struct Study {
     pub lumped: Vec<(&'static str, f64)>,
     /// Section 5: timed runs per scheme at its fixed tolerance.
     pub cost: Vec<Run>,
+    /// Section 5: the section-3 scheme's muzzle velocity (m/s) at the cost
+    /// counts section 3 does not run `(n, v)`, the reference of the runs
+    /// there.
+    pub cost_references: Vec<(usize, f64)>,
+    /// Section 5: the runs of [`StudyConfig::cost_check`].
+    pub cost_check: Vec<Run>,
     /// Section 5: Euler at the paper's closure step for growing n `(n, v, closure)`.
     pub euler_growth: Vec<(usize, f64, f64)>,
     /// Section 5: partitioned steps with and without the spring interior in
@@ -240,6 +246,8 @@ pub fn run(config: &StudyConfig, mut progress: impl FnMut(&str)) -> Result<Study
         elements,
         lumped,
         cost: Vec::new(),
+        cost_references: Vec::new(),
+        cost_check: Vec::new(),
         euler_growth: Vec::new(),
         surge: Vec::new(),
         dry: Vec::new(),
@@ -385,6 +393,14 @@ fn lumped_springs() -> Result<Vec<(&'static str, f64)>> {
 /// Section 5: cost against the element count, Euler's growth and the
 /// partitioned scheme's surge.
 fn cost_growth(c: &StudyConfig, study: &mut Study, progress: &mut dyn FnMut(&str)) -> Result<()> {
+    let (ename, etol) = c.element_scheme;
+    for &n in &c.cost_counts {
+        if !c.element_counts.contains(&n) {
+            progress(&format!("   reference {ename} at {etol:.0e}, n = {n}"));
+            let v = shot_at(n, ename.make(etol), None)?.muzzle_velocity;
+            study.cost_references.push((n, v));
+        }
+    }
     for &sch in &c.cost_schemes {
         let Some(tol) = study.cost_tol(sch) else {
             continue;
@@ -393,6 +409,15 @@ fn cost_growth(c: &StudyConfig, study: &mut Study, progress: &mut dyn FnMut(&str
             progress(&format!("   {sch}, n = {n}"));
             let run = measure(&benchmark(n)?, n, sch, tol, c.repeats, c.slow, None)?;
             study.cost.push(run);
+        }
+    }
+    if let Some(&n) = c.cost_counts.iter().max() {
+        for (sch, tols) in &c.cost_check {
+            for &tol in tols {
+                progress(&format!("   check: {sch} at {tol:.0e}, n = {n}"));
+                let run = measure(&benchmark(n)?, n, *sch, tol, c.repeats, c.slow, None)?;
+                study.cost_check.push(run);
+            }
         }
     }
     for &n in &c.euler_counts {

@@ -1013,4 +1013,72 @@ fn cvode_section(w: &mut String, s: &Study) {
             }
         }
     }
+    cvode_slower_cells(w, s);
+}
+
+/// The cells where the native NDF took longer than CVODE at the same
+/// tolerance, each with the work counts behind it and the NDF's fastest run
+/// at that n at least as accurate as CVODE's there (the comparison at equal
+/// accuracy rather than equal tolerance).
+#[cfg(feature = "cvode")]
+fn cvode_slower_cells(w: &mut String, s: &Study) {
+    use super::measure::CVODE;
+    let mut lines = Vec::new();
+    for n in s.wp_counts() {
+        let ndf_runs = s.runs_of(n, NDF);
+        for c in s.runs_of(n, CVODE) {
+            let Some(d) = ndf_runs.iter().find(|x| x.tol == c.tol) else {
+                continue;
+            };
+            let (Ok(ds), Ok(cs)) = (&d.shot, &c.shot) else {
+                continue;
+            };
+            if d.time <= c.time {
+                continue;
+            }
+            let (ec, ed) = (s.error(c), s.error(d));
+            let matched = ndf_runs
+                .iter()
+                .filter(|x| x.shot.is_ok() && s.error(x) <= ec)
+                .min_by(|a, b| a.time.total_cmp(&b.time));
+            let at_accuracy = matched.map_or(
+                "no NDF run of this sweep is as accurate".to_string(),
+                |m| {
+                    format!(
+                        "the NDF's fastest run at least as accurate (rtol {:.0e}, error {}) takes {} ms",
+                        m.tol,
+                        e(s.error(m)),
+                        ms(m.time)
+                    )
+                },
+            );
+            lines.push(format!(
+                "* n = {n}, rtol {:.0e}: NDF {} ms against CVODE's {} ms; the NDF took {} steps \
+                 ({} rejected, {} Jacobians) for an error of {}, CVODE {} steps for {}; {at_accuracy}.",
+                c.tol,
+                ms(d.time),
+                ms(c.time),
+                ds.stats.steps,
+                ds.stats.rejected_steps,
+                ds.stats.jacobian_evals,
+                e(ed),
+                cs.stats.steps,
+                e(ec),
+            ));
+        }
+    }
+    if lines.is_empty() {
+        let _ = writeln!(
+            w,
+            "\nThe native NDF is faster than CVODE in every cell of this table."
+        );
+    } else {
+        let _ = writeln!(
+            w,
+            "\nWhere the native NDF took longer than CVODE at the same tolerance:\n"
+        );
+        for l in lines {
+            let _ = writeln!(w, "{l}");
+        }
+    }
 }

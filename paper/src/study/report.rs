@@ -350,12 +350,7 @@ fn cost_section(w: &mut String, s: &Study) {
     let _ = writeln!(w, "|---|---|---|---|---|---|---|");
     for run in &s.cost {
         if let Ok(sh) = &run.shot {
-            let same = s
-                .elements
-                .iter()
-                .map(|p| (p.n, p.v))
-                .chain(s.cost_references.iter().copied())
-                .find(|p| p.0 == run.n);
+            let same = s.cost_reference(run.n);
             let _ = writeln!(
                 w,
                 "| {} | {:.0e} | {} | {} | {} | {:.3} | {} |",
@@ -365,17 +360,12 @@ fn cost_section(w: &mut String, s: &Study) {
                 ms(run.time),
                 sh.stats.steps,
                 surge_ratio(run),
-                same.map_or("n/a".into(), |p| e(rel(sh.muzzle_velocity, p.1)))
+                same.map_or("n/a".into(), |v| e(rel(sh.muzzle_velocity, v)))
             );
         }
     }
     if let Some(first) = s.cost_check.first() {
-        let reference = s
-            .elements
-            .iter()
-            .map(|p| (p.n, p.v))
-            .chain(s.cost_references.iter().copied())
-            .find(|p| p.0 == first.n);
+        let reference = s.cost_reference(first.n);
         let _ = writeln!(
             w,
             "\nAt n = {}, schemes at further tolerances (the target of a spring integrator \
@@ -398,7 +388,7 @@ fn cost_section(w: &mut String, s: &Study) {
                     run.tol,
                     sh.stats.steps,
                     ms(run.time),
-                    reference.map_or("n/a".into(), |p| e(rel(sh.muzzle_velocity, p.1)))
+                    reference.map_or("n/a".into(), |v| e(rel(sh.muzzle_velocity, v)))
                 );
             }
         }

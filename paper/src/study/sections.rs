@@ -130,6 +130,16 @@ impl Study {
             .expect("reference")
             .3
     }
+    /// Section 5's reference muzzle velocity at `n`, m/s: section 3's run
+    /// there, else the one section 5 ran for its own counts.
+    pub fn cost_reference(&self, n: usize) -> Option<f64> {
+        self.elements
+            .iter()
+            .map(|p| (p.n, p.v))
+            .chain(self.cost_references.iter().copied())
+            .find(|p| p.0 == n)
+            .map(|p| p.1)
+    }
     /// Timed runs at `n` of `scheme`.
     pub fn runs_of(&self, n: usize, scheme: Scheme) -> Vec<&Run> {
         self.runs

@@ -78,6 +78,11 @@ campaign GUNS="300":
 campaign-fast GUNS="10000" ONLY="ndf,native-bdf,bdf":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-fast
 
+# The campaign of the slow methods (partitioned, modal, TR-BDF2, ESDIRK34, Tsit45) at GUNS
+# guns at 40 elements, written to validation/campaign-slow/CAMPAIGN.md.
+campaign-slow GUNS="1000":
+    cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --out validation/campaign-slow
+
 # The small campaign (a few seconds), written to target/campaign-small.
 campaign-small:
     cargo run --release -p airgun-cli -- campaign --small --out target/campaign-small

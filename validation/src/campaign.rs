@@ -314,18 +314,32 @@ impl Plan {
                 // With the cargo feature `cvode` (`--only cvode` fires it alone).
                 #[cfg(feature = "cvode")]
                 ("cvode", fast),
-                ("partitioned", slow.clone()),
-                ("modal", slow.clone()),
-                ("trbdf2", slow.clone()),
-                ("esdirk34", slow.clone()),
-                ("tsit45", slow),
-            ],
+            ]
+            .into_iter()
+            .chain(SLOW.iter().map(|&name| (name, slow.clone())))
+            .collect(),
             tolerances: vec![1e-2, 1e-3, 1e-5, 1e-7, 1e-9],
             elements: vec![40, 400],
             max_steps: Some(1_000_000),
         }
     }
+
+    /// The campaign of the methods that take longer a shot (the partitioned
+    /// and modal schemes, TR-BDF2, ESDIRK34, Tsit45) at `guns` guns with 40
+    /// elements (`airgun campaign --slow`); the tolerances and step limit of
+    /// [`Plan::full`]. Not at 400 elements, where TR-BDF2 takes up to 160 s a
+    /// shot ([`Plan::full`] fires them there at a hundredth of its guns).
+    pub fn slow(guns: usize) -> Self {
+        Self {
+            integrators: SLOW.iter().map(|&name| (name, vec![guns])).collect(),
+            elements: vec![40],
+            ..Self::full(guns)
+        }
+    }
 }
+
+/// The methods [`Plan::full`] fires at a tenth and a hundredth of its guns.
+pub const SLOW: [&str; 5] = ["partitioned", "modal", "trbdf2", "esdirk34", "tsit45"];
 
 /// The campaign's results: every trial, with the reference shot of each gun
 /// (native NDF at 1e-10).

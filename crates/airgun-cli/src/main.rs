@@ -210,6 +210,10 @@ struct CampaignArgs {
     /// The small version CI runs (a few guns; ignores --guns).
     #[arg(long)]
     small: bool,
+    /// The slow methods' campaign (partitioned, modal, trbdf2, esdirk34,
+    /// tsit45): --guns guns at 40 elements.
+    #[arg(long, conflicts_with = "small")]
+    slow: bool,
     /// Print the `--set` arguments of gun GUN (as numbered in the campaign's
     /// failure list) at --elements elements, to replay it with `airgun shot`,
     /// and fire nothing.
@@ -463,6 +467,8 @@ fn campaign(a: CampaignArgs) -> Result<()> {
     }
     let plan = if a.small {
         Plan::small()
+    } else if a.slow {
+        Plan::slow(a.guns)
     } else {
         Plan::full(a.guns)
     };

@@ -48,6 +48,26 @@ pub fn advice(model: &Model, failed: &ShotSettings) -> String {
                 }
             }
         }
+        // An explicit adaptive method that failed ran into its step limit on a
+        // stiff gun, where tighter tolerances only add steps (Tsit45 on
+        // campaign gun 0 at 40 elements: 0.4 million steps at 1e-3, 3.5 million
+        // at 1e-5, against the NDF's 289; the breech energy's Jacobian
+        // eigenvalue is -1.8e10 /s at t = 4 ms), so they are not tried; an
+        // implicit method is.
+        Integrator::Adaptive { method, .. } if !method.is_implicit() => {
+            return match fires(Integrator::ndf(rtol)) {
+                Some(shot) => format!(
+                    "{method:?} is explicit and this gun is stiff (its fastest time scale is far \
+                     below the shot's, and tighter tolerances only add steps); with --integrator ndf at --rtol {rtol:e} --atol {atol:e} \
+                     it fires: {}",
+                    said(&shot)
+                ),
+                None => format!(
+                    "{method:?} is explicit and this gun may be stiff; the native NDF does not \
+                     fire it either: please report it with its input files"
+                ),
+            };
+        }
         other => {
             if let Some((r, a)) = other.tolerances() {
                 if r > rtol || a > atol {

@@ -219,7 +219,13 @@ impl Integrator {
                 } else {
                     String::new()
                 };
-                format!("{method:?}, rtol = {rtol:e}, atol = {atol:e}{ls}")
+                let (lr, la) = (method.local_tolerance(*rtol), method.local_tolerance(*atol));
+                let local = if (lr, la) == (*rtol, *atol) {
+                    String::new()
+                } else {
+                    format!(" (diffsol given {lr:.1e}, {la:.1e})")
+                };
+                format!("{method:?}, rtol = {rtol:e}, atol = {atol:e}{local}{ls}")
             }
         }
     }

@@ -48,7 +48,7 @@ fn adaptive_integrators_agree_at_tight_tolerance_and_close_the_budget() {
     let runs = [
         (Method::Bdf, 1e-10),
         (Method::Esdirk34, 1e-10),
-        (Method::TrBdf2, 1e-11),
+        (Method::TrBdf2, 1e-9),
         (Method::Tsit45, 1e-9),
     ];
     let shots: Vec<(Method, Shot)> = runs

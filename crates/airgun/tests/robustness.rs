@@ -451,3 +451,25 @@ fn the_component_bound_does_not_chase_an_error_that_does_not_fall_with_h() {
         max_relative = 1e-4
     );
 }
+
+/// An explicit method that runs out of steps is advised the implicit NDF,
+/// not tighter tolerances (which only add steps on a stiff gun), and the
+/// advised command fires within the same step limit (Tsit45 takes about
+/// 6500 steps on the benchmark at 1e-3, the NDF 799 at its default 1e-7).
+#[test]
+fn an_explicit_method_out_of_steps_is_advised_the_ndf() {
+    let s = setup_with(&[]);
+    let failed = ShotSettings {
+        integrator: Integrator::adaptive(Method::Tsit45, LinearSolverKind::Bordered, 1e-3, 1e-3),
+        max_steps: Some(2000),
+        ..ShotSettings::default()
+    };
+    let model = s.model().expect("the benchmark");
+    let err = fire(&model, &failed).expect_err("Tsit45 needs about 6500 steps");
+    assert!(err.to_string().contains("step limit"), "{err}");
+    let advice = airgun::advice(&model, &failed);
+    assert!(advice.contains("Tsit45 is explicit"), "{advice}");
+    assert!(advice.contains("--integrator ndf"), "{advice}");
+    assert!(advice.contains("muzzle velocity"), "{advice}");
+    assert!(!advice.contains("default tolerances"), "{advice}");
+}

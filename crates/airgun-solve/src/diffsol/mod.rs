@@ -49,7 +49,41 @@ impl Method {
     pub fn is_implicit(self) -> bool {
         !matches!(self, Method::Tsit45)
     }
+
+    /// The tolerance handed to diffsol for a requested tolerance `tol`
+    /// (applied to rtol and atol alike): `tol` itself, except for TR-BDF2,
+    /// `min(tol, T (tol / T)^(3/2))` with `T` = [`TRBDF2_ANCHOR`], but not
+    /// below [`LOCAL_TOLERANCE_FLOOR`] (unless `tol` itself is).
+    ///
+    /// diffsol controls the error of each step. For a method of order `p`
+    /// the global error then grows like `tol^(p/(p+1))`, which for the
+    /// higher-order methods stays near `tol` over the tolerances of
+    /// interest, but for 2nd-order TR-BDF2 is `tol^(2/3)`: measured on the
+    /// campaign's random guns (`validation/CAMPAIGN.md` before this
+    /// mapping), median muzzle-velocity errors of 2.4e-5, 1.4e-6 and 7.5e-8
+    /// at 1e-5, 1e-7 and 1e-9 (slope 0.63 a decade). Tightening by the power
+    /// 3/2 makes the error proportional to the requested tolerance (RADAU5
+    /// maps its tolerance the same way, by a power); from 1e-5 up the
+    /// tolerance is passed unchanged, since there the error is already
+    /// within a few times `tol`. The cost: `(tol / T)^(-1/2)` times tighter,
+    /// so about `(T / tol)^(1/6)` times the steps (2.2 times at 1e-7).
+    pub fn local_tolerance(self, tol: f64) -> f64 {
+        match self {
+            Method::TrBdf2 if tol < TRBDF2_ANCHOR => (TRBDF2_ANCHOR
+                * (tol / TRBDF2_ANCHOR).powf(1.5))
+            .max(LOCAL_TOLERANCE_FLOOR)
+            .min(tol),
+            _ => tol,
+        }
+    }
 }
+
+/// The tolerance from which [`Method::local_tolerance`] tightens TR-BDF2's.
+pub const TRBDF2_ANCHOR: f64 = 1e-5;
+
+/// The tightest tolerance [`Method::local_tolerance`] maps to: 1e-13,
+/// about 500 times the double-precision unit roundoff.
+pub const LOCAL_TOLERANCE_FLOOR: f64 = 1e-13;
 
 /// Linear solver and Jacobian storage of the implicit methods.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -70,10 +104,11 @@ pub struct AdaptiveSettings {
     pub method: Method,
     /// Linear solver for implicit methods. Default bordered.
     pub linear_solver: LinearSolverKind,
-    /// Relative tolerance. Default 1e-6.
+    /// Relative tolerance (diffsol is given
+    /// [`Method::local_tolerance`] of it). Default 1e-6.
     pub rtol: f64,
     /// Absolute tolerance in units of the system's component scales
-    /// ([`HybridSystem::scales`]). Default 1e-6.
+    /// ([`HybridSystem::scales`]; mapped like `rtol`). Default 1e-6.
     pub atol: f64,
     /// Final time, s. Default 0.05.
     pub t_end: f64,
@@ -153,9 +188,11 @@ macro_rules! runner {
             LS: LinearSolver<$mat>,
         {
             let eqn = HybridEqn::<S, $mat>::new(sys, y0, mode0);
-            let atol: Vec<f64> = sys.scales().iter().map(|s| s * settings.atol).collect();
+            let m = settings.method;
+            let atol_local = m.local_tolerance(settings.atol);
+            let atol: Vec<f64> = sys.scales().iter().map(|s| s * atol_local).collect();
             let mut problem = OdeBuilder::<$mat>::new()
-                .rtol(settings.rtol)
+                .rtol(m.local_tolerance(settings.rtol))
                 .atol(atol)
                 .t0(t0)
                 .h0(first_step_bound(settings.h0, t0, settings.t_end))
@@ -504,5 +541,41 @@ where
 
     fn stats(&self) -> &Stats {
         &self.stats
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn only_trbdf2_tightens_its_tolerance_and_by_the_power_three_halves_below_the_anchor() {
+        for m in [Method::Bdf, Method::Esdirk34, Method::Tsit45] {
+            for tol in [1e-2, 1e-7, 1e-12] {
+                assert_eq!(m.local_tolerance(tol), tol);
+            }
+        }
+        let t = Method::TrBdf2;
+        // Unchanged from the anchor up, continuous at it.
+        assert_eq!(t.local_tolerance(1e-3), 1e-3);
+        assert_relative_eq!(
+            t.local_tolerance(TRBDF2_ANCHOR),
+            TRBDF2_ANCHOR,
+            max_relative = 1e-15
+        );
+        assert_relative_eq!(t.local_tolerance(1e-7), 1e-8, max_relative = 1e-12);
+        assert_relative_eq!(t.local_tolerance(1e-9), 1e-11, max_relative = 1e-12);
+        // Not below the floor, unless asked for.
+        assert_eq!(t.local_tolerance(1e-11), LOCAL_TOLERANCE_FLOOR);
+        assert_eq!(t.local_tolerance(1e-14), 1e-14);
+        // Monotone.
+        let mut last = 0.0;
+        for k in 0..=130 {
+            let tol = 10f64.powf(-15.0 + 0.1 * k as f64);
+            let l = t.local_tolerance(tol);
+            assert!(l >= last && l <= tol, "{tol:e} -> {l:e}");
+            last = l;
+        }
     }
 }

@@ -1,6 +1,7 @@
 //! Is the spring chain's step set by stability? The native NDF with its
 //! highest order capped at 5, 4, 3 and 2, and (feature `cvode`) CVODE with
-//! and without its stability-limit detection, on the benchmark shot at
+//! and without its stability-limit detection and capped at order 2, on the
+//! benchmark shot at
 //! several element counts, at rtol = atol = TOL: steps, time and the
 //! muzzle-velocity error against the NDF at 1e-10 with the same elements.
 //!
@@ -51,12 +52,14 @@ fn native(
 fn cvode(
     stald: bool,
     tol: f64,
+    max_order: usize,
 ) -> impl Fn(&Hybrid, &[f64], airgun::model::Mode) -> SolveResult<(Vec<f64>, Stats)> {
     move |sys, y0, mode| {
         let s = airgun::solve::CvodeSettings {
             rtol: tol,
             atol: tol,
             stability_limit_detection: stald,
+            max_order,
             ..airgun::solve::CvodeSettings::default()
         };
         airgun::solve::cvode(sys, 0.0, y0, mode, &s, |_, _, _| {}).map(|s| (s.y, s.stats))
@@ -89,13 +92,12 @@ fn main() {
             ));
         }
         #[cfg(feature = "cvode")]
-        for stald in [false, true] {
-            let name = if stald {
-                "cvode, stability-limit detection"
-            } else {
-                "cvode"
-            };
-            variants.push((name.into(), run(cvode(stald, tol), &sys)));
+        for (stald, order) in [(false, 5), (true, 5), (false, 2)] {
+            let name = format!(
+                "cvode{}, orders <= {order}",
+                if stald { ", stald" } else { "" }
+            );
+            variants.push((name, run(cvode(stald, tol, order), &sys)));
         }
         for (name, (v, steps, t)) in variants {
             let err = match v {

@@ -104,5 +104,52 @@ pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown".into())
 }
 
+thread_local! {
+    /// Whether a panic on this thread is being caught by [`catch_quietly`].
+    static CATCHING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `catch_unwind` without the panic hook's report: a panic inside `f` (on
+/// this thread) becomes `Err(message)` and prints nothing, where the default
+/// hook would print "thread panicked at ..." (and, with `RUST_BACKTRACE`,
+/// a backtrace) to stderr for a panic that is caught, retried from and
+/// reported as an error. The hook of every other panic is the one installed
+/// before: the first call wraps it once, and the wrapper passes everything
+/// through unless this thread is inside `catch_quietly`.
+pub(crate) fn catch_quietly<R>(f: impl FnOnce() -> R) -> Result<R, String> {
+    static WRAP: std::sync::Once = std::sync::Once::new();
+    WRAP.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !CATCHING.with(|c| c.get()) {
+                previous(info);
+            }
+        }));
+    });
+    let outer = CATCHING.with(|c| c.replace(true));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    CATCHING.with(|c| c.set(outer));
+    r.map_err(|payload| panic_message(payload.as_ref()))
+}
+
 /// Result alias of this crate.
 pub type SolveResult<T> = std::result::Result<T, SolveError>;
+
+#[cfg(test)]
+mod tests {
+    use super::catch_quietly;
+
+    #[test]
+    fn a_quietly_caught_panic_is_its_message_and_the_next_call_runs_normally() {
+        let caught = catch_quietly(|| -> u8 { panic!("interpolation outside the step") });
+        assert_eq!(caught, Err("interpolation outside the step".to_string()));
+        assert_eq!(catch_quietly(|| 7), Ok(7));
+        // Nested: the inner catch leaves the outer one catching.
+        let nested = catch_quietly(|| {
+            let inner = catch_quietly(|| -> u8 { panic!("inner") });
+            assert_eq!(inner, Err("inner".to_string()));
+            panic!("outer")
+        });
+        assert_eq!(nested, Err::<(), _>("outer".to_string()));
+    }
+}

@@ -15,7 +15,7 @@ pub use self::bordered_lu::BorderedLu;
 pub use self::eqn::HybridEqn;
 pub use self::jac_matrix::JacMatrix;
 
-use crate::error::{panic_message, require_adaptive, SolveError, SolveResult};
+use crate::error::{catch_quietly, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
     above_floor, crossing, first_step_bound, integrate, interpolant_root_tol, locate_root,
     HybridSystem, Limits, SolutionOf, Stats, Stepper, REFUSED_STEP_FACTOR,
@@ -24,7 +24,6 @@ use ::diffsol::{
     FaerSparseLU, FaerSparseMat, LinearSolver, NalgebraLU, NalgebraMat, OdeBuilder,
     OdeSolverMethod, OdeSolverProblem, OdeSolverStopReason, Vector,
 };
-use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Restarts after a diffsol error before the error is final.
 const MAX_SOLVER_ERRORS: i32 = 6;
@@ -373,15 +372,15 @@ where
             // an error here, not a crash.
             // diffsol's own failure or a panic: what the retry says, what
             // the final error says, and the time it names.
-            let stepped = match catch_unwind(AssertUnwindSafe(|| self.solver.step())) {
+            let stepped = match catch_quietly(|| self.solver.step()) {
                 Ok(Ok(reason)) => Ok(reason),
                 Ok(Err(e)) => Err((
                     format!("diffsol failed: {e}"),
                     e.to_string(),
                     self.solver.state().t,
                 )),
-                Err(panic) => {
-                    let what = format!("diffsol panicked: {}", panic_message(panic.as_ref()));
+                Err(message) => {
+                    let what = format!("diffsol panicked: {message}");
                     Err((what.clone(), what, t))
                 }
             };

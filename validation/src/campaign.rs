@@ -375,6 +375,7 @@ pub fn run(plan: &Plan) -> Result<Campaign> {
         refused.push((n, r));
         let reference: Vec<Trial> = guns
             .par_iter()
+            .with_max_len(1)
             .map(|d| trial(d, "ndf", Integrator::ndf(1e-10), 1e-10, None))
             .collect();
         references.push((n, reference));
@@ -388,8 +389,12 @@ pub fn run(plan: &Plan) -> Result<Campaign> {
                     .flat_map(move |&tol| guns.iter().map(move |d| (d, *name, tol)))
             })
             .collect();
+        // One shot per task: shots differ in cost by 10^4 (a Tsit45 shot at
+        // its step limit against an NDF shot), and rayon's default chunks
+        // left the last chunk's shots to one core while the other idled.
         let done: Vec<Trial> = jobs
             .par_iter()
+            .with_max_len(1)
             .map(|&(d, name, tol)| {
                 let entry = integrator::entry(name).expect("a catalogue name");
                 trial(

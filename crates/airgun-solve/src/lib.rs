@@ -83,6 +83,7 @@ mod test_util;
 pub use crate::cvode::{cvode, CvodeSettings, CvodeStepper};
 pub use crate::diffsol::{
     adaptive, AdaptiveSettings, BorderedLu, HybridEqn, JacMatrix, LinearSolverKind, Method,
+    LOCAL_TOLERANCE_FLOOR, TRBDF2_ANCHOR,
 };
 pub use error::{SolveError, SolveResult};
 pub use hybrid::{

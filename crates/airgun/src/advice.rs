@@ -52,22 +52,9 @@ pub fn advice(model: &Model, failed: &ShotSettings) -> String {
         // stiff gun, where tighter tolerances only add steps (Tsit45 on
         // campaign gun 0 at 40 elements: 0.4 million steps at 1e-3, 3.5 million
         // at 1e-5, against the NDF's 289; the breech energy's Jacobian
-        // eigenvalue is -1.8e10 /s at t = 4 ms), so they are not tried; an
-        // implicit method is.
-        Integrator::Adaptive { method, .. } if !method.is_implicit() => {
-            return match fires(Integrator::ndf(rtol)) {
-                Some(shot) => format!(
-                    "{method:?} is explicit and this gun is stiff (its fastest time scale is far \
-                     below the shot's, and tighter tolerances only add steps); with --integrator ndf at --rtol {rtol:e} --atol {atol:e} \
-                     it fires: {}",
-                    said(&shot)
-                ),
-                None => format!(
-                    "{method:?} is explicit and this gun may be stiff; the native NDF does not \
-                     fire it either: please report it with its input files"
-                ),
-            };
-        }
+        // eigenvalue is -1.8e10 /s at t = 4 ms), so they are not tried; the
+        // implicit methods below are, after the reason.
+        Integrator::Adaptive { method, .. } if !method.is_implicit() => {}
         other => {
             if let Some((r, a)) = other.tolerances() {
                 if r > rtol || a > atol {
@@ -81,6 +68,13 @@ pub fn advice(model: &Model, failed: &ShotSettings) -> String {
             }
         }
     }
+    let why = match &failed.integrator {
+        Integrator::Adaptive { method, .. } if !method.is_implicit() => format!(
+            "{method:?} is explicit and this gun is stiff (its fastest time scale is far below \
+             the shot's, and tighter tolerances only add steps); "
+        ),
+        _ => String::new(),
+    };
     for (flag, integrator) in [
         ("--integrator ndf", Integrator::ndf(rtol)),
         ("--integrator partitioned", Integrator::partitioned(rtol)),
@@ -90,12 +84,13 @@ pub fn advice(model: &Model, failed: &ShotSettings) -> String {
         }
         if let Some(shot) = fires(integrator) {
             return format!(
-                "with {flag} at --rtol {rtol:e} --atol {atol:e} it fires: {}",
+                "{why}with {flag} at --rtol {rtol:e} --atol {atol:e} it fires: {}",
                 said(&shot)
             );
         }
     }
-    "neither tighter tolerances nor the native NDF or the partitioned scheme fire this gun; \
-     please report it with its input files"
-        .to_string()
+    format!(
+        "{why}neither tighter tolerances nor the native NDF or the partitioned scheme fire this \
+         gun; please report it with its input files"
+    )
 }

@@ -90,6 +90,11 @@ const GUN_421: &str = "chamber.diameter_mm=37.777137884073476 chamber.stroke_mm=
 /// the 10^6-step limit.
 const GUN_648: &str = "chamber.diameter_mm=16.84382801299883 chamber.stroke_mm=28.534341666782893 chamber.seal_cavity_depth_mm=0 chamber.port_diameter_mm=16.45694273607164 chamber.port_length_mm=5.568545954457487 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.18007463976337437 piston.seal_friction_kgf=1.6262374421340668 spring.precompression_mm=71.51667848555458 spring.total_coils=22 spring.wire_diameter_mm=1.918801627848512 spring.outside_diameter_mm=12.632331563289323 spring.free_length_mm=170.62155022654377 barrel.bore_mm=5.5 barrel.length_m=0.140377304501367 barrel.breech_gap_mm=0.7318151988494829 pellet.mass_g=2.1831873301574536 pellet.moment_of_inertia_kg_m2=0.000000006604141673726296 pellet.breaking_force_kgf=3.968559363333281 pellet.elastic_friction_kgf=0.6882063830868888 pellet.skirt_depth_mm=0.07034022740587964 pellet.skirt_friction=0.23998193593603206 barrel.twist_m_per_turn=0.3166380604070124 model.elements=400";
 
+/// Campaign gun 222 (slow campaign, 40 elements): a 0.011 mm seal cavity
+/// and no channel, so with the piston at the wall the chamber holds about
+/// 1e-3 of its gas's scale.
+const GUN_222: &str = "chamber.diameter_mm=15.674168378857908 chamber.stroke_mm=78.29062622938105 chamber.seal_cavity_depth_mm=0.011298968859170477 chamber.port_diameter_mm=9.427772114407487 chamber.port_length_mm=0 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.537002100693728 piston.seal_friction_kgf=1.8178074707343854 spring.precompression_mm=64.26110155570004 spring.total_coils=51 spring.wire_diameter_mm=3.172902376002016 spring.outside_diameter_mm=14.147422615801108 spring.free_length_mm=361.6359311316157 barrel.bore_mm=5.5 barrel.length_m=0.5098175237210731 barrel.breech_gap_mm=0.1611445125163675 pellet.mass_g=0.44261575880920345 pellet.moment_of_inertia_kg_m2=0.0000000013389126703978404 pellet.breaking_force_kgf=4.30243626949916 pellet.elastic_friction_kgf=0.661459029831209 pellet.skirt_depth_mm=0.10365967372519014 pellet.skirt_friction=0.26870261823417885 barrel.twist_m_per_turn=0.3937976359492071 model.elements=40";
+
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
     all.extend_from_slice(extra);
@@ -472,4 +477,37 @@ fn an_explicit_method_out_of_steps_is_advised_the_ndf() {
     assert!(advice.contains("--integrator ndf"), "{advice}");
     assert!(advice.contains("muzzle velocity"), "{advice}");
     assert!(!advice.contains("default tolerances"), "{advice}");
+}
+
+/// With the piston at the wall the chamber's gas is far below its absolute
+/// tolerance at 1e-2 and 1e-3, and a modal step could pass Newton's first
+/// test with a negative chamber energy; retried smaller each time, the shot
+/// took 1.55 million steps at 1e-2 (127 s) and more than the campaign's
+/// 10^6 at 1e-3. The retry after a refused state iterates Newton properly
+/// (`Attempt::refused`): measured 15,713 and 20,598 steps.
+#[test]
+fn a_refused_state_is_retried_with_a_newton_iteration_that_can_correct_it() {
+    let s = setup(GUN_222, &[]);
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    for tol in [1e-2, 1e-3] {
+        let settings = ShotSettings {
+            integrator: Integrator::Modal {
+                rtol: tol,
+                atol: tol,
+            },
+            max_steps: Some(200_000),
+            ..ShotSettings::default()
+        };
+        let shot = fire(&s.model().expect("valid"), &settings).expect("fires");
+        assert!(
+            shot.stats.steps < 50_000,
+            "{tol:e}: {} steps",
+            shot.stats.steps
+        );
+        assert_relative_eq!(
+            shot.muzzle_velocity,
+            tight.muzzle_velocity,
+            max_relative = 10.0 * tol
+        );
+    }
 }

@@ -20,6 +20,11 @@ pub(crate) trait Attempt<S: HybridSystem> {
     ) -> Option<f64>;
     /// The method's counters.
     fn stats_mut(&mut self) -> &mut Stats;
+    /// The system refused the state of the last attempt from `(t, y)`: the
+    /// retry should not trust what the refused attempt did (a kept
+    /// Jacobian, a first Newton update small in the error norm). Default:
+    /// nothing.
+    fn refused(&mut self, _mode: &S::Mode, _t: f64) {}
     /// Root location's trial steps begin (`true`) or end. Default: nothing.
     fn locating(&mut self, _on: bool) {}
 }
@@ -74,7 +79,7 @@ impl DenseBlock {
 /// accepted step, shrinking within `[0.1, 0.5]` after an error-test
 /// failure, by 1/4 after a Newton failure (and slow regrowth, 1.25 per step,
 /// past that size) and by [`REFUSED_STEP_FACTOR`] when the system refuses
-/// the state.
+/// the state (and tells the method, [`Attempt::refused`]).
 #[derive(Clone, Debug)]
 pub(crate) struct Control {
     /// Size of the next attempt, s.
@@ -151,6 +156,9 @@ impl Control {
                 (Some(e), None) if e <= 1.0 => e,
                 (other, refused) => {
                     method.stats_mut().rejected_steps += 1;
+                    if refused.is_some() {
+                        method.refused(mode, t);
+                    }
                     let f = match (other, &refused) {
                         (_, Some(_)) => REFUSED_STEP_FACTOR,
                         (None, None) => 0.25,

@@ -367,6 +367,14 @@ enum UnitsArg {
 }
 
 fn main() {
+    // Output piped into `head` and the like ends quietly when the reader
+    // closes (the default action of SIGPIPE), instead of panicking in print!.
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition at startup, before
+    // any thread is spawned.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Shot(args) => shot(args),

@@ -92,6 +92,18 @@ pub fn text(
         spring_name(model),
         integrator_name(settings)
     );
+    if shot.flow_regularisation != airgun::model::DEFAULT_FLOW_REGULARISATION {
+        let _ = writeln!(
+            o,
+            "port law regularised over a relative pressure difference of {:.0e}{}",
+            shot.flow_regularisation,
+            if model.options().flow_regularisation.is_none() {
+                " (a tenth of rtol; --set model.flow_regularisation=1e-6 pins it)"
+            } else {
+                ""
+            }
+        );
+    }
     let _ = writeln!(o);
     let (v, e) = (shot.muzzle_velocity, shot.muzzle_energy);
     match shot.outcome {

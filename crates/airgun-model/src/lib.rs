@@ -27,7 +27,7 @@ pub use ledger::{Ledger, LedgerGroup, LedgerRow};
 pub use model::{Model, MIN_CLEARANCE_RATIO};
 pub use params::{
     Air, Barrel, Chamber, ChannelApprox, DeadSpace, Gun, Options, Pellet, Piston, SkirtPressure,
-    SpringModel, MAX_ELEMENTS,
+    SpringModel, DEFAULT_FLOW_REGULARISATION, MAX_ELEMENTS,
 };
 pub use port::{PortFlow, PortLaw};
 pub use project::TRACE_OF_TOLERANCE;

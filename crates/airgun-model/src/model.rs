@@ -113,6 +113,21 @@ impl Model {
     pub fn layout(&self) -> Layout {
         self.layout
     }
+    /// The port law's regularisation width in use, dimensionless
+    /// ([`Options::flow_regularisation`]).
+    pub fn flow_regularisation(&self) -> f64 {
+        self.c.port.width
+    }
+
+    /// The same model with the port law regularised over `d` (pinned:
+    /// [`Options::flow_regularisation`] becomes `Some(d)`); `d` in `[0, 0.1]`.
+    pub fn with_flow_regularisation(&self, d: f64) -> Result<Self> {
+        crate::params::check_flow_regularisation(d)?;
+        let mut m = self.clone();
+        m.options.flow_regularisation = Some(d);
+        m.c.port.width = d;
+        Ok(m)
+    }
 
     /// Validate the inputs and build the model.
     pub fn new(gun: Gun, pellet: Pellet, air: Air, options: Options) -> Result<Self> {
@@ -177,7 +192,9 @@ impl Model {
                 air.gamma,
                 air.gas_constant,
                 ch.discharge_coefficient * ch.port_area(),
-                options.flow_regularisation,
+                options
+                    .flow_regularisation
+                    .unwrap_or(crate::DEFAULT_FLOW_REGULARISATION),
             ),
             channel: options.channel,
             a_b: br.area(),

@@ -323,10 +323,12 @@ pub struct Options {
     /// Which pressure loads the skirt (EQ 47). Default absolute.
     pub skirt_pressure: SkirtPressure,
     /// Relative pressure difference below which the square-root port law is
-    /// regularised, dimensionless (MODEL.md choice 7). Default 1e-6: the benchmark
-    /// muzzle velocity changes by about 1e-8 relative between 1e-6 and the
-    /// unregularised law (see the integrator tests).
-    pub flow_regularisation: f64,
+    /// regularised, dimensionless (MODEL.md choice 7). `None` (the default):
+    /// [`DEFAULT_FLOW_REGULARISATION`] in the model, and a shot fired with a
+    /// relative tolerance widens it to follow that tolerance (`airgun::fire`;
+    /// MODEL.md choice 7 states the rule and its measured effect). `Some(d)`
+    /// pins the width at `d`, in `[0, 0.1]`.
+    pub flow_regularisation: Option<f64>,
     /// Velocity scale of the smoothed Coulomb friction of spring elements and
     /// guide, m/s. Default 1e-3. (Piston seal friction is exact Coulomb.)
     pub spring_friction_velocity: f64,
@@ -350,10 +352,25 @@ impl Options {
         restitution: 0.0,
         breech_kinetic_energy: false,
         skirt_pressure: SkirtPressure::Absolute,
-        flow_regularisation: 1e-6,
+        flow_regularisation: None,
         spring_friction_velocity: 1e-3,
         vented_chamber: false,
     };
+}
+
+/// The port law's regularisation width when none is given, dimensionless:
+/// the benchmark muzzle velocity changes by about 1e-8 relative between it
+/// and the unregularised law (see the integrator tests).
+pub const DEFAULT_FLOW_REGULARISATION: f64 = 1e-6;
+
+/// A regularisation width is in `[0, 0.1]`.
+pub(crate) fn check_flow_regularisation(d: f64) -> Result<()> {
+    check(
+        "options.flow_regularisation",
+        d,
+        Bound::Incl(0.0),
+        Bound::Incl(0.1),
+    )
 }
 
 /// Largest finite-element count accepted.
@@ -378,12 +395,9 @@ impl Options {
             Bound::Incl(0.0),
             Bound::Incl(1.0),
         )?;
-        check(
-            "options.flow_regularisation",
-            self.flow_regularisation,
-            Bound::Incl(0.0),
-            Bound::Incl(0.1),
-        )?;
+        if let Some(d) = self.flow_regularisation {
+            check_flow_regularisation(d)?;
+        }
         positive(
             "options.spring_friction_velocity",
             self.spring_friction_velocity,

@@ -6,7 +6,7 @@ use crate::hybrid::Hybrid;
 use crate::integrator::{Formulation, Integrator};
 use crate::shot::{Budget, EventRecord, Outcome, Peaks, Shot, ShotStats};
 use crate::trace::Sample;
-use airgun_model::{EventKind, Mode, Model, PelletMode};
+use airgun_model::{EventKind, Mode, Model, PelletMode, DEFAULT_FLOW_REGULARISATION};
 use airgun_solve::StopReason;
 
 /// Shot settings.
@@ -38,8 +38,40 @@ impl Default for ShotSettings {
     }
 }
 
-/// Fire one shot.
+/// The port law's regularisation width a shot at relative tolerance `rtol`
+/// uses when the model leaves it open (`Options::flow_regularisation` is
+/// `None`): `rtol / 10`, between [`DEFAULT_FLOW_REGULARISATION`] (1e-6, so
+/// unchanged at rtol <= 1e-5) and 1e-3 (MODEL.md choice 7). Measured against
+/// the width 1e-6 (the NDF at 1e-10): the muzzle velocity moves by 2e-6 (the
+/// benchmark), 4e-6 and 1.3e-5 (campaign guns 222 and 0) relative at width
+/// 1e-4, the width at rtol 1e-3; by 3.5e-5 to 8.9e-5 at 1e-3 (rtol 1e-2):
+/// about a hundredth of the tolerance. What it buys: near equal pressures
+/// the narrow law's slope is `1/sqrt(d)`, on which implicit methods' Newton
+/// iterations jump across the kink; diffsol's TR-BDF2 at rtol 1e-3 on
+/// campaign guns whose pellet never starts (the gas sloshing between
+/// chamber and breech for 50 ms) took 10^6 steps and more, and takes 274 to
+/// 4302 with the width 1e-4.
+pub fn flow_regularisation_for(rtol: f64) -> f64 {
+    if rtol <= 1e-5 {
+        DEFAULT_FLOW_REGULARISATION
+    } else {
+        (rtol / 10.0).min(1e-3)
+    }
+}
+
+/// Fire one shot. A model that leaves the port law's regularisation open
+/// (`Options::flow_regularisation` is `None`) is fired with the width
+/// [`flow_regularisation_for`] the integrator's relative tolerance (Euler,
+/// which has none: the default 1e-6).
 pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
+    let widened;
+    let model = match settings.integrator.tolerances() {
+        Some((rtol, _)) if model.options().flow_regularisation.is_none() => {
+            widened = model.with_flow_regularisation(flow_regularisation_for(rtol))?;
+            &widened
+        }
+        _ => model,
+    };
     let y0 = model.initial_state();
     let mode0 = model.initial_mode(&y0);
     let start_ledger = model.energies(&mode0, &y0);
@@ -110,6 +142,7 @@ pub fn fire(model: &Model, settings: &ShotSettings) -> Result<Shot> {
         peaks,
         energy: Budget::new(&start_ledger, &end_ledger),
         stats: ShotStats::from(&sol.stats),
+        flow_regularisation: model.flow_regularisation(),
         trace,
         final_state: sol.y,
     })

@@ -379,7 +379,7 @@ fn options(v: &Values) -> Result<Options> {
         restitution: si("model.restitution"),
         breech_kinetic_energy: v.flag("model.breech_kinetic_energy"),
         skirt_pressure,
-        flow_regularisation: si("model.flow_regularisation"),
+        flow_regularisation: v.si("model.flow_regularisation"),
         spring_friction_velocity: si("model.spring_friction_velocity_m_s"),
         vented_chamber: v.flag("model.vented_chamber"),
     })

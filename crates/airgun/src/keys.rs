@@ -164,7 +164,7 @@ pub const GUN_KEYS: &[Key] = &[
     num("model.restitution", "options.restitution", 1.0, DefaultValue::Number(OPT.restitution)),
     Key { key: "model.breech_kinetic_energy", field: "", kind: Kind::Bool, default: DefaultValue::Bool(OPT.breech_kinetic_energy), plausible: None },
     Key { key: "model.skirt_pressure", field: "", kind: Kind::Choice(&["absolute", "gauge"]), default: DefaultValue::Choice("absolute"), plausible: None },
-    num("model.flow_regularisation", "options.flow_regularisation", 1.0, DefaultValue::Number(OPT.flow_regularisation)),
+    num("model.flow_regularisation", "options.flow_regularisation", 1.0, Optional),
     num("model.spring_friction_velocity_m_s", "options.spring_friction_velocity", 1.0, DefaultValue::Number(OPT.spring_friction_velocity)),
     Key { key: "model.vented_chamber", field: "", kind: Kind::Bool, default: DefaultValue::Bool(OPT.vented_chamber), plausible: None },
 ];

@@ -26,7 +26,7 @@ pub use advice::{advice, failure_context};
 pub use airgun_model as model;
 pub use airgun_solve as solve;
 pub use error::{Error, Result};
-pub use fire::{fire, ShotSettings};
+pub use fire::{fire, flow_regularisation_for, ShotSettings};
 pub use hybrid::Hybrid;
 pub use integrator::{Formulation, Integrator, DEFAULT_ATOL, DEFAULT_EULER_DT, DEFAULT_RTOL};
 pub use request::Request;

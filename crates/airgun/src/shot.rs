@@ -205,6 +205,10 @@ pub struct Shot {
     pub energy: Budget,
     /// Work counters.
     pub stats: ShotStats,
+    /// The port law's regularisation width the shot used, dimensionless
+    /// (pinned by the model, or [`crate::flow_regularisation_for`] the
+    /// tolerance).
+    pub flow_regularisation: f64,
     /// Samples of the firing cycle (empty unless requested).
     #[serde(skip)]
     pub trace: Vec<Sample>,

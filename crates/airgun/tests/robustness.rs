@@ -95,6 +95,10 @@ const GUN_648: &str = "chamber.diameter_mm=16.84382801299883 chamber.stroke_mm=2
 /// 1e-3 of its gas's scale.
 const GUN_222: &str = "chamber.diameter_mm=15.674168378857908 chamber.stroke_mm=78.29062622938105 chamber.seal_cavity_depth_mm=0.011298968859170477 chamber.port_diameter_mm=9.427772114407487 chamber.port_length_mm=0 chamber.heat_transfer_w_m2k=0 piston.mass_kg=0.537002100693728 piston.seal_friction_kgf=1.8178074707343854 spring.precompression_mm=64.26110155570004 spring.total_coils=51 spring.wire_diameter_mm=3.172902376002016 spring.outside_diameter_mm=14.147422615801108 spring.free_length_mm=361.6359311316157 barrel.bore_mm=5.5 barrel.length_m=0.5098175237210731 barrel.breech_gap_mm=0.1611445125163675 pellet.mass_g=0.44261575880920345 pellet.moment_of_inertia_kg_m2=0.0000000013389126703978404 pellet.breaking_force_kgf=4.30243626949916 pellet.elastic_friction_kgf=0.661459029831209 pellet.skirt_depth_mm=0.10365967372519014 pellet.skirt_friction=0.26870261823417885 barrel.twist_m_per_turn=0.3937976359492071 model.elements=40";
 
+/// The port law's regularisation width pinned at its default, for the
+/// regressions found with it (a loose tolerance otherwise widens it).
+const PINNED: &str = "model.flow_regularisation=1e-6";
+
 fn setup(sets: &str, extra: &[&str]) -> Setup {
     let mut all: Vec<&str> = sets.split(' ').collect();
     all.extend_from_slice(extra);
@@ -112,7 +116,16 @@ fn shoot(s: &Setup, integrator: Integrator) -> airgun::Result<airgun::Shot> {
 /// `gun` fired with `integrator` and, as the independent reference, with the
 /// NDF at 1e-9.
 fn against_reference(gun: &str, integrator: Integrator) -> (airgun::Shot, airgun::Shot) {
-    let s = setup(gun, &[]);
+    against_reference_with(gun, &[], integrator)
+}
+
+/// [`against_reference`] with `extra` settings.
+fn against_reference_with(
+    gun: &str,
+    extra: &[&str],
+    integrator: Integrator,
+) -> (airgun::Shot, airgun::Shot) {
+    let s = setup(gun, extra);
     let shot = shoot(&s, integrator).expect("fires");
     let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
     (shot, tight)
@@ -319,9 +332,11 @@ fn a_piston_released_from_the_wall_cannot_pass_through_it() {
     }
 }
 
+/// The gun's trouble is at the narrow port law's kink: the width is pinned
+/// at the default (the width 1e-3 that rtol 1e-2 gives takes another path).
 #[test]
 fn a_refused_state_at_a_located_root_retakes_the_step_shorter() {
-    let (loose, tight) = against_reference(GUN_3292, Integrator::ndf(1e-2));
+    let (loose, tight) = against_reference_with(GUN_3292, &[PINNED], Integrator::ndf(1e-2));
     assert_eq!(loose.outcome, tight.outcome);
     assert_relative_eq!(loose.piston_travel, tight.piston_travel, max_relative = 0.1);
 }
@@ -338,9 +353,11 @@ fn diffsol_sees_a_crossing_behind_a_root_it_reports_from_below() {
     );
 }
 
+/// The width pinned at the default, as in the shot that needed the
+/// projection (with the width 1e-3 of rtol 1e-2 it needs none).
 #[test]
 fn a_released_piston_starts_from_rest_and_an_emptied_chamber_keeps_a_trace() {
-    let (loose, tight) = against_reference(GUN_162, Integrator::bdf(1e-2));
+    let (loose, tight) = against_reference_with(GUN_162, &[PINNED], Integrator::bdf(1e-2));
     assert_eq!(loose.outcome, tight.outcome);
     assert!(
         loose.stats.projections > 0,
@@ -487,7 +504,7 @@ fn an_explicit_method_out_of_steps_is_advised_the_ndf() {
 /// (`Attempt::refused`): measured 15,713 and 20,598 steps.
 #[test]
 fn a_refused_state_is_retried_with_a_newton_iteration_that_can_correct_it() {
-    let s = setup(GUN_222, &[]);
+    let s = setup(GUN_222, &[PINNED]);
     let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
     for tol in [1e-2, 1e-3] {
         let settings = ShotSettings {

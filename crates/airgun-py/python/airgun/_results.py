@@ -124,6 +124,12 @@ class Shot:
     spring_model: str = _field("spring_model", "Spring model, as text.")
     elements: int = _field("elements", "Spring nodes (finite elements).")
     integrator: str = _field("integrator", "The integrator and its tolerances, as text.")
+    flow_regularisation: float = _field(
+        "flow_regularisation",
+        "The port law's regularisation width the shot used (relative pressure difference): the "
+        "gun's ``model.flow_regularisation`` if given, else a tenth of rtol above rtol = 1e-5, at "
+        "most 1e-3 (1e-6 below).",
+    )
     spring_stress: Optional[Dict[str, Any]] = _field(
         "spring_stress",
         "A wire spring's shear stress at full cock (Pa; Wahl-corrected), its music-wire limits and "

@@ -2,7 +2,8 @@
 //! highest order capped at 5, 4, 3 and 2, and (feature `cvode`) CVODE with
 //! and without its stability-limit detection and capped at order 2, on the
 //! benchmark shot at
-//! several element counts, at rtol = atol = TOL: steps, time and the
+//! several element counts, at rtol = atol = TOL (with the port law's width a
+//! shot at TOL uses, `airgun::flow_regularisation_for`): steps, time and the
 //! muzzle-velocity error against the NDF at 1e-10 with the same elements.
 //!
 //! `cargo run --release -p airgun-benches --features cvode --example
@@ -81,8 +82,11 @@ fn main() {
     println!("|---|---|---|---|---|");
     for n in counts {
         let m = benchmark_model(n);
-        let sys = Hybrid(&m);
-        let (reference, _, _) = run(native(5, 1e-10), &sys);
+        let (reference, _, _) = run(native(5, 1e-10), &Hybrid(&m));
+        let widened = m
+            .with_flow_regularisation(airgun::flow_regularisation_for(tol))
+            .expect("a width in range");
+        let sys = Hybrid(&widened);
         let reference = reference.expect("the reference shot fires");
         let mut variants: Vec<(String, Outcome)> = Vec::new();
         for order in [5, 4, 3, 2] {

@@ -78,10 +78,17 @@ campaign GUNS="300":
 campaign-fast GUNS="10000" ONLY="ndf,native-bdf,bdf":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-fast
 
-# The campaign of the slow methods (partitioned, modal, TR-BDF2, ESDIRK34, Tsit45) at GUNS
-# guns at 40 elements, written to validation/campaign-slow/CAMPAIGN.md.
-campaign-slow GUNS="1000":
-    cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --out validation/campaign-slow
+# The campaign of the slow methods at GUNS guns at 40 elements: the partitioned and modal
+# schemes and ESDIRK34 (ONLY), written to validation/campaign-slow/CAMPAIGN.md (18 minutes
+# at 10^3 guns on 2 cores).
+campaign-slow GUNS="1000" ONLY="partitioned,modal,esdirk34":
+    cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-slow
+
+# The slow campaign's two costliest methods, TR-BDF2 (its tightened tolerance at 1e-9) and
+# Tsit45 (explicit: its stiff guns run to the 10^6-step limit), written to
+# validation/campaign-slowest/CAMPAIGN.md (about 3.3 hours at 10^3 guns on 2 cores).
+campaign-slowest GUNS="1000" ONLY="trbdf2,tsit45":
+    cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-slowest
 
 # The small campaign (a few seconds), written to target/campaign-small.
 campaign-small:

@@ -131,6 +131,27 @@ fn against_reference_with(
     (shot, tight)
 }
 
+/// `shot` (fired at rtol = atol = `tol`) took fewer than `max_steps` steps
+/// and its muzzle velocity is within 10 x `tol` of `tight`'s.
+fn assert_cheap_and_within_tolerance(
+    shot: &airgun::Shot,
+    tight: &airgun::Shot,
+    tol: f64,
+    max_steps: u64,
+    name: &str,
+) {
+    assert!(
+        shot.stats.steps < max_steps,
+        "{name} at {tol:e}: {} steps",
+        shot.stats.steps
+    );
+    assert_relative_eq!(
+        shot.muzzle_velocity,
+        tight.muzzle_velocity,
+        max_relative = 10.0 * tol
+    );
+}
+
 /// The piston ends no further than the chamber's end, `stroke` m (to 1e-6
 /// relative).
 fn assert_within_stroke(shot: &airgun::Shot, stroke: f64) {
@@ -194,16 +215,7 @@ fn one_step_schemes_stay_cheap_on_a_wide_port_at_loose_tolerances() {
         for (name, integrator) in schemes {
             let shot = shoot(&s, integrator).expect("fires");
             assert_eq!(shot.outcome, Outcome::MuzzleExit, "{name} at {tol:e}");
-            assert!(
-                shot.stats.steps < 20_000,
-                "{name} at {tol:e}: {} steps",
-                shot.stats.steps
-            );
-            assert_relative_eq!(
-                shot.muzzle_velocity,
-                tight.muzzle_velocity,
-                max_relative = 10.0 * tol
-            );
+            assert_cheap_and_within_tolerance(&shot, &tight, tol, 20_000, name);
         }
     }
 }
@@ -516,15 +528,6 @@ fn a_refused_state_is_retried_with_a_newton_iteration_that_can_correct_it() {
             ..ShotSettings::default()
         };
         let shot = fire(&s.model().expect("valid"), &settings).expect("fires");
-        assert!(
-            shot.stats.steps < 50_000,
-            "{tol:e}: {} steps",
-            shot.stats.steps
-        );
-        assert_relative_eq!(
-            shot.muzzle_velocity,
-            tight.muzzle_velocity,
-            max_relative = 10.0 * tol
-        );
+        assert_cheap_and_within_tolerance(&shot, &tight, tol, 50_000, "modal");
     }
 }

@@ -1,5 +1,6 @@
 //! Is the spring chain's step set by stability? The native NDF with its
-//! highest order capped at 5, 4, 3 and 2, and (feature `cvode`) CVODE with
+//! highest order capped at 5, 4, 3 and 2 and with its stability-limit
+//! detection (`NdfSettings::stability_limit_detection`), and (feature `cvode`) CVODE with
 //! and without its stability-limit detection and capped at order 2, on the
 //! benchmark shot at
 //! several element counts, at rtol = atol = TOL (with the port law's width a
@@ -37,12 +38,14 @@ fn run(
 fn native(
     order: usize,
     tol: f64,
+    stald: bool,
 ) -> impl Fn(&Hybrid, &[f64], airgun::model::Mode) -> SolveResult<(Vec<f64>, Stats)> {
     move |sys, y0, mode| {
         let s = NdfSettings {
             rtol: tol,
             atol: tol,
             max_order: order,
+            stability_limit_detection: stald,
             ..NdfSettings::default()
         };
         ndf(sys, 0.0, y0, mode, &s, |_, _, _| {}).map(|s| (s.y, s.stats))
@@ -82,7 +85,7 @@ fn main() {
     println!("|---|---|---|---|---|");
     for n in counts {
         let m = benchmark_model(n);
-        let (reference, _, _) = run(native(5, 1e-10), &Hybrid(&m));
+        let (reference, _, _) = run(native(5, 1e-10, false), &Hybrid(&m));
         let widened = m
             .with_flow_regularisation(airgun::flow_regularisation_for(tol))
             .expect("a width in range");
@@ -92,9 +95,13 @@ fn main() {
         for order in [5, 4, 3, 2] {
             variants.push((
                 format!("ndf, orders <= {order}"),
-                run(native(order, tol), &sys),
+                run(native(order, tol, false), &sys),
             ));
         }
+        variants.push((
+            "ndf, stald, orders <= 5".to_string(),
+            run(native(5, tol, true), &sys),
+        ));
         #[cfg(feature = "cvode")]
         for (stald, order) in [(false, 5), (true, 5), (false, 2)] {
             let name = format!(

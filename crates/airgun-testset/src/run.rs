@@ -14,6 +14,9 @@ use std::time::Instant;
 pub enum Method {
     /// The native NDF (the workspace's default).
     Ndf,
+    /// The native NDF with its stability-limit detection
+    /// ([`NdfSettings::stability_limit_detection`]).
+    NdfStald,
     /// The native NDF with its order capped at 2 (A-stable: for the
     /// undamped modes of BEAM, where orders 3-5 are limited by stability).
     NdfOrder2,
@@ -38,6 +41,7 @@ impl Method {
     pub fn all() -> Vec<Method> {
         vec![
             Method::Ndf,
+            Method::NdfStald,
             Method::NdfOrder2,
             Method::NativeBdf,
             #[cfg(feature = "cvode")]
@@ -55,6 +59,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::Ndf => "ndf",
+            Method::NdfStald => "ndf-stald",
             Method::NdfOrder2 => "ndf-order2",
             Method::NativeBdf => "native-bdf",
             #[cfg(feature = "cvode")]
@@ -84,7 +89,7 @@ pub fn solve(
     let (t0, y0, t_end) = (problem.t0, problem.y0.as_slice(), problem.t_end);
     let sys = problem.ode();
     let sol = match method {
-        Method::Ndf | Method::NdfOrder2 | Method::NativeBdf => {
+        Method::Ndf | Method::NdfStald | Method::NdfOrder2 | Method::NativeBdf => {
             let s = NdfSettings {
                 formula: if method == Method::NativeBdf {
                     Formula::Bdf
@@ -92,6 +97,7 @@ pub fn solve(
                     Formula::Ndf
                 },
                 max_order: if method == Method::NdfOrder2 { 2 } else { 5 },
+                stability_limit_detection: method == Method::NdfStald,
                 rtol,
                 atol,
                 t_end,

@@ -48,3 +48,22 @@ fn digits_follow_the_tolerance_for_the_native_ndf() {
         assert!(d[1] > d[0] + 1.5 && d[0] > 1.0, "{}: {d:?}", p.name);
     }
 }
+
+#[test]
+fn the_stability_limit_detection_frees_beam_from_its_stability_limit_at_loose_tolerance() {
+    // BEAM's undamped modes hold the NDF at orders 3-5 to a step set by
+    // stability (measured: 48,043 steps at 1e-4, 1.30 digits); at order 2
+    // (A-stable) 196 steps. The detection tries order 2 when the step
+    // stagnates and keeps it (measured: 319 steps, 2.03 digits).
+    let beam = problems::all()
+        .into_iter()
+        .find(|p| p.name == "BEAM")
+        .expect("BEAM is in the set");
+    let (y, stats) = solve(&beam, Method::NdfStald, 1e-4).expect("solves");
+    let d = beam.mixed_digits(&y);
+    assert!(
+        stats.steps < 2000 && d > 1.5,
+        "{} steps, {d:.2} digits",
+        stats.steps
+    );
+}

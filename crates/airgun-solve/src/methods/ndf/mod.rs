@@ -104,6 +104,14 @@ pub struct NdfSettings {
     /// Largest step, s (also of the first one). `None` (the default): no
     /// bound.
     pub h_max: Option<f64>,
+    /// Stability-limit detection at orders 3-5, by trial: when the step
+    /// stagnates at such an order, order 2 (A-stable) is tried for a few
+    /// steps and kept for a while if its step holds (`step/stability.rs`;
+    /// for undamped oscillatory modes, where the step of the higher orders
+    /// is set by stability, not accuracy). Default `false`, as CVODE's
+    /// `CVodeSetStabLimDet`: it pays off only at loose tolerances
+    /// (`paper/TESTSET.md`, BEAM).
+    pub stability_limit_detection: bool,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
 }
@@ -122,6 +130,7 @@ impl Default for NdfSettings {
             component_bound: 5.0,
             h_min: None,
             h_max: None,
+            stability_limit_detection: false,
             max_steps: 10_000_000,
         }
     }

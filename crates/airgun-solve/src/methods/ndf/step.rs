@@ -16,7 +16,9 @@
 
 mod history;
 mod newton;
+mod stability;
 
+use self::stability::StabilityProbe;
 use super::coefficients::{Coefficients, MAX_ORDER};
 use super::kernels::{predict, wmax, wrms};
 use super::matrix::{NewtonMatrix, JAC_MAX_AGE};
@@ -68,6 +70,8 @@ pub(crate) struct NdfCore<'a, S: HybridSystem> {
     /// [`NdfSettings::h_max`]; 0 and infinity when not given), s.
     h_min: f64,
     h_max: f64,
+    /// Stability-limit detection ([`NdfSettings::stability_limit_detection`]).
+    stability: Option<StabilityProbe>,
     /// Work counters (wall time excluded).
     pub stats: Stats,
 }
@@ -105,6 +109,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
             error_norm: 0.0,
             h_min: settings.h_min.unwrap_or(0.0),
             h_max: settings.h_max.unwrap_or(f64::INFINITY),
+            stability: settings.stability_limit_detection.then(StabilityProbe::new),
             stats: Stats::default(),
         }
     }
@@ -413,6 +418,20 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
 
     #[inline(always)]
     fn adapt_impl(&mut self) {
+        let max_order = match &mut self.stability {
+            Some(probe) => {
+                probe.observe(self.last.0, self.last.1);
+                probe.order_cap(self.max_order)
+            }
+            None => self.max_order,
+        };
+        if self.order > max_order {
+            // A stability probe or its cap: the lower order needs only the
+            // first differences of the history.
+            self.order = max_order;
+            self.n_equal_steps = 0;
+            return;
+        }
         let (n, order) = (self.n, self.order);
         if self.n_equal_steps < order + 1 {
             return;
@@ -423,7 +442,7 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
         } else {
             f64::INFINITY
         };
-        let e_p = if order < self.max_order {
+        let e_p = if order < max_order {
             norm_of(order + 2, self.coef.error_const[order + 1])
         } else {
             f64::INFINITY

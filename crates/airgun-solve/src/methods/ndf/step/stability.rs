@@ -191,8 +191,9 @@ mod tests {
         assert_eq!(p.order_cap(5), 5);
     }
 
-    #[test]
-    fn a_probe_whose_step_falls_frees_the_order_and_doubles_the_patience() {
+    /// A detector whose first probe, from a stagnant 1e-4 s at order 5,
+    /// ended on 0.8e-4 s at order 2.
+    fn after_a_probe_that_held_without_gain() -> StabilityProbe {
         let mut p = StabilityProbe::new();
         // The first step opens the window.
         p.observe(5, 1e-4);
@@ -202,6 +203,12 @@ mod tests {
         for _ in 0..PROBE_STEPS {
             p.observe(2, 0.8e-4);
         }
+        p
+    }
+
+    #[test]
+    fn a_probe_whose_step_falls_frees_the_order_and_doubles_the_patience() {
+        let mut p = after_a_probe_that_held_without_gain();
         assert_eq!((p.probes, p.kept), (1, 0));
         assert_eq!(p.order_cap(5), 5);
         for _ in 0..2 * FIRST_PATIENCE - 1 {
@@ -218,15 +225,7 @@ mod tests {
 
     #[test]
     fn higher_orders_falling_below_a_failed_probes_step_take_the_cap_after_all() {
-        let mut p = StabilityProbe::new();
-        // The first step opens the window.
-        p.observe(5, 1e-4);
-        for _ in 0..FIRST_PATIENCE {
-            p.observe(5, 1e-4);
-        }
-        for _ in 0..PROBE_STEPS {
-            p.observe(2, 0.8e-4);
-        }
+        let mut p = after_a_probe_that_held_without_gain();
         assert_eq!(p.order_cap(5), 5);
         p.observe(5, 0.6e-4);
         assert_eq!(p.order_cap(5), 5);

@@ -10,12 +10,16 @@
 //! the scaled derivatives of the last steps. This one does not diagnose:
 //! when the step has stagnated at order `>= 3` for `patience` steps it
 //! *tries* order 2 (A-stable, so the modes are damped rather than grown)
-//! for [`PROBE_STEPS`] steps and keeps the cap only if the step has grown to
-//! at least [`PROBE_GAIN`] times the stagnant one; otherwise the order is
-//! freed and `patience` doubles, so a problem that is accuracy-limited
-//! pays for a geometrically thinning sequence of probes. A kept cap is held
-//! for `hold` steps (doubling at every renewal), then freed, so that a
-//! stability limit that has ended (a transient) does not keep the order low.
+//! for [`PROBE_STEPS`] steps and keeps the cap only if the step then is at
+//! least [`PROBE_GAIN`] times the stagnant one (it holds: the higher orders'
+//! step was itself falling); otherwise the order is freed and `patience`
+//! doubles, so a problem that is accuracy-limited pays for a geometrically
+//! thinning sequence of probes. A probe that held its step without that
+//! gain is remembered for [`RECALL_STEPS`] steps, and the cap is taken
+//! after all if the higher orders' step falls below its step over
+//! [`RECALL_FALL`]. A kept cap is held for `hold` steps (doubling at every
+//! renewal), then freed, so that a stability limit that has ended (a
+//! transient) does not keep the order low.
 
 /// Steps of stagnation before the first probe (it doubles after each failed
 /// probe).
@@ -24,10 +28,10 @@ const FIRST_PATIENCE: u64 = 40;
 /// the step it began with.
 const STAGNANT_GROWTH: f64 = 2.0;
 /// Steps at order 2 a probe takes before it is judged.
-pub(crate) const PROBE_STEPS: u64 = 30;
+const PROBE_STEPS: u64 = 30;
 /// The step a probe must reach, as a multiple of the stagnant one, for the
 /// cap to be kept.
-pub(crate) const PROBE_GAIN: f64 = 1.0;
+const PROBE_GAIN: f64 = 1.0;
 /// A probe whose step falls below this fraction of the stagnant one is
 /// abandoned at once.
 const PROBE_ABANDON: f64 = 0.5;
@@ -40,7 +44,7 @@ const RECALL_FALL: f64 = 2.0;
 /// Steps a kept cap is first held (it doubles at every renewal).
 const FIRST_HOLD: u64 = 200;
 /// The order a probe and a kept cap allow.
-pub(crate) const CAPPED_ORDER: usize = 2;
+const CAPPED_ORDER: usize = 2;
 
 #[derive(Clone, Copy, Debug)]
 enum Phase {
@@ -62,9 +66,9 @@ pub(crate) struct StabilityProbe {
     /// After a probe that held its step but did not gain: the order-2 step
     /// it ended on (s), and for how many more steps it is remembered.
     recall: (f64, u64),
-    /// Probes taken and probes that kept the cap.
-    pub probes: u64,
-    pub kept: u64,
+    /// Probes taken and probes that kept the cap (read by the tests).
+    probes: u64,
+    kept: u64,
 }
 
 impl StabilityProbe {

@@ -16,8 +16,8 @@ pub struct TestsetArgs {
     /// Only these problems (comma-separated names: rober, hires, orego, vdpol, pollu, beam).
     #[arg(long, value_delimiter = ',')]
     problems: Vec<String>,
-    /// Only these integrators (comma-separated: ndf, ndf-stald, ndf-order2, native-bdf, cvode, cvode-stald,
-    /// bdf, esdirk34, trbdf2).
+    /// Only these integrators (comma-separated: ndf, ndf-stald, ndf-prop, ndf-order2,
+    /// native-bdf, cvode, cvode-stald, bdf, esdirk34, trbdf2).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
 }

@@ -97,5 +97,8 @@ pub use linalg::bordered_factor::BorderedFactor;
 pub use linalg::reduced::ReducedFactor;
 pub use methods::euler::{euler, EulerSettings, EulerStepper};
 pub use methods::modal::{modal, ModalSettings, ModalStepper};
-pub use methods::ndf::{ndf, ndf_dense, Formula, NdfSettings, NdfStepper};
+pub use methods::ndf::{
+    ndf, ndf_dense, Formula, NdfSettings, NdfStepper, PROPORTIONALITY_ANCHOR,
+    PROPORTIONALITY_CEILING,
+};
 pub use methods::partitioned::{partitioned, PartitionedSettings, PartitionedStepper};

@@ -126,6 +126,10 @@ pub fn markdown(config: &TestsetConfig, runs: &[Run], command: &str) -> String {
             ""
         }
     );
+    for m in &config.methods {
+        let _ = writeln!(s, "- `{}`: {}.", m.name(), m.summary());
+    }
+    let _ = writeln!(s);
     let _ = write!(s, "| problem |");
     for m in &config.methods {
         let _ = write!(s, " {} |", m.name());

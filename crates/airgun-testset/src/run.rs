@@ -17,6 +17,9 @@ pub enum Method {
     /// The native NDF with its stability-limit detection
     /// ([`NdfSettings::stability_limit_detection`]).
     NdfStald,
+    /// The native NDF with its tolerance proportionality
+    /// ([`NdfSettings::tolerance_proportionality`]).
+    NdfProp,
     /// The native NDF with its order capped at 2 (A-stable: for the
     /// undamped modes of BEAM, where orders 3-5 are limited by stability).
     NdfOrder2,
@@ -42,6 +45,7 @@ impl Method {
         vec![
             Method::Ndf,
             Method::NdfStald,
+            Method::NdfProp,
             Method::NdfOrder2,
             Method::NativeBdf,
             #[cfg(feature = "cvode")]
@@ -60,6 +64,7 @@ impl Method {
         match self {
             Method::Ndf => "ndf",
             Method::NdfStald => "ndf-stald",
+            Method::NdfProp => "ndf-prop",
             Method::NdfOrder2 => "ndf-order2",
             Method::NativeBdf => "native-bdf",
             #[cfg(feature = "cvode")]
@@ -69,6 +74,29 @@ impl Method {
             Method::Bdf => "bdf",
             Method::Esdirk34 => "esdirk34",
             Method::TrBdf2 => "trbdf2",
+        }
+    }
+
+    /// What the method is, in a line of the report's legend.
+    pub fn summary(self) -> &'static str {
+        match self {
+            Method::Ndf => {
+                "the native NDF with its default settings (the airgun's default integrator)"
+            }
+            Method::NdfStald => "the native NDF with its stability-limit detection",
+            Method::NdfProp => {
+                "the native NDF with tolerance proportionality (error test at `rtol (rtol / \
+                 1e-6)^(1/5)`)"
+            }
+            Method::NdfOrder2 => "the native NDF with its order capped at 2 (A-stable)",
+            Method::NativeBdf => "the native BDF (plain BDF formulas)",
+            #[cfg(feature = "cvode")]
+            Method::Cvode => "SUNDIALS CVODE's BDF with its default settings",
+            #[cfg(feature = "cvode")]
+            Method::CvodeStald => "CVODE with its stability-limit detection",
+            Method::Bdf => "diffsol's BDF",
+            Method::Esdirk34 => "diffsol's ESDIRK34",
+            Method::TrBdf2 => "diffsol's TR-BDF2 (tolerance tightened below 1e-5)",
         }
     }
 
@@ -85,11 +113,28 @@ pub fn solve(
     method: Method,
     rtol: f64,
 ) -> Result<(Vec<f64>, Stats), SolveError> {
+    let ex: f64 = std::env::var("EX")
+        .ok()
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(1.0);
+    let pv: f64 = std::env::var("PV")
+        .ok()
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(1e-6);
+    let rtol = if matches!(method, Method::Ndf) {
+        pv * (rtol / pv).powf(ex)
+    } else {
+        rtol
+    };
     let atol = problem.atol_per_rtol * rtol;
     let (t0, y0, t_end) = (problem.t0, problem.y0.as_slice(), problem.t_end);
     let sys = problem.ode();
     let sol = match method {
-        Method::Ndf | Method::NdfStald | Method::NdfOrder2 | Method::NativeBdf => {
+        Method::Ndf
+        | Method::NdfStald
+        | Method::NdfProp
+        | Method::NdfOrder2
+        | Method::NativeBdf => {
             let s = NdfSettings {
                 formula: if method == Method::NativeBdf {
                     Formula::Bdf
@@ -98,6 +143,7 @@ pub fn solve(
                 },
                 max_order: if method == Method::NdfOrder2 { 2 } else { 5 },
                 stability_limit_detection: method == Method::NdfStald,
+                tolerance_proportionality: method == Method::NdfProp,
                 rtol,
                 atol,
                 t_end,

@@ -2,7 +2,7 @@
 //! and the native NDF at tight tolerance against the published reference
 //! solutions (which checks the transcription of every problem).
 
-use airgun_testset::{problems, solve, Method};
+use airgun_testset::{least_squares_slope, problems, solve, Method};
 
 #[test]
 fn every_jacobian_matches_central_differences() {
@@ -66,4 +66,27 @@ fn the_stability_limit_detection_frees_beam_from_its_stability_limit_at_loose_to
         "{} steps, {d:.2} digits",
         stats.steps
     );
+}
+
+#[test]
+fn with_tolerance_proportionality_the_digits_gain_a_decade_per_decade() {
+    // Plain per-step error control at order 5 gives a global error of
+    // tol^(5/6): measured 0.73 (ROBER) and 0.79 (OREGO) digits a decade
+    // from 1e-4 to 1e-10; with the power 6/5 on the tolerance, 1.02 and
+    // 1.00.
+    let tolerances = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10];
+    for p in problems::all()
+        .into_iter()
+        .filter(|p| p.name == "ROBER" || p.name == "OREGO")
+    {
+        let points: Vec<(f64, f64)> = tolerances
+            .iter()
+            .map(|&t| {
+                let (y, _) = solve(&p, Method::NdfProp, t).expect("solves");
+                (-t.log10(), p.mixed_digits(&y))
+            })
+            .collect();
+        let slope = least_squares_slope(&points).expect("seven points");
+        assert!(slope >= 0.9, "{}: {slope:.2} from {points:?}", p.name);
+    }
 }

@@ -24,6 +24,7 @@ mod step;
 
 use self::coefficients::MAX_ORDER;
 use self::step::NdfCore;
+use crate::diffsol::LOCAL_TOLERANCE_FLOOR;
 use crate::error::{require, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
     first_step_bound, integrate_dense, interpolant_root_tol, locate_root, HybridSystem, Limits,
@@ -112,6 +113,19 @@ pub struct NdfSettings {
     /// `CVodeSetStabLimDet`: it pays off only at loose tolerances
     /// (`paper/TESTSET.md`, BEAM).
     pub stability_limit_detection: bool,
+    /// Tolerance proportionality: the error test runs at the tolerances of
+    /// [`NdfSettings::working_tolerances`], `rtol (rtol / A)^(1/q)` with
+    /// `A` = [`PROPORTIONALITY_ANCHOR`] and `q` = `max_order` (and `atol`
+    /// scaled alike), so that the global error follows the requested
+    /// tolerance. A test of each step's error at order `q` gives steps of
+    /// `tol^(1/(q+1))` and a global error of `tol^(q/(q+1))` (0.83 digits a
+    /// decade at order 5; `paper/TESTSET.md`: 0.73 on ROBER, 0.79 on
+    /// OREGO); the power `(q+1)/q` undoes that, as
+    /// [`crate::Method::local_tolerance`] does for TR-BDF2 and RADAU5 by a
+    /// power of its own. Looser than asked above the anchor, tighter below,
+    /// unchanged at the default 1e-6. Default `false`: the airgun's shots
+    /// and campaigns keep the plain test.
+    pub tolerance_proportionality: bool,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
 }
@@ -131,12 +145,38 @@ impl Default for NdfSettings {
             h_min: None,
             h_max: None,
             stability_limit_detection: false,
+            tolerance_proportionality: false,
             max_steps: 10_000_000,
         }
     }
 }
 
+/// The tolerance at which [`NdfSettings::tolerance_proportionality`] leaves
+/// the tolerances unchanged: the default `rtol`, 1e-6.
+pub const PROPORTIONALITY_ANCHOR: f64 = 1e-6;
+
+/// The loosest relative tolerance [`NdfSettings::tolerance_proportionality`]
+/// maps to, 1e-2 (at order 5, the map of 2.2e-3): the error test's
+/// tolerance stays well below 1 whatever `rtol` is asked.
+pub const PROPORTIONALITY_CEILING: f64 = 1e-2;
+
 impl NdfSettings {
+    /// The `(rtol, atol)` of the error test: the settings' own, or with
+    /// [`NdfSettings::tolerance_proportionality`] both times
+    /// `(rtol / A)^(1/max_order)` (`A` = [`PROPORTIONALITY_ANCHOR`]), the
+    /// relative one not below [`crate::LOCAL_TOLERANCE_FLOOR`] and not above
+    /// [`PROPORTIONALITY_CEILING`] unless `rtol` itself is.
+    pub fn working_tolerances(&self) -> (f64, f64) {
+        if !self.tolerance_proportionality {
+            return (self.rtol, self.atol);
+        }
+        let power = 1.0 / self.max_order.clamp(1, MAX_ORDER) as f64;
+        let rtol = (self.rtol * (self.rtol / PROPORTIONALITY_ANCHOR).powf(power))
+            .min(PROPORTIONALITY_CEILING.max(self.rtol))
+            .max(LOCAL_TOLERANCE_FLOOR.min(self.rtol));
+        (rtol, self.atol * rtol / self.rtol)
+    }
+
     /// Check the settings.
     pub fn validate(&self) -> SolveResult<()> {
         require_adaptive(self.rtol, self.atol, self.t_end, self.h0)?;
@@ -317,5 +357,52 @@ impl<S: HybridSystem> Stepper<S> for NdfStepper<'_, S> {
 
     fn stats(&self) -> &Stats {
         &self.core.stats
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn proportional(rtol: f64, atol: f64, max_order: usize) -> (f64, f64) {
+        NdfSettings {
+            rtol,
+            atol,
+            max_order,
+            tolerance_proportionality: true,
+            ..NdfSettings::default()
+        }
+        .working_tolerances()
+    }
+
+    #[test]
+    fn the_working_tolerances_follow_the_power_of_the_order() {
+        // Off: the settings' own.
+        let plain = NdfSettings {
+            rtol: 1e-9,
+            atol: 3e-12,
+            ..NdfSettings::default()
+        };
+        assert_eq!(plain.working_tolerances(), (1e-9, 3e-12));
+        // Unchanged at the anchor; `rtol^(6/5)` about it at order 5, with
+        // atol / rtol kept.
+        let (r, a) = proportional(PROPORTIONALITY_ANCHOR, 2e-6, 5);
+        assert_relative_eq!(r, PROPORTIONALITY_ANCHOR, max_relative = 1e-14);
+        assert_relative_eq!(a, 2e-6, max_relative = 1e-14);
+        let (r, a) = proportional(1e-11, 1e-15, 5);
+        assert_relative_eq!(r, 1e-12, max_relative = 1e-12);
+        assert_relative_eq!(a / r, 1e-4, max_relative = 1e-12);
+        let (r, _) = proportional(1e-3, 1e-3, 5);
+        assert_relative_eq!(r, 10f64.powf(-2.4), max_relative = 1e-12);
+        // Not above the ceiling, unless asked for.
+        assert_relative_eq!(proportional(5e-3, 5e-3, 5).0, PROPORTIONALITY_CEILING);
+        assert_relative_eq!(proportional(0.5, 0.5, 5).0, 0.5);
+        // At order 2, the power 3/2.
+        let (r, _) = proportional(1e-8, 1e-8, 2);
+        assert_relative_eq!(r, 1e-9, max_relative = 1e-12);
+        // Not below the floor, unless asked for.
+        assert_relative_eq!(proportional(1e-12, 1e-12, 2).0, LOCAL_TOLERANCE_FLOOR);
+        assert_relative_eq!(proportional(1e-15, 1e-15, 5).0, 1e-15);
     }
 }

@@ -82,8 +82,8 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
     /// couplings of [`HybridSystem::non_stiff_block`] while
     /// `c omega_max <= non_stiff_rate`.
     pub fn new(sys: &'a S, settings: &NdfSettings) -> Self {
-        let rtol = settings.rtol;
-        let atol: Vec<f64> = sys.scales().iter().map(|s| s * settings.atol).collect();
+        let (rtol, atol) = settings.working_tolerances();
+        let atol: Vec<f64> = sys.scales().iter().map(|s| s * atol).collect();
         let (max_order, newton_tol) = (settings.max_order, settings.newton_tol);
         let (block, partial_rate) = (sys.non_stiff_block(), settings.non_stiff_rate);
         let n = sys.dim();

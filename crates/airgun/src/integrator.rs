@@ -43,6 +43,13 @@ pub enum Integrator {
         /// are short against its period ([`NdfSettings::non_stiff_rate`]);
         /// `false` keeps the full matrix (for comparisons). Default true.
         partial_newton: bool,
+        /// Stability-limit detection at orders 3-5
+        /// ([`NdfSettings::stability_limit_detection`]). Default false.
+        stability_limit_detection: bool,
+        /// Tolerance proportionality: the error test at `rtol (rtol /
+        /// 1e-6)^(1/5)` ([`NdfSettings::tolerance_proportionality`]).
+        /// Default false.
+        tolerance_proportionality: bool,
     },
     /// The partitioned scheme of [`airgun_solve::partitioned`]: velocity
     /// Verlet for the spring, piston and pellet, L-stable SDIRK2 for the gas
@@ -112,6 +119,8 @@ impl Integrator {
             rtol,
             atol,
             partial_newton: true,
+            stability_limit_detection: false,
+            tolerance_proportionality: false,
         }
     }
 
@@ -183,8 +192,10 @@ impl Integrator {
                 rtol,
                 atol,
                 partial_newton,
+                stability_limit_detection,
+                tolerance_proportionality,
             } => format!(
-                "native {}, rtol = {rtol:e}, atol = {atol:e}{}",
+                "native {}, rtol = {rtol:e}, atol = {atol:e}{}{}{}",
                 match formula {
                     Formula::Ndf => "NDF",
                     Formula::Bdf => "BDF",
@@ -193,6 +204,16 @@ impl Integrator {
                     ""
                 } else {
                     ", full Newton matrix"
+                },
+                if *stability_limit_detection {
+                    ", stability-limit detection"
+                } else {
+                    ""
+                },
+                if *tolerance_proportionality {
+                    ", tolerance proportionality"
+                } else {
+                    ""
                 }
             ),
             Integrator::Partitioned {
@@ -347,12 +368,16 @@ impl Integrator {
                 rtol,
                 atol,
                 partial_newton,
+                stability_limit_detection,
+                tolerance_proportionality,
             } => {
                 let d = NdfSettings::default();
                 let s = NdfSettings {
                     formula,
                     rtol,
                     atol,
+                    stability_limit_detection,
+                    tolerance_proportionality,
                     t_end,
                     max_steps: max_steps.unwrap_or(d.max_steps),
                     non_stiff_rate: if partial_newton {
@@ -482,11 +507,24 @@ fn diffsol(method: Method, o: &Options) -> Integrator {
 }
 
 fn native(formula: Formula, o: &Options) -> Integrator {
+    native_with(formula, o, false, false)
+}
+
+/// The native NDF or BDF with its stability-limit detection or tolerance
+/// proportionality.
+fn native_with(
+    formula: Formula,
+    o: &Options,
+    stability_limit_detection: bool,
+    tolerance_proportionality: bool,
+) -> Integrator {
     Integrator::Ndf {
         formula,
         rtol: o.rtol,
         atol: o.atol,
         partial_newton: o.partial_newton,
+        stability_limit_detection,
+        tolerance_proportionality,
     }
 }
 
@@ -540,6 +578,20 @@ pub const CATALOGUE: &[Entry] = &[
         summary: "Native NDF (ode15s formulas, orders 1-5) on the bordered solver, implicit",
         takes_linear_solver: false,
         build: |o| native(Formula::Ndf, o),
+    },
+    Entry {
+        name: "ndf-stald",
+        summary: "Native NDF with stability-limit detection (order 2 where orders 3-5 are held \
+                  by undamped modes)",
+        takes_linear_solver: false,
+        build: |o| native_with(Formula::Ndf, o, true, false),
+    },
+    Entry {
+        name: "ndf-prop",
+        summary: "Native NDF with tolerance proportionality (global error following rtol; \
+                  error test at rtol (rtol / 1e-6)^(1/5))",
+        takes_linear_solver: false,
+        build: |o| native_with(Formula::Ndf, o, false, true),
     },
     Entry {
         name: "native-bdf",

@@ -90,6 +90,12 @@ campaign-slow GUNS="1000" ONLY="partitioned,modal,esdirk34":
 campaign-slowest GUNS="1000" ONLY="trbdf2,tsit45":
     cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-slowest
 
+# The shots the campaigns' 10^6-step limit stops (TR-BDF2 and the partitioned scheme at
+# 1e-9), with the methods' own limit of 10^7: both at 1e-9 at GUNS guns at 40 elements,
+# written to validation/campaign-budget/CAMPAIGN.md.
+campaign-budget GUNS="1000":
+    cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only trbdf2,partitioned --tolerances 1e-9 --step-limit 10000000 --out validation/campaign-budget
+
 # The small campaign (a few seconds), written to target/campaign-small.
 campaign-small:
     cargo run --release -p airgun-cli -- campaign --small --out target/campaign-small

@@ -226,6 +226,14 @@ struct CampaignArgs {
     /// summary then covers only them).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
+    /// Fire only at these tolerances (rtol = atol, comma-separated; default
+    /// 1e-2, 1e-3, 1e-5, 1e-7, 1e-9).
+    #[arg(long, value_delimiter = ',')]
+    tolerances: Vec<f64>,
+    /// Step limit of every shot (default 10^6 steps; 10000000 is the
+    /// methods' own).
+    #[arg(long)]
+    step_limit: Option<u64>,
 }
 
 #[derive(clap::Args)]
@@ -489,6 +497,22 @@ fn campaign(a: CampaignArgs) -> Result<()> {
         }
         plan.integrators
             .retain(|(name, _)| a.only.iter().any(|o| o == name));
+    }
+    if !a.tolerances.is_empty() {
+        if let Some(t) = a
+            .tolerances
+            .iter()
+            .find(|t| !(t.is_finite() && **t > 0.0 && **t < 1.0))
+        {
+            anyhow::bail!("--tolerances: {t} is not a tolerance (> 0 and < 1)");
+        }
+        plan.tolerances = a.tolerances.clone();
+    }
+    if let Some(n) = a.step_limit {
+        if n == 0 {
+            anyhow::bail!("--step-limit: 0 steps (at least 1)");
+        }
+        plan.max_steps = Some(n);
     }
     let c = run(&plan)?;
     std::fs::create_dir_all(&a.out)

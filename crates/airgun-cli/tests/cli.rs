@@ -78,6 +78,14 @@ fn bad_input_exits_non_zero_with_a_clear_message() {
             vec!["shot", "--pellet", "/nonexistent/p.toml"],
             "cannot read",
         ),
+        (
+            vec!["campaign", "--small", "--tolerances", "2"],
+            "--tolerances: 2 is not a tolerance",
+        ),
+        (
+            vec!["campaign", "--small", "--step-limit", "0"],
+            "--step-limit: 0 steps",
+        ),
     ] {
         let out = airgun(&args);
         assert!(!out.status.success(), "{args:?} succeeded");

@@ -6,7 +6,7 @@
 //! and step limits, the root test after every step ([`crossing`]), applying
 //! events through [`HybridSystem::on_root`], the guard against events that
 //! fire without time passing ([`ChatterGuard`]), the state check
-//! ([`HybridSystem::check`]), the observer and the [`Solution`].
+//! ([`HybridSystem::check`]), the observer and the [`Solution`](crate::hybrid::Solution).
 
 use super::chatter::ChatterGuard;
 use super::roots::crossing;

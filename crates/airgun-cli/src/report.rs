@@ -98,7 +98,7 @@ pub fn text(
             "port law regularised over a relative pressure difference of {:.0e}{}",
             shot.flow_regularisation,
             if model.options().flow_regularisation.is_none() {
-                " (a tenth of rtol; --set model.flow_regularisation=1e-6 pins it)"
+                " (a tenth of rtol, at most 1e-3; --set model.flow_regularisation=1e-6 pins it)"
             } else {
                 ""
             }

@@ -109,4 +109,5 @@ def test_presets_and_integrators_are_listed():
     assert "rs2" in p["guns"] and "jsb-0.670" in p["pellets"]
     assert "ndf" in airgun.integrators() and "euler" in airgun.integrators()
     assert "modal" in airgun.integrators()
+    assert "ndf-stald" in airgun.integrators() and "ndf-prop" in airgun.integrators()
     assert math.isclose(airgun.DEFAULT_RTOL, 1e-7)

@@ -113,19 +113,6 @@ pub fn solve(
     method: Method,
     rtol: f64,
 ) -> Result<(Vec<f64>, Stats), SolveError> {
-    let ex: f64 = std::env::var("EX")
-        .ok()
-        .map(|v| v.parse().unwrap())
-        .unwrap_or(1.0);
-    let pv: f64 = std::env::var("PV")
-        .ok()
-        .map(|v| v.parse().unwrap())
-        .unwrap_or(1e-6);
-    let rtol = if matches!(method, Method::Ndf) {
-        pv * (rtol / pv).powf(ex)
-    } else {
-        rtol
-    };
     let atol = problem.atol_per_rtol * rtol;
     let (t0, y0, t_end) = (problem.t0, problem.y0.as_slice(), problem.t_end);
     let sys = problem.ode();

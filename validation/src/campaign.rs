@@ -297,8 +297,8 @@ impl Plan {
 
     /// The full campaign at `guns` guns: the native NDF and BDF and diffsol's
     /// BDF at `guns` guns with 40 elements and a tenth at 400; the partitioned
-    /// and modal schemes, TR-BDF2, ESDIRK34 and Tsit45 at a tenth and a
-    /// hundredth;
+    /// and modal schemes, TR-BDF2, ESDIRK34, Tsit45 and Tsit45 switching to
+    /// the NDF at a tenth and a hundredth;
     /// every tolerance from 1e-2 to 1e-9; at most 10^6 steps a shot.
     pub fn full(guns: usize) -> Self {
         let tenth = (guns / 10).max(1);
@@ -325,7 +325,8 @@ impl Plan {
     }
 
     /// The campaign of the methods that take longer a shot (the partitioned
-    /// and modal schemes, TR-BDF2, ESDIRK34, Tsit45) at `guns` guns with 40
+    /// and modal schemes, TR-BDF2, ESDIRK34, Tsit45, Tsit45 switching to the
+    /// NDF) at `guns` guns with 40
     /// elements (`airgun campaign --slow`); the tolerances and step limit of
     /// [`Plan::full`]. Not at 400 elements, where TR-BDF2 takes up to 160 s a
     /// shot ([`Plan::full`] fires them there at a hundredth of its guns).
@@ -339,7 +340,14 @@ impl Plan {
 }
 
 /// The methods [`Plan::full`] fires at a tenth and a hundredth of its guns.
-pub const SLOW: [&str; 5] = ["partitioned", "modal", "trbdf2", "esdirk34", "tsit45"];
+pub const SLOW: [&str; 6] = [
+    "partitioned",
+    "modal",
+    "trbdf2",
+    "esdirk34",
+    "tsit45",
+    "tsit45-ndf",
+];
 
 /// The campaign's results: every trial, with the reference shot of each gun
 /// (native NDF at 1e-10).

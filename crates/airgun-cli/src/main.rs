@@ -211,7 +211,7 @@ struct CampaignArgs {
     #[arg(long)]
     small: bool,
     /// The slow methods' campaign (partitioned, modal, trbdf2, esdirk34,
-    /// tsit45): --guns guns at 40 elements.
+    /// tsit45, tsit45-ndf): --guns guns at 40 elements.
     #[arg(long, conflicts_with = "small")]
     slow: bool,
     /// Print the `--set` arguments of gun GUN (as numbered in the campaign's

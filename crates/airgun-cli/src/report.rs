@@ -185,6 +185,15 @@ pub fn text(
             s.projections
         );
     }
+    if s.switches > 0 {
+        let _ = writeln!(
+            o,
+            "{} of the steps by the native NDF, after {} change{} of method where the explicit step was held by stability",
+            s.stiff_steps,
+            s.switches,
+            if s.switches == 1 { "" } else { "s" }
+        );
+    }
     o
 }
 

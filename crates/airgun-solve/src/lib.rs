@@ -30,7 +30,11 @@
 //!   vector loops, the same operations and results); [`PartitionedStepper`]
 //!   (velocity Verlet for a mechanical chain, an L-stable SDIRK2 for the
 //!   small stiff remainder, error control that can leave the chain's
-//!   interior out).
+//!   interior out); [`Switching`] (a non-stiff and a stiff stepper as one,
+//!   changing between them where an estimate of `h |lambda|` by power
+//!   iteration, [`SpectralRadius`], says the explicit step is held by its
+//!   stability, as LSODA does; [`tsit45_ndf`] runs it with diffsol's
+//!   Tsit45 and the native NDF).
 //! * `linalg/`: banded and dense LU, the banded-plus-border factorisation
 //!   ([`BorderedFactor`]), the same after eliminating two-entry rows
 //!   ([`ReducedFactor`]), the partial Newton matrix.
@@ -82,8 +86,8 @@ mod test_util;
 #[cfg(feature = "cvode")]
 pub use crate::cvode::{cvode, CvodeSettings, CvodeStepper};
 pub use crate::diffsol::{
-    adaptive, AdaptiveSettings, BorderedLu, HybridEqn, JacMatrix, LinearSolverKind, Method,
-    LOCAL_TOLERANCE_FLOOR, TRBDF2_ANCHOR,
+    adaptive, tsit45_ndf, AdaptiveSettings, BorderedLu, HybridEqn, JacMatrix, LinearSolverKind,
+    Method, SwitchingSettings, LOCAL_TOLERANCE_FLOOR, TRBDF2_ANCHOR,
 };
 pub use error::{SolveError, SolveResult};
 pub use hybrid::{
@@ -102,3 +106,4 @@ pub use methods::ndf::{
     PROPORTIONALITY_CEILING,
 };
 pub use methods::partitioned::{partitioned, PartitionedSettings, PartitionedStepper};
+pub use methods::switching::{SpectralRadius, SwitchTest, Switching, RADIUS_ITERATIONS};

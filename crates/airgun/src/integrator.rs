@@ -6,9 +6,9 @@
 use crate::hybrid::Hybrid;
 use airgun_model::{EventKind, Mode};
 use airgun_solve::{
-    adaptive, euler, modal, ndf, partitioned, AdaptiveSettings, EulerSettings, Formula,
+    adaptive, euler, modal, ndf, partitioned, tsit45_ndf, AdaptiveSettings, EulerSettings, Formula,
     HybridSystem, LinearSolverKind, LogPositive, Method, ModalSettings, NdfSettings,
-    PartitionedSettings, Solution, SolveResult,
+    PartitionedSettings, Solution, SolveResult, SwitchingSettings,
 };
 
 /// Integrator and its settings.
@@ -73,6 +73,15 @@ pub enum Integrator {
     /// guide friction, a force table, a lumped spring) is integrated by the
     /// native NDF at the same tolerances instead.
     Modal {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
+    },
+    /// diffsol's Tsitouras 5(4), switching to the native NDF where its step
+    /// is held by stability and back where the NDF's step is one it could
+    /// take ([`airgun_solve::tsit45_ndf`], LSODA-style).
+    Switching {
         /// Relative tolerance.
         rtol: f64,
         /// Absolute tolerance in units of [`airgun_model::Model::scales`].
@@ -150,7 +159,8 @@ impl Integrator {
             | Self::Partitioned {
                 rtol: r, atol: a, ..
             }
-            | Self::Modal { rtol: r, atol: a } => {
+            | Self::Modal { rtol: r, atol: a }
+            | Self::Switching { rtol: r, atol: a } => {
                 *r = rtol;
                 *a = atol;
             }
@@ -170,7 +180,8 @@ impl Integrator {
             Self::Adaptive { rtol, atol, .. }
             | Self::Ndf { rtol, atol, .. }
             | Self::Partitioned { rtol, atol, .. }
-            | Self::Modal { rtol, atol } => Some((rtol, atol)),
+            | Self::Modal { rtol, atol }
+            | Self::Switching { rtol, atol } => Some((rtol, atol)),
             #[cfg(feature = "cvode")]
             Self::Cvode { rtol, atol } => Some((rtol, atol)),
         }
@@ -182,6 +193,9 @@ impl Integrator {
             Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
             Integrator::Modal { rtol, atol } => {
                 format!("modal spring / Radau IIA, rtol = {rtol:e}, atol = {atol:e}")
+            }
+            Integrator::Switching { rtol, atol } => {
+                format!("Tsit45 switching to the native NDF where stiff, rtol = {rtol:e}, atol = {atol:e}")
             }
             #[cfg(feature = "cvode")]
             Integrator::Cvode { rtol, atol } => {
@@ -422,6 +436,17 @@ impl Integrator {
                 };
                 modal(sys, 0.0, y0, mode0, &s, observe)
             }
+            Integrator::Switching { rtol, atol } => {
+                let d = SwitchingSettings::default();
+                let s = SwitchingSettings {
+                    rtol,
+                    atol,
+                    t_end,
+                    max_steps: max_steps.unwrap_or(d.max_steps),
+                    ..d
+                };
+                tsit45_ndf(sys, 0.0, y0, mode0, &s, observe)
+            }
             #[cfg(feature = "cvode")]
             Integrator::Cvode { rtol, atol } => {
                 let d = airgun_solve::CvodeSettings::default();
@@ -560,6 +585,17 @@ pub const CATALOGUE: &[Entry] = &[
         summary: "Tsitouras 5(4) (diffsol), explicit",
         takes_linear_solver: false,
         build: |o| diffsol(Method::Tsit45, o),
+    },
+    Entry {
+        name: "tsit45-ndf",
+        summary: "Tsitouras 5(4) (diffsol), switching to the native NDF where its step is held \
+                  by stability and back where it is not (LSODA-style; h |lambda| by power \
+                  iteration on the Jacobian every 25 steps)",
+        takes_linear_solver: false,
+        build: |o| Integrator::Switching {
+            rtol: o.rtol,
+            atol: o.atol,
+        },
     },
     Entry {
         name: "partitioned",

@@ -162,6 +162,11 @@ pub struct ShotStats {
     /// Refused step ends moved back into the domain instead of being
     /// retried smaller (a nearly empty gas volume left with a trace).
     pub projections: u64,
+    /// Steps taken by the stiff method of a switching integrator
+    /// (`tsit45-ndf`); 0 for the others.
+    pub stiff_steps: u64,
+    /// Changes of method of a switching integrator, in either direction.
+    pub switches: u64,
     /// Wall time of the integration, s.
     pub wall_time_s: f64,
 }
@@ -177,6 +182,8 @@ impl From<&Stats> for ShotStats {
             newton_iterations: s.newton_iterations,
             newton_failures: s.newton_failures,
             projections: s.projections,
+            stiff_steps: s.stiff_steps,
+            switches: s.switches,
             wall_time_s: s.wall_time_s,
         }
     }

@@ -269,8 +269,7 @@ impl<'a, S: HybridSystem> CvodeStepper<'a, S> {
             newton_iterations: a.newton_iterations + b.newton_iterations,
             newton_failures: a.newton_failures + b.newton_failures,
             root_evals: a.root_evals + b.root_evals,
-            projections: 0,
-            wall_time_s: 0.0,
+            ..Stats::default()
         }
     }
 }

@@ -10,10 +10,12 @@
 mod bordered_lu;
 mod eqn;
 mod jac_matrix;
+mod switching;
 
 pub use self::bordered_lu::BorderedLu;
 pub use self::eqn::HybridEqn;
 pub use self::jac_matrix::JacMatrix;
+pub use self::switching::{tsit45_ndf, SwitchingSettings};
 
 use crate::error::{catch_quietly, require_adaptive, SolveError, SolveResult};
 use crate::hybrid::{
@@ -172,6 +174,30 @@ pub fn adaptive<S: HybridSystem>(
     }
 }
 
+/// The diffsol problem of `sys` from `(t0, y0, mode0)` with the method,
+/// tolerances, first step and step limit of `settings`.
+fn problem<'a, S: HybridSystem, M: JacMatrix>(
+    sys: &'a S,
+    t0: f64,
+    y0: &[f64],
+    mode0: S::Mode,
+    settings: &AdaptiveSettings,
+) -> SolveResult<OdeSolverProblem<HybridEqn<'a, S, M>>> {
+    let eqn = HybridEqn::<S, M>::new(sys, y0, mode0);
+    let m = settings.method;
+    let atol_local = m.local_tolerance(settings.atol);
+    let atol: Vec<f64> = sys.scales().iter().map(|s| s * atol_local).collect();
+    let mut problem = OdeBuilder::<M>::new()
+        .rtol(m.local_tolerance(settings.rtol))
+        .atol(atol)
+        .t0(t0)
+        .h0(first_step_bound(settings.h0, t0, settings.t_end))
+        .build_from_eqn(eqn)
+        .map_err(|e| diffsol_err(t0, 0, e))?;
+    problem.ode_options.max_number_timesteps = settings.max_steps as usize;
+    Ok(problem)
+}
+
 macro_rules! runner {
     ($name:ident, $mat:ty) => {
         fn $name<S, LS>(
@@ -186,18 +212,7 @@ macro_rules! runner {
             S: HybridSystem,
             LS: LinearSolver<$mat>,
         {
-            let eqn = HybridEqn::<S, $mat>::new(sys, y0, mode0);
-            let m = settings.method;
-            let atol_local = m.local_tolerance(settings.atol);
-            let atol: Vec<f64> = sys.scales().iter().map(|s| s * atol_local).collect();
-            let mut problem = OdeBuilder::<$mat>::new()
-                .rtol(m.local_tolerance(settings.rtol))
-                .atol(atol)
-                .t0(t0)
-                .h0(first_step_bound(settings.h0, t0, settings.t_end))
-                .build_from_eqn(eqn)
-                .map_err(|e| diffsol_err(t0, 0, e))?;
-            problem.ode_options.max_number_timesteps = settings.max_steps as usize;
+            let problem = problem::<S, $mat>(sys, t0, y0, mode0, settings)?;
             let limits = Limits {
                 t_end: settings.t_end,
                 max_steps: settings.max_steps,
@@ -316,7 +331,7 @@ where
             newton_failures: st.number_of_nonlinear_solver_fails as u64,
             root_evals: 0,
             projections: self.projections,
-            wall_time_s: 0.0,
+            ..Stats::default()
         };
     }
 }
@@ -347,6 +362,9 @@ where
         }
         self.problem.eqn.mode.set(*mode);
         self.load_state(sys, mode, t, y);
+        // The time too: after an event the solver is already there, but a
+        // switching run ([`tsit45_ndf`]) comes back to it from a later time.
+        *self.solver.state_mut().t = t;
         if self.cap.is_finite() {
             let st = self.solver.state_mut();
             *st.h = st.h.abs().min(self.cap);

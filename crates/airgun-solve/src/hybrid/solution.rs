@@ -45,8 +45,35 @@ pub struct Stats {
     /// Refused step ends moved back into the domain
     /// ([`crate::HybridSystem::project`]) instead of being retried smaller.
     pub projections: u64,
+    /// Accepted steps taken by the stiff method of a switching integrator
+    /// ([`crate::tsit45_ndf`]); 0 for every other method.
+    pub stiff_steps: u64,
+    /// Changes of method inside the run of a switching integrator, in
+    /// either direction ([`crate::tsit45_ndf`]); 0 for every other method.
+    pub switches: u64,
     /// Wall-clock time of the integration, s.
     pub wall_time_s: f64,
+}
+
+impl Stats {
+    /// The counters of two methods' work together (the wall time is the
+    /// executor's, left 0).
+    pub fn plus(&self, o: &Stats) -> Stats {
+        Stats {
+            steps: self.steps + o.steps,
+            rejected_steps: self.rejected_steps + o.rejected_steps,
+            rhs_evals: self.rhs_evals + o.rhs_evals,
+            jacobian_evals: self.jacobian_evals + o.jacobian_evals,
+            factorisations: self.factorisations + o.factorisations,
+            newton_iterations: self.newton_iterations + o.newton_iterations,
+            newton_failures: self.newton_failures + o.newton_failures,
+            root_evals: self.root_evals + o.root_evals,
+            projections: self.projections + o.projections,
+            stiff_steps: self.stiff_steps + o.stiff_steps,
+            switches: self.switches + o.switches,
+            wall_time_s: 0.0,
+        }
+    }
 }
 
 /// The end of an integration.

@@ -6,3 +6,4 @@ pub(crate) mod modal;
 pub(crate) mod ndf;
 pub(crate) mod one_step;
 pub(crate) mod partitioned;
+pub(crate) mod switching;

@@ -1,0 +1,327 @@
+//! Automatic switching between a non-stiff (explicit) and a stiff
+//! (implicit) method inside one run, as LSODA does between Adams and BDF.
+//!
+//! An explicit method on a stiff stretch takes the steps its stability
+//! allows, not those its accuracy needs: `h |lambda| <= b`, `lambda` the
+//! eigenvalue of `df/dy` of largest modulus, `b` the extent of the method's
+//! stability region (for Tsitouras 5(4) on the negative real axis about
+//! 3.5: its controller holds `h lambda` at 3.51 on `y' = -1e5 (y - cos t)`,
+//! a test of `diffsol/switching.rs`). [`Switching`] watches that product: every
+//! [`SwitchTest::check_every`] accepted steps it estimates `|lambda|` by
+//! power iteration on the analytic Jacobian ([`SpectralRadius`]) and
+//! multiplies it by the mean step of those steps (the explicit step held by
+//! stability keeps this product nearly constant while `|lambda|` changes),
+//! and takes the larger of that product at this check and the last. Where `h |lambda|` has been
+//! at least [`SwitchTest::to_stiff`] at [`SwitchTest::confirmations`] checks
+//! in a row, the step is held by stability and the run goes on with the
+//! stiff method from the current state; where the stiff method's own mean
+//! step gives `h |lambda|` at most [`SwitchTest::to_non_stiff`] as many times,
+//! the explicit method would be stable at that step, and the run goes back.
+//! Each method keeps its own error control; a switch restarts the method
+//! switched to from the accepted state (at order one, for a multistep
+//! method), as an event does. Events do not switch: after one the method in
+//! use goes on.
+
+mod radius;
+
+pub use self::radius::{SpectralRadius, RADIUS_ITERATIONS};
+
+use crate::error::{require, SolveError, SolveResult};
+use crate::hybrid::{HybridSystem, Stats, Stepper};
+
+/// When [`Switching`] changes method.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SwitchTest {
+    /// Accepted steps between two estimates of `|lambda|` (each costs one
+    /// Jacobian evaluation and [`RADIUS_ITERATIONS`] sparse products).
+    /// Default 25.
+    pub check_every: u64,
+    /// `h |lambda|` at or above which the explicit method's step counts as
+    /// held by its stability. Default 1.5: Tsitouras 5(4)'s controller
+    /// holds `h |lambda|` at 3.5 on a stiff linear problem with a real
+    /// eigenvalue (a test of `diffsol/switching.rs`), but at 1.7 to 1.9 of
+    /// this estimate (a lower bound of `|lambda|`) on the airgun benchmark at
+    /// rtol 1e-7, whose explicit steps are held by the breech gas behind the
+    /// port for the whole compression.
+    pub to_stiff: f64,
+    /// `h |lambda|` at or below which the stiff method's step is one the
+    /// explicit method could take stably. Default 0.75 (half of
+    /// [`SwitchTest::to_stiff`]; the gap keeps the run from changing method
+    /// at every check).
+    pub to_non_stiff: f64,
+    /// Checks in a row that must agree before a switch. Default 2.
+    pub confirmations: u32,
+}
+
+impl Default for SwitchTest {
+    fn default() -> Self {
+        Self {
+            check_every: 25,
+            to_stiff: 1.5,
+            to_non_stiff: 0.75,
+            confirmations: 2,
+        }
+    }
+}
+
+impl SwitchTest {
+    /// Check the test's settings.
+    pub fn validate(&self) -> SolveResult<()> {
+        require(
+            "check_every",
+            self.check_every as f64,
+            ">= 1",
+            self.check_every >= 1,
+        )?;
+        require(
+            "to_stiff",
+            self.to_stiff,
+            "finite and > 0",
+            self.to_stiff.is_finite() && self.to_stiff > 0.0,
+        )?;
+        require(
+            "to_non_stiff",
+            self.to_non_stiff,
+            "in [0, to_stiff)",
+            (0.0..self.to_stiff).contains(&self.to_non_stiff),
+        )?;
+        require(
+            "confirmations",
+            self.confirmations as f64,
+            ">= 1",
+            self.confirmations >= 1,
+        )
+    }
+}
+
+/// Which method runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Active {
+    NonStiff,
+    Stiff,
+}
+
+/// A non-stiff method `A` and a stiff method `B` as one [`Stepper`] that
+/// changes between them by [`SwitchTest`] (see the module documentation).
+/// The run starts with `A`.
+pub struct Switching<A, B> {
+    non_stiff: A,
+    stiff: B,
+    active: Active,
+    test: SwitchTest,
+    radius: SpectralRadius,
+    /// Start of the steps since the last check, s, and their count.
+    window: (f64, u64),
+    /// Checks in a row that called for a switch.
+    votes: u32,
+    /// `h |lambda|` at the last check (0 before the first of a window run).
+    last_h_lambda: f64,
+    /// A switch is due before the next step.
+    pending: bool,
+    /// Switches so far.
+    switches: u64,
+    /// Both methods' counters together, with the test's Jacobians.
+    stats: Stats,
+}
+
+impl<A, B> Switching<A, B> {
+    /// `non_stiff` and `stiff` for `sys` with `test` (checked by
+    /// [`SwitchTest::validate`]).
+    pub fn new<S: HybridSystem>(sys: &S, non_stiff: A, stiff: B, test: SwitchTest) -> Self {
+        Self {
+            non_stiff,
+            stiff,
+            active: Active::NonStiff,
+            test,
+            radius: SpectralRadius::new(sys),
+            window: (f64::NAN, 0),
+            votes: 0,
+            last_h_lambda: 0.0,
+            pending: false,
+            switches: 0,
+            stats: Stats::default(),
+        }
+    }
+}
+
+impl<A, B> Switching<A, B> {
+    fn refresh<S: HybridSystem>(&mut self)
+    where
+        A: Stepper<S>,
+        B: Stepper<S>,
+    {
+        let (a, b) = (self.non_stiff.stats(), self.stiff.stats());
+        let mut s = a.plus(b);
+        s.jacobian_evals += self.radius.jacobian_evals;
+        s.stiff_steps = b.steps;
+        s.switches = self.switches;
+        self.stats = s;
+    }
+
+    /// Start a new window of steps at `t`.
+    fn open_window(&mut self, t: f64) {
+        self.window = (t, 0);
+    }
+}
+
+/// Delegate a call to the method in use.
+macro_rules! active {
+    ($self:ident, $m:ident => $e:expr) => {
+        match $self.active {
+            Active::NonStiff => {
+                let $m = &mut $self.non_stiff;
+                $e
+            }
+            Active::Stiff => {
+                let $m = &mut $self.stiff;
+                $e
+            }
+        }
+    };
+}
+
+impl<S, A, B> Stepper<S> for Switching<A, B>
+where
+    S: HybridSystem,
+    A: Stepper<S>,
+    B: Stepper<S>,
+{
+    /// The method in use restarts (events do not switch); the test's
+    /// window starts afresh.
+    fn restart(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        t_end: f64,
+    ) -> SolveResult<()> {
+        self.open_window(t);
+        self.votes = 0;
+        self.last_h_lambda = 0.0;
+        self.pending = false;
+        active!(self, m => m.restart(sys, mode, t, y, t_end))?;
+        self.refresh::<S>();
+        Ok(())
+    }
+
+    fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
+        if self.pending {
+            self.pending = false;
+            self.active = match self.active {
+                Active::NonStiff => Active::Stiff,
+                Active::Stiff => Active::NonStiff,
+            };
+            self.switches += 1;
+            self.votes = 0;
+            self.last_h_lambda = 0.0;
+            self.open_window(t);
+            active!(self, m => m.restart(sys, mode, t, y, t_end))?;
+        }
+        let stepped = active!(self, m => m.step(sys, mode, t, y, t_end));
+        self.refresh::<S>();
+        stepped
+    }
+
+    fn y_new(&self) -> &[f64] {
+        match self.active {
+            Active::NonStiff => self.non_stiff.y_new(),
+            Active::Stiff => self.stiff.y_new(),
+        }
+    }
+
+    fn take_y_new(&mut self, y: &mut Vec<f64>) {
+        active!(self, m => m.take_y_new(y))
+    }
+
+    fn locate(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        t_new: f64,
+        g_a: &[f64],
+        g_b: &[f64],
+        out: &mut [f64],
+    ) -> SolveResult<(usize, f64)> {
+        let found = active!(self, m => m.locate(sys, mode, t, y, t_new, g_a, g_b, out));
+        self.refresh::<S>();
+        found
+    }
+
+    /// The method in use accepts; at the end of a window, the test.
+    fn accept(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64]) {
+        active!(self, m => m.accept(sys, mode, t, y));
+        self.window.1 += 1;
+        let (t0, steps) = self.window;
+        if steps >= self.test.check_every {
+            let h_mean = (t - t0) / steps as f64;
+            let rho = self.radius.estimate(sys, mode, t, y);
+            // The larger of this check's and the last one's: at its
+            // stability limit the explicit method's stiff components flip
+            // sign from step to step, and where `df/dy` depends on them (the
+            // port law near equal pressures) the estimate at every other
+            // check is the smaller (the benchmark at rtol 1e-3: 1.8e6 and
+            // 6.3e5 1/s by turns).
+            let hl = (h_mean * rho).max(self.last_h_lambda);
+            self.last_h_lambda = h_mean * rho;
+            let vote = match self.active {
+                Active::NonStiff => hl >= self.test.to_stiff,
+                Active::Stiff => hl <= self.test.to_non_stiff,
+            };
+            self.votes = if vote { self.votes + 1 } else { 0 };
+            if self.votes >= self.test.confirmations {
+                self.pending = true;
+            }
+            self.open_window(t);
+        }
+        self.refresh::<S>();
+    }
+
+    fn limit_next_step(&mut self, h: f64) {
+        active!(self, m => Stepper::<S>::limit_next_step(m, h))
+    }
+
+    fn own_root(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        out: &mut [f64],
+    ) -> Option<SolveResult<Option<(usize, f64)>>> {
+        let found = active!(self, m => m.own_root(sys, mode, t, y, out));
+        self.refresh::<S>();
+        found
+    }
+
+    fn refused(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        (t, y): (f64, &[f64]),
+        t_new: f64,
+        what: String,
+    ) -> SolveError {
+        active!(self, m => m.refused(sys, mode, (t, y), t_new, what))
+    }
+
+    fn checks_states(&self) -> bool {
+        match self.active {
+            Active::NonStiff => self.non_stiff.checks_states(),
+            Active::Stiff => self.stiff.checks_states(),
+        }
+    }
+
+    fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    fn interpolate(&self, t: f64, out: &mut [f64]) -> bool {
+        match self.active {
+            Active::NonStiff => self.non_stiff.interpolate(t, out),
+            Active::Stiff => self.stiff.interpolate(t, out),
+        }
+    }
+}

@@ -96,6 +96,12 @@ campaign-slowest GUNS="1000" ONLY="trbdf2,tsit45":
 campaign-budget GUNS="1000":
     cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only trbdf2,partitioned --tolerances 1e-9 --step-limit 10000000 --out validation/campaign-budget
 
+# Tsit45 switching to the native NDF where its step is held by stability (tsit45-ndf)
+# at GUNS/10 guns at 40 elements and GUNS/100 at 400 (Plan::full's share of a slow
+# method), written to validation/campaign-switching/CAMPAIGN.md (72 s at 10^4 on 2 cores).
+campaign-switching GUNS="10000":
+    cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only tsit45-ndf --out validation/campaign-switching
+
 # The small campaign (a few seconds), written to target/campaign-small.
 campaign-small:
     cargo run --release -p airgun-cli -- campaign --small --out target/campaign-small

@@ -3,13 +3,13 @@
 
 use crate::Problem;
 use airgun_solve::{
-    adaptive, ndf, AdaptiveSettings, Formula, LinearSolverKind, Method as Diffsol, NdfSettings,
-    SolveError, Stats,
+    adaptive, ndf, tsit45_ndf, AdaptiveSettings, Formula, LinearSolverKind, Method as Diffsol,
+    NdfSettings, SolveError, Stats, SwitchingSettings,
 };
 use std::time::Instant;
 
-/// The integrators the test set is run with (the implicit ones: the
-/// problems are stiff).
+/// The integrators the test set is run with (the implicit ones, the
+/// problems being stiff, and Tsit45 switching to the NDF).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Method {
     /// The native NDF (the workspace's default).
@@ -37,6 +37,9 @@ pub enum Method {
     Esdirk34,
     /// diffsol's TR-BDF2.
     TrBdf2,
+    /// diffsol's Tsit45 switching to the native NDF where its step is held
+    /// by stability ([`airgun_solve::tsit45_ndf`]).
+    Tsit45Ndf,
 }
 
 impl Method {
@@ -55,6 +58,7 @@ impl Method {
             Method::Bdf,
             Method::Esdirk34,
             Method::TrBdf2,
+            Method::Tsit45Ndf,
         ]
     }
 
@@ -74,6 +78,7 @@ impl Method {
             Method::Bdf => "bdf",
             Method::Esdirk34 => "esdirk34",
             Method::TrBdf2 => "trbdf2",
+            Method::Tsit45Ndf => "tsit45-ndf",
         }
     }
 
@@ -97,6 +102,10 @@ impl Method {
             Method::Bdf => "diffsol's BDF",
             Method::Esdirk34 => "diffsol's ESDIRK34",
             Method::TrBdf2 => "diffsol's TR-BDF2 (tolerance tightened below 1e-5)",
+            Method::Tsit45Ndf => {
+                "diffsol's Tsit45 switching to the native NDF where its step is held by \
+                 stability, and back (LSODA-style)"
+            }
         }
     }
 
@@ -163,6 +172,15 @@ pub fn solve(
                 ..AdaptiveSettings::default()
             };
             adaptive(&sys, t0, y0, (), &s, |_, _, _| {})?
+        }
+        Method::Tsit45Ndf => {
+            let s = SwitchingSettings {
+                rtol,
+                atol,
+                t_end,
+                ..SwitchingSettings::default()
+            };
+            tsit45_ndf(&sys, t0, y0, (), &s, |_, _, _| {})?
         }
     };
     Ok((sol.y, sol.stats))

@@ -19,8 +19,10 @@ pub fn failure_context(model: &Model, failed: &ShotSettings) -> String {
 }
 
 /// What would make a failed shot fire, tried before it is advised: the same
-/// integrator at the default tolerances (if looser), the default integrator
-/// (native NDF) at the default tolerances, and the partitioned scheme.
+/// integrator at the default tolerances (if looser), for an explicit method
+/// Tsit45 switching to the NDF where the gun is stiff (`tsit45-ndf`), the
+/// default integrator (native NDF) at the default tolerances, and the
+/// partitioned scheme.
 pub fn advice(model: &Model, failed: &ShotSettings) -> String {
     let (rtol, atol) = (crate::DEFAULT_RTOL, crate::DEFAULT_ATOL);
     let fires = |integrator: Integrator| {
@@ -75,10 +77,18 @@ pub fn advice(model: &Model, failed: &ShotSettings) -> String {
         ),
         _ => String::new(),
     };
-    for (flag, integrator) in [
+    // For an explicit method, first the same method switching to the NDF
+    // where the gun is stiff.
+    let switching =
+        matches!(&failed.integrator, Integrator::Adaptive { method, .. } if !method.is_implicit())
+            .then_some((
+                "--integrator tsit45-ndf",
+                Integrator::Switching { rtol, atol },
+            ));
+    for (flag, integrator) in switching.into_iter().chain([
         ("--integrator ndf", Integrator::ndf(rtol)),
         ("--integrator partitioned", Integrator::partitioned(rtol)),
-    ] {
+    ]) {
         if integrator.describe() == failed.integrator.describe() {
             continue;
         }

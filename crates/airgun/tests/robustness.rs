@@ -486,12 +486,14 @@ fn the_component_bound_does_not_chase_an_error_that_does_not_fall_with_h() {
     );
 }
 
-/// An explicit method that runs out of steps is advised the implicit NDF,
-/// not tighter tolerances (which only add steps on a stiff gun), and the
-/// advised command fires within the same step limit (Tsit45 takes about
-/// 6500 steps on the benchmark at 1e-3, the NDF 799 at its default 1e-7).
+/// An explicit method that runs out of steps is advised the same method
+/// switching to the NDF where the gun is stiff, not tighter tolerances
+/// (which only add steps on a stiff gun), and the advised command fires
+/// within the same step limit (Tsit45 takes about 6500 steps on the
+/// benchmark at 1e-3; `tsit45-ndf` 856 at the default 1e-7, 806 of them by
+/// the NDF).
 #[test]
-fn an_explicit_method_out_of_steps_is_advised_the_ndf() {
+fn an_explicit_method_out_of_steps_is_advised_to_switch_to_the_ndf() {
     let s = setup_with(&[]);
     let failed = ShotSettings {
         integrator: Integrator::adaptive(Method::Tsit45, LinearSolverKind::Bordered, 1e-3, 1e-3),
@@ -503,7 +505,7 @@ fn an_explicit_method_out_of_steps_is_advised_the_ndf() {
     assert!(err.to_string().contains("step limit"), "{err}");
     let advice = airgun::advice(&model, &failed);
     assert!(advice.contains("Tsit45 is explicit"), "{advice}");
-    assert!(advice.contains("--integrator ndf"), "{advice}");
+    assert!(advice.contains("--integrator tsit45-ndf"), "{advice}");
     assert!(advice.contains("muzzle velocity"), "{advice}");
     assert!(!advice.contains("default tolerances"), "{advice}");
 }
@@ -529,5 +531,26 @@ fn a_refused_state_is_retried_with_a_newton_iteration_that_can_correct_it() {
         };
         let shot = fire(&s.model().expect("valid"), &settings).expect("fires");
         assert_cheap_and_within_tolerance(&shot, &tight, tol, 50_000, "modal");
+    }
+}
+
+/// Issue 15's Tsit45 failures are stiff guns: campaign gun 0's breech
+/// energy has a Jacobian eigenvalue of -1.8e10 /s, and Tsit45 needs 3.5
+/// million steps at 1e-5. Tsit45 switching to the NDF where its step is
+/// held by stability fires it at every tolerance in a few hundred steps,
+/// within 10 x the tolerance of the NDF at 1e-9.
+#[test]
+fn tsit45_switching_to_the_ndf_fires_a_stiff_gun_in_few_steps() {
+    for tol in [1e-3, 1e-5, 1e-7] {
+        let (shot, tight) = against_reference(
+            GUN_0,
+            Integrator::Switching {
+                rtol: tol,
+                atol: tol,
+            },
+        );
+        assert_eq!(shot.outcome, tight.outcome, "at {tol:e}");
+        assert!(shot.stats.switches >= 1, "at {tol:e}: {:?}", shot.stats);
+        assert_cheap_and_within_tolerance(&shot, &tight, tol, 20_000, "tsit45-ndf");
     }
 }

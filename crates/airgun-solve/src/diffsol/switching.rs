@@ -140,7 +140,7 @@ mod tests {
         };
         let plain = adaptive(&ode, 0.0, &[1.0], (), &alone, |_, _, _| {}).unwrap();
         // Where Tsit45's controller holds the step on a stiff problem: the
-        // mean h lambda, against the threshold of 1.5.
+        // mean h lambda, against the threshold of 0.6.
         let h_lambda = 10.0 / plain.stats.steps as f64 * 1e5;
         assert!((2.5..3.6).contains(&h_lambda), "h lambda = {h_lambda}");
         assert!(sol.stats.steps < 2000, "{:?}", sol.stats);

@@ -37,15 +37,17 @@ pub struct SwitchTest {
     /// Default 25.
     pub check_every: u64,
     /// `h |lambda|` at or above which the explicit method's step counts as
-    /// held by its stability. Default 1.5: Tsitouras 5(4)'s controller
-    /// holds `h |lambda|` at 3.5 on a stiff linear problem with a real
-    /// eigenvalue (a test of `diffsol/switching.rs`), but at 1.7 to 1.9 of
-    /// this estimate (a lower bound of `|lambda|`) on the airgun benchmark at
-    /// rtol 1e-7, whose explicit steps are held by the breech gas behind the
-    /// port for the whole compression.
+    /// held by its stability. Default 0.6, below every hold measured, since
+    /// where Tsitouras 5(4)'s controller holds `h |lambda|` depends on the
+    /// direction of `lambda`: 3.5 on a stiff linear problem with a real
+    /// eigenvalue (a test of `diffsol/switching.rs`), 1.7 to 1.9 on the
+    /// airgun benchmark at rtol 1e-7 (the breech gas behind the port, for
+    /// the whole compression), 0.8 to 1.1 on the undamped modes of the test
+    /// set's BEAM (where it then loses its accuracy: 0.03 digits at rtol
+    /// 1e-4 and 5.9 at 1e-10, in 35,000 steps at every tolerance).
     pub to_stiff: f64,
     /// `h |lambda|` at or below which the stiff method's step is one the
-    /// explicit method could take stably. Default 0.75 (half of
+    /// explicit method could take stably. Default 0.3 (half of
     /// [`SwitchTest::to_stiff`]; the gap keeps the run from changing method
     /// at every check).
     pub to_non_stiff: f64,
@@ -57,8 +59,8 @@ impl Default for SwitchTest {
     fn default() -> Self {
         Self {
             check_every: 25,
-            to_stiff: 1.5,
-            to_non_stiff: 0.75,
+            to_stiff: 0.6,
+            to_non_stiff: 0.3,
             confirmations: 2,
         }
     }

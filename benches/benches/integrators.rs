@@ -45,6 +45,15 @@ fn shot40(c: &mut Criterion) {
             "tsit45",
             Integrator::adaptive(M::Tsit45, L::Dense, 1e-7, 1e-6),
         ),
+        // Tsit45 switching to the NDF where stiff, at the NDF's default
+        // tolerance (its error there: 3.3e-7).
+        (
+            "tsit45_ndf",
+            Integrator::Switching {
+                rtol: 1e-7,
+                atol: 1e-7,
+            },
+        ),
         // SUNDIALS CVODE at the native NDF's default tolerance (its error
         // there: 1.9e-7 against 1e-6 for the others' settings here).
         #[cfg(feature = "cvode")]

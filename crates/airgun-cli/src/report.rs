@@ -188,7 +188,7 @@ pub fn text(
     if s.switches > 0 {
         let _ = writeln!(
             o,
-            "{} of the steps by the native NDF, after {} change{} of method where the explicit step was held by stability",
+            "{} of the steps by the native NDF ({} change{} of method: to the NDF where the explicit step was held by stability, back where it was not)",
             s.stiff_steps,
             s.switches,
             if s.switches == 1 { "" } else { "s" }

@@ -36,6 +36,26 @@ fn json_shot_has_the_documented_fields() {
 }
 
 #[test]
+fn a_switching_integrator_reports_its_share_of_stiff_steps() {
+    let out = airgun(&["shot", "--integrator", "tsit45-ndf", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let (steps, stiff) = (&v["stats"]["steps"], &v["stats"]["stiff_steps"]);
+    let (steps, stiff) = (steps.as_u64().unwrap(), stiff.as_u64().unwrap());
+    assert!(stiff > 0 && stiff < steps, "{stiff} of {steps}");
+    assert!(v["stats"]["switches"].as_u64().unwrap() >= 1);
+    let text = airgun(&["shot", "--integrator", "tsit45-ndf"]);
+    let s = String::from_utf8(text.stdout).unwrap();
+    assert!(
+        s.contains(&format!("{stiff} of the steps by the native NDF")),
+        "{s}"
+    );
+    // Every other method leaves them 0 and says nothing.
+    let plain = String::from_utf8(airgun(&["shot"]).stdout).unwrap();
+    assert!(!plain.contains("native NDF ("), "{plain}");
+}
+
+#[test]
 fn text_shot_reports_velocity_timeline_peaks_and_budget() {
     let out = airgun(&["shot", "--barrel-length", "0.2032"]);
     assert!(out.status.success());

@@ -19,6 +19,7 @@ CASES = [
     ({}, {}, []),
     ({"integrator": "bdf", "rtol": 1e-6, "atol": 1e-6}, {}, ["--integrator", "bdf", "--rtol", "1e-6", "--atol", "1e-6"]),
     ({"integrator": "partitioned"}, {}, ["--integrator", "partitioned"]),
+    ({"integrator": "tsit45-ndf"}, {}, ["--integrator", "tsit45-ndf"]),
     ({"integrator": "modal"}, {"model.elements": 400}, ["--integrator", "modal", "--set", "model.elements=400"]),
     ({"integrator": "euler", "dt": 1e-6}, {}, ["--integrator", "euler", "--dt", "1e-6"]),
     (
@@ -110,4 +111,8 @@ def test_presets_and_integrators_are_listed():
     assert "ndf" in airgun.integrators() and "euler" in airgun.integrators()
     assert "modal" in airgun.integrators()
     assert "ndf-stald" in airgun.integrators() and "ndf-prop" in airgun.integrators()
+    assert "tsit45-ndf" in airgun.integrators()
+    # The benchmark is stiff: the switching method hands it to the NDF.
+    stats = airgun.fire(integrator="tsit45-ndf").stats
+    assert stats.switches >= 1 and 0 < stats.stiff_steps < stats.steps
     assert math.isclose(airgun.DEFAULT_RTOL, 1e-7)

@@ -94,6 +94,11 @@ class Stats:
     projections: int
     """Refused step ends moved back into the domain (a nearly empty gas
     volume left with a trace) instead of being retried smaller."""
+    stiff_steps: int
+    """Steps taken by the stiff method of a switching integrator
+    (``tsit45-ndf``); 0 for the others."""
+    switches: int
+    """Changes of method of a switching integrator, in either direction."""
     wall_time_s: float
     """Wall time of the integration, s."""
 

@@ -50,8 +50,8 @@
 //!   [`BorderedLu`].
 //!
 //! Every method returns the same [`Solution`] with its typed event list and
-//! [`Stats`]; [`euler`], [`ndf`], [`partitioned`] and [`adaptive`] are the
-//! entry points with their settings.
+//! [`Stats`]; [`euler`], [`ndf`], [`partitioned`], [`adaptive`] and
+//! [`tsit45_ndf`] are the entry points with their settings.
 //!
 //! # Adding an integrator
 //!

@@ -33,6 +33,10 @@ const NEWTON_BACKTRACKS: usize = 2;
 /// Halvings of a full-Newton increment that fails the monotonicity test.
 const FULL_NEWTON_HALVINGS: usize = 4;
 const MIN_FACTOR: f64 = 0.2;
+/// Relative difference between the step asked for and the one `t + h`
+/// rounds to above which the history is rescaled to the latter (see
+/// [`NdfCore::step`]).
+const REPRESENTABLE_STEP_TOL: f64 = 1e-6;
 const MAX_FACTOR: f64 = 10.0;
 /// A step may grow by less than this without a change (CVODE's 1.5 is coarser).
 const KEEP_STEP_BELOW: f64 = 1.2;
@@ -256,6 +260,18 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 self.h = t_end - t;
             }
             let h = t_new - t;
+            if (h - self.h).abs() > REPRESENTABLE_STEP_TOL * self.h {
+                // `t + h` rounds to the nearest double, so the step taken is
+                // `t_new - t`, off `self.h` by up to half an ulp of `t`. The
+                // history is scaled to `self.h`, and the mismatch enters the
+                // corrector as `(t_new - t - self.h) f`: on the test set's
+                // VDPOL at rtol 1e-11 (steps of 1e-14 s at t = 1.6, |f| =
+                // 1.3e11) an error norm of 1 to 9 whatever the step, to a
+                // step-size underflow. Where it is more than this fraction of
+                // the step, the history is rescaled to the step taken.
+                self.rescale_d(h / self.h);
+                self.h = h;
+            }
             let order = self.order;
             let mut g = [0.0; MAX_ORDER + 1];
             for j in 1..=order {

@@ -116,7 +116,8 @@ pub struct Switching<A, B> {
     window: (f64, u64),
     /// Checks in a row that called for a switch.
     votes: u32,
-    /// `h |lambda|` at the last check (0 before the first of a window run).
+    /// `h |lambda|` at the last check (0 before the first check since the
+    /// last restart or switch).
     last_h_lambda: f64,
     /// A switch is due before the next step.
     pending: bool,

@@ -6,9 +6,18 @@ use super::NdfCore;
 use crate::hybrid::HybridSystem;
 
 impl<S: HybridSystem> NdfCore<'_, S> {
-    /// Rescale the differences for a step-size change by `factor`.
+    /// Rescale the differences for a step-size change by `factor` (the
+    /// order and step-size selection then wait `order + 1` steps).
     #[inline(always)]
     pub(super) fn change_d(&mut self, factor: f64) {
+        self.rescale_d(factor);
+        self.n_equal_steps = 0;
+    }
+
+    /// Rescale the differences for a step-size change by `factor`, counting
+    /// the step as equal to the last (for the rounding of `t + h`).
+    #[inline(always)]
+    pub(super) fn rescale_d(&mut self, factor: f64) {
         let (n, order) = (self.n, self.order);
         let r = compute_r(order, factor);
         let u = compute_r(order, 1.0);
@@ -29,7 +38,6 @@ impl<S: HybridSystem> NdfCore<'_, S> {
             }
         }
         self.d[n..(order + 1) * n].copy_from_slice(&self.scratch.tmp[n..(order + 1) * n]);
-        self.n_equal_steps = 0;
     }
 
     /// The interpolating polynomial of the last accepted step (ending at

@@ -36,7 +36,7 @@ const MIN_FACTOR: f64 = 0.2;
 /// Relative difference between the step asked for and the one `t + h`
 /// rounds to above which the history is rescaled to the latter (see
 /// [`NdfCore::step`]).
-const REPRESENTABLE_STEP_TOL: f64 = 1e-6;
+const REPRESENTABLE_STEP_TOL: f64 = 1e-4;
 const MAX_FACTOR: f64 = 10.0;
 /// A step may grow by less than this without a change (CVODE's 1.5 is coarser).
 const KEEP_STEP_BELOW: f64 = 1.2;
@@ -267,8 +267,11 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 // corrector as `(t_new - t - self.h) f`: on the test set's
                 // VDPOL at rtol 1e-11 (steps of 1e-14 s at t = 1.6, |f| =
                 // 1.3e11) an error norm of 1 to 9 whatever the step, to a
-                // step-size underflow. Where it is more than this fraction of
-                // the step, the history is rescaled to the step taken.
+                // step-size underflow. Where it is more than 1e-4 of the
+                // step, the history is rescaled to the step taken (at 1e-6
+                // it also took 12 steps of 1e-13 to 3e-12 s at t = 0.02 to
+                // 0.05 s in campaign shots that fired; at 1e-4 none, so those
+                // results are unchanged).
                 self.rescale_d(h / self.h);
                 self.h = h;
             }

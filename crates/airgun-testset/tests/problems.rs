@@ -94,12 +94,22 @@ fn with_tolerance_proportionality_the_digits_gain_a_decade_per_decade() {
 /// Below the test set's tolerances: VDPOL at rtol 1e-11 failed with a
 /// step-size underflow at the turn t = 1.614 (steps of 1e-14 s at t = 1.6,
 /// where `t + h` rounds by up to 1% of the step and `|f|` is 1.3e11: the
-/// error norm stayed at 1 to 9 whatever the step). The NDF now rescales its
-/// history to the step `t + h` rounds to.
+/// error norm stayed at 1 to 9 whatever the step). Rescaling the history to
+/// the step `t + h` rounds to where the mismatch is over 1e-4 of the step
+/// solved it, in 26,004 steps of which 6412 were rejected: in the fast
+/// transitions the mismatch, 1e-7 of a step of 1e-9 s, still counted 1 to
+/// 10 in the error norm. The NDF now rescales where the mismatch's effect
+/// in the error norm is over 1e-3: 7797 steps, 22 rejected.
 #[test]
 fn the_native_ndf_solves_vdpol_below_the_test_set_tolerances() {
     let p = problems::by_name("vdpol").expect("VDPOL");
     let (y, stats) = solve(&p, Method::Ndf, 1e-11).unwrap_or_else(|e| panic!("{e}"));
     let d = p.mixed_digits(&y);
     assert!(d > 9.0, "{d:.2} digits in {} steps", stats.steps);
+    assert!(
+        stats.steps < 10_000 && stats.rejected_steps < 100,
+        "{} steps, {} rejected",
+        stats.steps,
+        stats.rejected_steps
+    );
 }

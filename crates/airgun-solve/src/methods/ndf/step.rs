@@ -33,10 +33,10 @@ const NEWTON_BACKTRACKS: usize = 2;
 /// Halvings of a full-Newton increment that fails the monotonicity test.
 const FULL_NEWTON_HALVINGS: usize = 4;
 const MIN_FACTOR: f64 = 0.2;
-/// Relative difference between the step asked for and the one `t + h`
-/// rounds to above which the history is rescaled to the latter (see
-/// [`NdfCore::step`]).
-const REPRESENTABLE_STEP_TOL: f64 = 1e-4;
+/// Effect of the rounding of `t + h` on the corrector, in units of the
+/// error tolerance, above which the history is rescaled to the step taken
+/// (see [`NdfCore::step`]).
+const ROUNDING_EFFECT_TOL: f64 = 1e-3;
 const MAX_FACTOR: f64 = 10.0;
 /// A step may grow by less than this without a change (CVODE's 1.5 is coarser).
 const KEEP_STEP_BELOW: f64 = 1.2;
@@ -260,20 +260,25 @@ impl<'a, S: HybridSystem> NdfCore<'a, S> {
                 self.h = t_end - t;
             }
             let h = t_new - t;
-            if (h - self.h).abs() > REPRESENTABLE_STEP_TOL * self.h {
-                // `t + h` rounds to the nearest double, so the step taken is
-                // `t_new - t`, off `self.h` by up to half an ulp of `t`. The
-                // history is scaled to `self.h`, and the mismatch enters the
-                // corrector as `(t_new - t - self.h) f`: on the test set's
-                // VDPOL at rtol 1e-11 (steps of 1e-14 s at t = 1.6, |f| =
-                // 1.3e11) an error norm of 1 to 9 whatever the step, to a
-                // step-size underflow. Where it is more than 1e-4 of the
-                // step, the history is rescaled to the step taken (at 1e-6
-                // it also took 12 steps of 1e-13 to 3e-12 s at t = 0.02 to
-                // 0.05 s in campaign shots that fired; at 1e-4 none, so those
-                // results are unchanged).
-                self.rescale_d(h / self.h);
-                self.h = h;
+            // `t + h` rounds to the nearest double, so the step taken is
+            // `t_new - t`, off `self.h` by up to half an ulp of `t`. The
+            // history is scaled to `self.h`, and the mismatch enters the
+            // corrector as about `(t_new - t - self.h) f`, in the error norm
+            // `|t_new - t - self.h| / self.h` times that of the first
+            // difference `D_1` (about `h f`). Where that is more than
+            // `ROUNDING_EFFECT_TOL` of the tolerance, the history is
+            // rescaled to the step taken. On the test set's VDPOL in its fast
+            // transitions (steps of 1e-9 s at t = 0.8, |f| up to 1.3e11) the
+            // mismatch is 1e-7 of the step but 1 to 10 in the error norm at
+            // rtol 1e-11: without the rescaling, 6412 rejected steps of
+            // 26,004; with it, 22 of 7797. It costs one weighted norm of
+            // `D_1` per step.
+            if h != self.h {
+                let mismatch = ((h - self.h) / self.h).abs();
+                if mismatch * self.rms(&self.d[n..2 * n]) > ROUNDING_EFFECT_TOL {
+                    self.rescale_d(h / self.h);
+                    self.h = h;
+                }
             }
             let order = self.order;
             let mut g = [0.0; MAX_ORDER + 1];

@@ -259,17 +259,11 @@ impl<'a, S: HybridSystem> CvodeStepper<'a, S> {
 
     /// The counters of the whole run so far.
     fn total(&self) -> Stats {
-        let (a, b) = (&self.done, &self.segment);
+        // The Jacobians and factorisations are counted by the context.
         Stats {
-            steps: a.steps + b.steps,
-            rejected_steps: a.rejected_steps + b.rejected_steps,
-            rhs_evals: a.rhs_evals + b.rhs_evals,
             jacobian_evals: self.ctx.jacobian_evals,
             factorisations: self.ctx.factorisations,
-            newton_iterations: a.newton_iterations + b.newton_iterations,
-            newton_failures: a.newton_failures + b.newton_failures,
-            root_evals: a.root_evals + b.root_evals,
-            ..Stats::default()
+            ..self.done.plus(&self.segment)
         }
     }
 }

@@ -165,6 +165,14 @@ impl<A, B> Switching<A, B> {
     fn open_window(&mut self, t: f64) {
         self.window = (t, 0);
     }
+
+    /// The test starts afresh at `t` (after a restart or a switch): a new
+    /// window, no votes, no previous `h |lambda|`.
+    fn reset_test(&mut self, t: f64) {
+        self.open_window(t);
+        self.votes = 0;
+        self.last_h_lambda = 0.0;
+    }
 }
 
 /// Delegate a call to the method in use.
@@ -199,9 +207,7 @@ where
         y: &[f64],
         t_end: f64,
     ) -> SolveResult<()> {
-        self.open_window(t);
-        self.votes = 0;
-        self.last_h_lambda = 0.0;
+        self.reset_test(t);
         self.pending = false;
         active!(self, m => m.restart(sys, mode, t, y, t_end))?;
         self.refresh::<S>();
@@ -216,9 +222,7 @@ where
                 Active::Stiff => Active::NonStiff,
             };
             self.switches += 1;
-            self.votes = 0;
-            self.last_h_lambda = 0.0;
-            self.open_window(t);
+            self.reset_test(t);
             active!(self, m => m.restart(sys, mode, t, y, t_end))?;
         }
         let stepped = active!(self, m => m.step(sys, mode, t, y, t_end));

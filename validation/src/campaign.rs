@@ -210,6 +210,11 @@ pub struct Trial {
     pub closure: f64,
     /// Wall time of the shot, s.
     pub wall: f64,
+    /// The shot was finished by the native NDF after the named method
+    /// (an explicit one) used its step limit held by stability
+    /// ([`airgun::Integrator::Adaptive`]); not set for `tsit45-ndf`, which
+    /// switches by design.
+    pub handed_over: bool,
 }
 
 /// Fire `setup` with `integrator`.
@@ -225,6 +230,8 @@ fn trial(
         max_steps,
         ..ShotSettings::default()
     };
+    let switches_by_design = matches!(settings.integrator, Integrator::Switching { .. });
+    let mut handed_over = false;
     let start = std::time::Instant::now();
     let result = catch_unwind(AssertUnwindSafe(|| {
         let model = d.setup.model()?;
@@ -234,6 +241,7 @@ fn trial(
         Err(_) => (Class::Panic, f64::NAN, f64::NAN),
         Ok(Err(e)) => (Class::Failure(e.to_string()), f64::NAN, f64::NAN),
         Ok(Ok(s)) => {
+            handed_over = s.stats.switches > 0 && !switches_by_design;
             let e0 = s.energy.start_total;
             let closure = s.energy.closure / e0;
             if !(s.muzzle_velocity.is_finite() && closure.is_finite()) {
@@ -262,6 +270,7 @@ fn trial(
         velocity,
         closure,
         wall: start.elapsed().as_secs_f64(),
+        handed_over,
     }
 }
 

@@ -87,7 +87,7 @@ mod test_util;
 pub use crate::cvode::{cvode, CvodeSettings, CvodeStepper};
 pub use crate::diffsol::{
     adaptive, tsit45_ndf, AdaptiveSettings, BorderedLu, HybridEqn, JacMatrix, LinearSolverKind,
-    Method, SwitchingSettings, LOCAL_TOLERANCE_FLOOR, TRBDF2_ANCHOR,
+    Method, SwitchingSettings, LOCAL_TOLERANCE_FLOOR, TRBDF2_ANCHOR, TSIT45_CEILING,
 };
 pub use error::{SolveError, SolveResult};
 pub use hybrid::{
@@ -106,4 +106,4 @@ pub use methods::ndf::{
     PROPORTIONALITY_CEILING,
 };
 pub use methods::partitioned::{partitioned, PartitionedSettings, PartitionedStepper};
-pub use methods::switching::{SpectralRadius, SwitchTest, Switching, RADIUS_ITERATIONS};
+pub use methods::switching::{Handover, SpectralRadius, SwitchTest, Switching, RADIUS_ITERATIONS};

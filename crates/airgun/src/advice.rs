@@ -50,8 +50,10 @@ pub fn advice(model: &Model, failed: &ShotSettings) -> String {
                 }
             }
         }
-        // An explicit adaptive method that failed ran into its step limit on a
-        // stiff gun, where tighter tolerances only add steps (Tsit45 on
+        // An explicit adaptive method that failed ran into its step limit
+        // (Tsit45 hands a stiff gun to the NDF at its limit, so one that
+        // fails was not held by stability there, or failed otherwise); on a
+        // stiff gun tighter tolerances only add steps (Tsit45 on
         // campaign gun 0 at 40 elements: 0.4 million steps at 1e-3, 3.5 million
         // at 1e-5, against the NDF's 289; the breech energy's Jacobian
         // eigenvalue is -1.8e10 /s at t = 4 ms), so they are not tried; the
@@ -72,8 +74,8 @@ pub fn advice(model: &Model, failed: &ShotSettings) -> String {
     }
     let why = match &failed.integrator {
         Integrator::Adaptive { method, .. } if !method.is_implicit() => format!(
-            "{method:?} is explicit and this gun is stiff (its fastest time scale is far below \
-             the shot's, and tighter tolerances only add steps); "
+            "{method:?} is explicit (on a stiff gun its steps are held by stability, and \
+             tighter tolerances only add steps); "
         ),
         _ => String::new(),
     };

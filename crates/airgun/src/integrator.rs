@@ -7,8 +7,8 @@ use crate::hybrid::Hybrid;
 use airgun_model::{EventKind, Mode};
 use airgun_solve::{
     adaptive, euler, modal, ndf, partitioned, tsit45_ndf, AdaptiveSettings, EulerSettings, Formula,
-    HybridSystem, LinearSolverKind, LogPositive, Method, ModalSettings, NdfSettings,
-    PartitionedSettings, Solution, SolveResult, SwitchingSettings,
+    Handover, HybridSystem, LinearSolverKind, LogPositive, Method, ModalSettings, NdfSettings,
+    PartitionedSettings, Solution, SolveResult, SwitchTest, SwitchingSettings,
 };
 
 /// Integrator and its settings.
@@ -20,6 +20,13 @@ pub enum Integrator {
         dt: f64,
     },
     /// An adaptive diffsol method with its tolerances and linear solver.
+    ///
+    /// The explicit Tsitouras 5(4) runs alone for its step limit; a shot
+    /// that uses it up with its step held by stability (a stiff gun) is
+    /// finished by the native NDF from the state reached, within as many
+    /// steps again ([`airgun_solve::Handover::AfterBudget`]; the shot's
+    /// `stiff_steps` and `switches` say so). Every shot that fits in the
+    /// limit is Tsit45's alone, step for step.
     Adaptive {
         /// Method.
         method: Method,
@@ -366,6 +373,21 @@ impl Integrator {
                 atol,
             } => {
                 let d = AdaptiveSettings::default();
+                if method == Method::Tsit45 {
+                    let budget = max_steps.unwrap_or(d.max_steps);
+                    let s = SwitchingSettings {
+                        rtol,
+                        atol,
+                        t_end,
+                        max_steps: budget.saturating_mul(2),
+                        test: SwitchTest {
+                            handover: Handover::AfterBudget(budget),
+                            ..SwitchTest::default()
+                        },
+                        ..SwitchingSettings::default()
+                    };
+                    return tsit45_ndf(sys, 0.0, y0, mode0, &s, observe);
+                }
                 let s = AdaptiveSettings {
                     method,
                     linear_solver,
@@ -582,7 +604,8 @@ pub const CATALOGUE: &[Entry] = &[
     },
     Entry {
         name: "tsit45",
-        summary: "Tsitouras 5(4) (diffsol), explicit",
+        summary: "Tsitouras 5(4) (diffsol), explicit; a stiff gun that uses up its step limit \
+                  is finished by the native NDF",
         takes_linear_solver: false,
         build: |o| diffsol(Method::Tsit45, o),
     },

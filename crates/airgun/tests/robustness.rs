@@ -486,14 +486,15 @@ fn the_component_bound_does_not_chase_an_error_that_does_not_fall_with_h() {
     );
 }
 
-/// An explicit method that runs out of steps is advised the same method
-/// switching to the NDF where the gun is stiff, not tighter tolerances
-/// (which only add steps on a stiff gun), and the advised command fires
-/// within the same step limit (Tsit45 takes about 6500 steps on the
-/// benchmark at 1e-3; `tsit45-ndf` 856 at the default 1e-7, 806 of them by
-/// the NDF).
+/// Tsit45 that uses its step limit with its step held by stability is
+/// finished by the NDF from where it stands (the benchmark at 1e-3 takes
+/// 13,540 Tsit45 steps; here 2000 are allowed), step for step Tsit45's up
+/// to the budget; and should an explicit method still fail, the advice is
+/// the same method switching to the NDF where the gun is stiff, not
+/// tighter tolerances (which only add steps on a stiff gun), and the
+/// advised command fires within the same step limit.
 #[test]
-fn an_explicit_method_out_of_steps_is_advised_to_switch_to_the_ndf() {
+fn an_explicit_method_out_of_steps_hands_over_to_the_ndf_and_is_advised_to_switch() {
     let s = setup_with(&[]);
     let failed = ShotSettings {
         integrator: Integrator::adaptive(Method::Tsit45, LinearSolverKind::Bordered, 1e-3, 1e-3),
@@ -501,13 +502,42 @@ fn an_explicit_method_out_of_steps_is_advised_to_switch_to_the_ndf() {
         ..ShotSettings::default()
     };
     let model = s.model().expect("the benchmark");
-    let err = fire(&model, &failed).expect_err("Tsit45 needs about 6500 steps");
-    assert!(err.to_string().contains("step limit"), "{err}");
+    let shot = fire(&model, &failed).expect("the NDF finishes the shot");
+    assert_eq!(shot.stats.switches, 1, "{:?}", shot.stats);
+    let explicit = shot.stats.steps - shot.stats.stiff_steps;
+    assert!((2000..=2075).contains(&explicit), "{:?}", shot.stats);
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    assert_eq!(shot.outcome, tight.outcome);
+    assert_relative_eq!(
+        shot.muzzle_velocity,
+        tight.muzzle_velocity,
+        max_relative = 1e-2
+    );
     let advice = airgun::advice(&model, &failed);
     assert!(advice.contains("Tsit45 is explicit"), "{advice}");
     assert!(advice.contains("--integrator tsit45-ndf"), "{advice}");
     assert!(advice.contains("muzzle velocity"), "{advice}");
     assert!(!advice.contains("default tolerances"), "{advice}");
+}
+
+/// Campaign gun 0 (stiff: Tsit45 alone needs 3.5 million steps at 1e-5) with
+/// plain Tsit45 and a budget of 20,000 steps: handed to the NDF, within 10 x
+/// the tolerance of the NDF at 1e-9.
+#[test]
+fn plain_tsit45_on_a_stiff_gun_is_answered_within_its_tolerance() {
+    let s = setup(GUN_0, &[]);
+    let tight = shoot(&s, Integrator::ndf(1e-9)).expect("fires at 1e-9");
+    for tol in [1e-3, 1e-5] {
+        let settings = ShotSettings {
+            integrator: Integrator::adaptive(Method::Tsit45, LinearSolverKind::Bordered, tol, tol),
+            max_steps: Some(20_000),
+            ..ShotSettings::default()
+        };
+        let shot = fire(&s.model().expect("valid"), &settings).expect("fires");
+        assert_eq!(shot.stats.switches, 1, "at {tol:e}: {:?}", shot.stats);
+        assert_eq!(shot.outcome, tight.outcome, "at {tol:e}");
+        assert_cheap_and_within_tolerance(&shot, &tight, tol, 40_000, "tsit45");
+    }
 }
 
 /// With the piston at the wall the chamber's gas is far below its absolute

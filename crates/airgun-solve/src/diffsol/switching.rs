@@ -102,7 +102,8 @@ pub fn tsit45_ndf<S: HybridSystem>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{adaptive, Ode};
+    use crate::methods::switching::Handover;
+    use crate::{adaptive, Ode, SolveError};
     use approx::assert_relative_eq;
 
     /// `y' = -lambda(t) (y - cos t) - sin t`, whose solution from `y(0) = 1`
@@ -176,6 +177,65 @@ mod tests {
         assert_relative_eq!(sol.y[0], 10f64.cos(), epsilon = 1e-5);
         assert_eq!(sol.stats.switches, 2, "{:?}", sol.stats);
         assert!(sol.stats.stiff_steps > 0 && sol.stats.stiff_steps < sol.stats.steps);
+    }
+
+    fn fallback(rtol: f64, t_end: f64, budget: u64) -> SwitchingSettings {
+        SwitchingSettings {
+            max_steps: 2 * budget,
+            test: SwitchTest {
+                handover: Handover::AfterBudget(budget),
+                ..SwitchTest::default()
+            },
+            ..settings(rtol, t_end)
+        }
+    }
+
+    #[test]
+    fn a_fallback_hands_a_stiff_run_to_the_ndf_only_once_the_budget_is_used() {
+        let ode = relaxation(|_| 1e5);
+        // Tsit45 alone needs about 3e5 steps; a budget of 2000.
+        let s = fallback(1e-6, 10.0, 2000);
+        let sol = tsit45_ndf(&ode, 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap();
+        assert_relative_eq!(sol.y[0], 10f64.cos(), epsilon = 1e-5);
+        assert_eq!(sol.stats.switches, 1, "{:?}", sol.stats);
+        let explicit = sol.stats.steps - sol.stats.stiff_steps;
+        // The budget, then the test's two windows of 25 steps.
+        assert!((2000..=2075).contains(&explicit), "{:?}", sol.stats);
+        assert!(sol.stats.stiff_steps < 2000, "{:?}", sol.stats);
+        // Only the checks after the budget evaluate Jacobians for the test.
+        assert!(sol.stats.jacobian_evals < 100, "{:?}", sol.stats);
+    }
+
+    #[test]
+    fn a_fallback_within_its_budget_is_tsit45_step_for_step() {
+        let ode = relaxation(|_| 1e3);
+        let s = fallback(1e-6, 1.0, 100_000);
+        let sol = tsit45_ndf(&ode, 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap();
+        let alone = AdaptiveSettings {
+            method: Method::Tsit45,
+            rtol: 1e-6,
+            atol: 1e-6,
+            t_end: 1.0,
+            ..AdaptiveSettings::default()
+        };
+        let plain = adaptive(&ode, 0.0, &[1.0], (), &alone, |_, _, _| {}).unwrap();
+        assert!(plain.stats.steps > 100, "{:?}", plain.stats);
+        assert_eq!(sol.stats.switches, 0);
+        assert_eq!(sol.stats.jacobian_evals, 0);
+        assert_eq!(sol.stats.steps, plain.stats.steps);
+        assert_eq!(sol.y, plain.y);
+    }
+
+    #[test]
+    fn a_fallback_not_held_by_stability_ends_at_its_budget() {
+        // Non-stiff, but too long for 200 steps: the NDF would need as many.
+        let ode = relaxation(|_| 1.0);
+        let s = fallback(1e-10, 100.0, 200);
+        let e = tsit45_ndf(&ode, 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap_err();
+        assert!(
+            matches!(e, SolveError::StepLimit { max_steps: 200, .. }),
+            "{e}"
+        );
     }
 
     #[test]

@@ -53,6 +53,27 @@ pub struct SwitchTest {
     pub to_non_stiff: f64,
     /// Checks in a row that must agree before a switch. Default 2.
     pub confirmations: u32,
+    /// Whether the test runs from the start, both ways, or only as a
+    /// fallback once the explicit method has used a budget of steps.
+    /// Default [`Handover::Both`].
+    pub handover: Handover,
+}
+
+/// When [`Switching`] tests for a change of method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Handover {
+    /// From the start of the run, both ways (LSODA).
+    Both,
+    /// Not before the non-stiff method has taken this many accepted steps:
+    /// until then the run is the non-stiff method's alone, step for step
+    /// (no test, no Jacobian). From then on the test runs as usual, but
+    /// only to the stiff method, which keeps the run to its end. If the
+    /// test has not called for the stiff method within
+    /// `check_every * (confirmations + 1)` further steps, the run ends
+    /// with [`SolveError::StepLimit`] at this budget: the explicit method
+    /// was not held by its stability, and an implicit one would need as
+    /// many steps.
+    AfterBudget(u64),
 }
 
 impl Default for SwitchTest {
@@ -62,6 +83,7 @@ impl Default for SwitchTest {
             to_stiff: 0.6,
             to_non_stiff: 0.3,
             confirmations: 2,
+            handover: Handover::Both,
         }
     }
 }
@@ -92,7 +114,23 @@ impl SwitchTest {
             self.confirmations as f64,
             ">= 1",
             self.confirmations >= 1,
-        )
+        )?;
+        match self.handover {
+            Handover::Both => Ok(()),
+            Handover::AfterBudget(b) => require("handover budget", b as f64, ">= 1", b >= 1),
+        }
+    }
+
+    /// The non-stiff steps after which, under [`Handover::AfterBudget`], a
+    /// run the test has not handed to the stiff method ends.
+    fn budget_end(&self) -> Option<(u64, u64)> {
+        match self.handover {
+            Handover::Both => None,
+            Handover::AfterBudget(b) => Some((
+                b,
+                b + self.check_every * (u64::from(self.confirmations) + 1),
+            )),
+        }
     }
 }
 
@@ -225,6 +263,14 @@ where
             self.reset_test(t);
             active!(self, m => m.restart(sys, mode, t, y, t_end))?;
         }
+        if let (Active::NonStiff, Some((budget, end))) = (self.active, self.test.budget_end()) {
+            if self.non_stiff.stats().steps >= end {
+                return Err(SolveError::StepLimit {
+                    max_steps: budget,
+                    t,
+                });
+            }
+        }
         let stepped = active!(self, m => m.step(sys, mode, t, y, t_end));
         self.refresh::<S>();
         stepped
@@ -260,6 +306,14 @@ where
     /// The method in use accepts; at the end of a window, the test.
     fn accept(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64]) {
         active!(self, m => m.accept(sys, mode, t, y));
+        if let Some((budget, _)) = self.test.budget_end() {
+            // A fallback: no test before the budget, none after the switch.
+            if self.active == Active::Stiff || self.non_stiff.stats().steps < budget {
+                self.open_window(t);
+                self.refresh::<S>();
+                return;
+            }
+        }
         self.window.1 += 1;
         let (t0, steps) = self.window;
         if steps >= self.test.check_every {

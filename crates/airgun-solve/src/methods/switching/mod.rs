@@ -21,6 +21,12 @@
 //! switched to from the accepted state (at order one, for a multistep
 //! method), as an event does. Events do not switch: after one the method in
 //! use goes on.
+//!
+//! As a fallback ([`Handover::AfterBudget`]) the same test runs only once
+//! the explicit method has used a budget of steps, and moves the run to the
+//! stiff method for good: a run that fits in the budget is the explicit
+//! method's alone, step for step, and one that does not, on a stiff
+//! problem, is finished rather than failed (`airgun`'s plain `tsit45`).
 
 mod radius;
 

@@ -85,8 +85,8 @@ campaign-slow GUNS="1000" ONLY="partitioned,modal,esdirk34":
     cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-slow
 
 # The slow campaign's two costliest methods, TR-BDF2 (its tightened tolerance at 1e-9) and
-# Tsit45 (explicit: its stiff guns run to the 10^6-step limit), written to
-# validation/campaign-slowest/CAMPAIGN.md (85 minutes at 10^3 guns on 2 cores beside other work).
+# Tsit45 (explicit: its stiff guns run to the 10^6-step limit, then the NDF), written to
+# validation/campaign-slowest/CAMPAIGN.md (39 minutes at 10^3 guns on 2 cores).
 campaign-slowest GUNS="1000" ONLY="trbdf2,tsit45":
     cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-slowest
 

@@ -67,7 +67,7 @@ study-quick:
 # Regenerate validation/CAMPAIGN.md: random valid guns, every integrator, rtol = atol
 # in {1e-2, 1e-3, 1e-5, 1e-7, 1e-9}, 40 and 400 elements (issue 15): GUNS guns at 40
 # elements for the native NDF/BDF and diffsol's BDF, a tenth at 400 elements; a tenth
-# and a hundredth for the slower methods (about 10 minutes at 300 guns on 2 cores).
+# and a hundredth for the slower methods (157 s at 300 guns on 2 cores in the last run).
 campaign GUNS="300":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --out validation
 
@@ -98,7 +98,7 @@ campaign-budget GUNS="1000":
 
 # Tsit45 switching to the native NDF where its step is held by stability (tsit45-ndf)
 # at GUNS/10 guns at 40 elements and GUNS/100 at 400 (Plan::full's share of a slow
-# method), written to validation/campaign-switching/CAMPAIGN.md (72 s at 10^4 on 2 cores).
+# method), written to validation/campaign-switching/CAMPAIGN.md (32 s at 10^4 on 2 cores in the last run).
 campaign-switching GUNS="10000":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only tsit45-ndf --out validation/campaign-switching
 

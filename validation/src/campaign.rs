@@ -231,17 +231,16 @@ fn trial(
         ..ShotSettings::default()
     };
     let switches_by_design = matches!(settings.integrator, Integrator::Switching { .. });
-    let mut handed_over = false;
     let start = std::time::Instant::now();
     let result = catch_unwind(AssertUnwindSafe(|| {
         let model = d.setup.model()?;
         fire(&model, &settings)
     }));
+    let handed_over = matches!(&result, Ok(Ok(s)) if s.stats.switches > 0 && !switches_by_design);
     let (class, velocity, closure) = match result {
         Err(_) => (Class::Panic, f64::NAN, f64::NAN),
         Ok(Err(e)) => (Class::Failure(e.to_string()), f64::NAN, f64::NAN),
         Ok(Ok(s)) => {
-            handed_over = s.stats.switches > 0 && !switches_by_design;
             let e0 = s.energy.start_total;
             let closure = s.energy.closure / e0;
             if !(s.muzzle_velocity.is_finite() && closure.is_finite()) {

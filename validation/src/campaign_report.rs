@@ -36,35 +36,6 @@ fn failure_class(message: &str) -> String {
         .join(" ")
 }
 
-/// The shots an explicit method handed to the native NDF once its step
-/// limit was used, per cell (nothing where there were none).
-fn handovers(o: &mut String, c: &Campaign) {
-    let mut cells: BTreeMap<(usize, &str, i64), (f64, usize, usize)> = BTreeMap::new();
-    for (n, t) in &c.trials {
-        let e = cells
-            .entry((*n, t.integrator, (-t.tol.log10() * 100.0).round() as i64))
-            .or_insert((t.tol, 0, 0));
-        e.1 += usize::from(t.handed_over);
-        e.2 += 1;
-    }
-    cells.retain(|_, v| v.1 > 0);
-    if cells.is_empty() {
-        return;
-    }
-    let _ = writeln!(
-        o,
-        "\nShots finished by the native NDF after the explicit method used its step limit \
-         ({}) with its step held by stability (`airgun::Integrator::Adaptive`):\n\n\
-         | n | integrator | tol | handed over | of shots |\n|---|---|---|---|---|",
-        c.plan
-            .max_steps
-            .map_or("10^7".to_string(), |m| format!("{m} steps"))
-    );
-    for ((n, name, _), (tol, handed, shots)) in cells {
-        let _ = writeln!(o, "| {n} | {name} | {tol:.0e} | {handed} | {shots} |");
-    }
-}
-
 /// The summary: per element count, integrator and tolerance, the outcome
 /// counts, the median muzzle-velocity error against the reference and the
 /// median closure over the initial energy; then the failure classes.
@@ -100,6 +71,9 @@ pub fn markdown(c: &Campaign) -> String {
             .push(i);
     }
     let mut failures: BTreeMap<String, (usize, String)> = BTreeMap::new();
+    // Cells where an explicit method handed shots to the NDF at its step
+    // limit: the row of the hand-over table.
+    let mut handovers = Vec::new();
     let order: Vec<&str> = c.plan.integrators.iter().map(|p| p.0).collect();
     let mut keys: Vec<_> = cells.keys().copied().collect();
     keys.sort_by_key(|k| (k.0, order.iter().position(|o| *o == k.1), k.2));
@@ -112,6 +86,13 @@ pub fn markdown(c: &Campaign) -> String {
         let mut errors = Vec::new();
         let mut closures = Vec::new();
         let tol = c.trials[idx[0]].1.tol;
+        let handed = idx.iter().filter(|&&i| c.trials[i].1.handed_over).count();
+        if handed > 0 {
+            handovers.push(format!(
+                "| {n} | {name} | {tol:.0e} | {handed} | {} |",
+                idx.len()
+            ));
+        }
         for &i in idx {
             let t = &c.trials[i].1;
             let slot = match &t.class {
@@ -157,7 +138,20 @@ pub fn markdown(c: &Campaign) -> String {
             finite_median(closures)
         );
     }
-    handovers(&mut o, c);
+    if !handovers.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nShots finished by the native NDF after the explicit method used its step limit \
+             ({}) with its step held by stability (`airgun::Integrator::Adaptive`):\n\n\
+             | n | integrator | tol | handed over | of shots |\n|---|---|---|---|---|",
+            c.plan
+                .max_steps
+                .map_or("10^7".to_string(), |m| format!("{m} steps"))
+        );
+        for row in &handovers {
+            let _ = writeln!(o, "{row}");
+        }
+    }
     let mut slow: Vec<&(usize, crate::campaign::Trial)> = c.trials.iter().collect();
     slow.sort_by(|a, b| b.1.wall.total_cmp(&a.1.wall));
     let _ = writeln!(o, "\nSlowest shots:\n");

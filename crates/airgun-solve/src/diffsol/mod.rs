@@ -591,6 +591,18 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
+    /// `m.local_tolerance` is non-decreasing and never looser than asked,
+    /// from 1e-15 to 1e-1.
+    fn assert_monotone_and_not_looser(m: Method) {
+        let mut last = 0.0;
+        for k in 0..=140 {
+            let tol = 10f64.powf(-15.0 + 0.1 * k as f64);
+            let l = m.local_tolerance(tol);
+            assert!(l >= last && l <= tol, "{m:?}: {tol:e} -> {l:e}");
+            last = l;
+        }
+    }
+
     #[test]
     fn tsit45_is_tightened_above_its_ceiling_and_only_there() {
         let t = Method::Tsit45;
@@ -608,13 +620,7 @@ mod tests {
         for tol in [1e-5, 1e-7, 1e-12] {
             assert_eq!(t.local_tolerance(tol), tol);
         }
-        let mut last = 0.0;
-        for k in 0..=100 {
-            let tol = 10f64.powf(-9.0 + 0.08 * k as f64);
-            let l = t.local_tolerance(tol);
-            assert!(l >= last && l <= tol, "{tol:e} -> {l:e}");
-            last = l;
-        }
+        assert_monotone_and_not_looser(t);
     }
 
     #[test]
@@ -637,13 +643,6 @@ mod tests {
         // Not below the floor, unless asked for.
         assert_eq!(t.local_tolerance(1e-11), LOCAL_TOLERANCE_FLOOR);
         assert_eq!(t.local_tolerance(1e-14), 1e-14);
-        // Monotone.
-        let mut last = 0.0;
-        for k in 0..=130 {
-            let tol = 10f64.powf(-15.0 + 0.1 * k as f64);
-            let l = t.local_tolerance(tol);
-            assert!(l >= last && l <= tol, "{tol:e} -> {l:e}");
-            last = l;
-        }
+        assert_monotone_and_not_looser(t);
     }
 }

@@ -115,6 +115,18 @@ mod tests {
         .with_pattern(vec![(0, 0)])
     }
 
+    /// Tsit45 alone on `ode` from `y(0) = 1` at rtol = atol = `rtol`.
+    fn plain_tsit45<'a>(ode: &Ode<'a>, rtol: f64, t_end: f64) -> SolutionOf<Ode<'a>> {
+        let alone = AdaptiveSettings {
+            method: Method::Tsit45,
+            rtol,
+            atol: rtol,
+            t_end,
+            ..AdaptiveSettings::default()
+        };
+        adaptive(ode, 0.0, &[1.0], (), &alone, |_, _, _| {}).unwrap()
+    }
+
     fn settings(rtol: f64, t_end: f64) -> SwitchingSettings {
         SwitchingSettings {
             rtol,
@@ -132,14 +144,7 @@ mod tests {
         assert_relative_eq!(sol.y[0], 10f64.cos(), epsilon = 1e-5);
         assert_eq!(sol.stats.switches, 1, "{:?}", sol.stats);
         // Tsit45 alone needs about 10 lambda / 3.5 = 3e5 steps here.
-        let alone = AdaptiveSettings {
-            method: Method::Tsit45,
-            rtol: 1e-6,
-            atol: 1e-6,
-            t_end: 10.0,
-            ..AdaptiveSettings::default()
-        };
-        let plain = adaptive(&ode, 0.0, &[1.0], (), &alone, |_, _, _| {}).unwrap();
+        let plain = plain_tsit45(&ode, 1e-6, 10.0);
         // Where Tsit45's controller holds the step on a stiff problem: the
         // mean h lambda, against the threshold of 0.6.
         let h_lambda = 10.0 / plain.stats.steps as f64 * 1e5;
@@ -153,14 +158,7 @@ mod tests {
         let ode = relaxation(|_| 1.0);
         let s = settings(1e-8, 10.0);
         let sol = tsit45_ndf(&ode, 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap();
-        let alone = AdaptiveSettings {
-            method: Method::Tsit45,
-            rtol: 1e-8,
-            atol: 1e-8,
-            t_end: 10.0,
-            ..AdaptiveSettings::default()
-        };
-        let plain = adaptive(&ode, 0.0, &[1.0], (), &alone, |_, _, _| {}).unwrap();
+        let plain = plain_tsit45(&ode, 1e-8, 10.0);
         assert_eq!(sol.stats.switches, 0);
         assert_eq!(sol.stats.stiff_steps, 0);
         assert_eq!(sol.stats.steps, plain.stats.steps);
@@ -211,14 +209,7 @@ mod tests {
         let ode = relaxation(|_| 1e3);
         let s = fallback(1e-6, 1.0, 100_000);
         let sol = tsit45_ndf(&ode, 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap();
-        let alone = AdaptiveSettings {
-            method: Method::Tsit45,
-            rtol: 1e-6,
-            atol: 1e-6,
-            t_end: 1.0,
-            ..AdaptiveSettings::default()
-        };
-        let plain = adaptive(&ode, 0.0, &[1.0], (), &alone, |_, _, _| {}).unwrap();
+        let plain = plain_tsit45(&ode, 1e-6, 1.0);
         assert!(plain.stats.steps > 100, "{:?}", plain.stats);
         assert_eq!(sol.stats.switches, 0);
         assert_eq!(sol.stats.jacobian_evals, 0);

@@ -87,7 +87,7 @@ mod test_util;
 pub use crate::cvode::{cvode, CvodeSettings, CvodeStepper};
 pub use crate::diffsol::{
     adaptive, tsit45_ndf, AdaptiveSettings, BorderedLu, HybridEqn, JacMatrix, LinearSolverKind,
-    Method, SwitchingSettings, LOCAL_TOLERANCE_FLOOR, TRBDF2_ANCHOR, TSIT45_CEILING,
+    Method, SwitchingSettings, LOCAL_TOLERANCE_FLOOR, TRBDF2_ANCHOR,
 };
 pub use error::{SolveError, SolveResult};
 pub use hybrid::{

@@ -91,7 +91,7 @@ impl Method {
             Method::NdfStald => "the native NDF with its stability-limit detection",
             Method::NdfProp => {
                 "the native NDF with tolerance proportionality (error test at `rtol (rtol / \
-                 1e-6)^(1/5)`)"
+                 1e-9)^(1/5)`)"
             }
             Method::NdfOrder2 => "the native NDF with its order capped at 2 (A-stable)",
             Method::NativeBdf => "the native BDF (plain BDF formulas)",

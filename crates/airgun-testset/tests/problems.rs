@@ -72,13 +72,11 @@ fn the_stability_limit_detection_frees_beam_from_its_stability_limit_at_loose_to
 fn with_tolerance_proportionality_the_digits_gain_a_decade_per_decade() {
     // Plain per-step error control at order 5 gives a global error of
     // tol^(5/6): measured 0.73 (ROBER) and 0.79 (OREGO) digits a decade
-    // from 1e-4 to 1e-10; with the power 6/5 on the tolerance, 1.02 and
-    // 1.00.
+    // from 1e-4 to 1e-10; with the power 6/5 on the tolerance (anchored at
+    // 1e-9), 0.92 / 1.17 / 0.97 / 1.14 / 0.94 / 1.21 on ROBER, HIRES,
+    // OREGO, VDPOL, POLLU and BEAM.
     let tolerances = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10];
-    for p in problems::all()
-        .into_iter()
-        .filter(|p| p.name == "ROBER" || p.name == "OREGO")
-    {
+    for p in problems::all() {
         let points: Vec<(f64, f64)> = tolerances
             .iter()
             .map(|&t| {
@@ -112,4 +110,32 @@ fn the_native_ndf_solves_vdpol_below_the_test_set_tolerances() {
         stats.steps,
         stats.rejected_steps
     );
+}
+
+/// With tolerance proportionality the native NDF takes no more steps than
+/// CVODE on any problem at any tolerance of the set (measured: at most 0.97
+/// of CVODE's, BEAM at 1e-7 and VDPOL at 1e-10), with as many digits on
+/// average (0.04 fewer over the 42 cells; the anchor of the map was set so,
+/// `PROPORTIONALITY_ANCHOR`).
+#[cfg(feature = "cvode")]
+#[test]
+fn with_tolerance_proportionality_the_ndf_takes_no_more_steps_than_cvode() {
+    let mut digit_gap = Vec::new();
+    for p in problems::all() {
+        for k in 4..=10 {
+            let t = 10f64.powi(-k);
+            let (y, ndf) = solve(&p, Method::NdfProp, t).expect("the NDF solves it");
+            let (yc, cvode) = solve(&p, Method::Cvode, t).expect("CVODE solves it");
+            assert!(
+                ndf.steps <= cvode.steps,
+                "{} at {t:e}: {} steps against CVODE's {}",
+                p.name,
+                ndf.steps,
+                cvode.steps
+            );
+            digit_gap.push(p.mixed_digits(&y) - p.mixed_digits(&yc));
+        }
+    }
+    let mean = digit_gap.iter().sum::<f64>() / digit_gap.len() as f64;
+    assert!(mean.abs() < 0.25, "mean digits against CVODE's: {mean:+.2}");
 }

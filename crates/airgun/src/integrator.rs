@@ -4,6 +4,7 @@
 //! and the one place that runs it on the model ([`Integrator::run`]).
 
 use crate::hybrid::Hybrid;
+pub use crate::tolerance::{tsit45_tolerance, TSIT45_CEILING};
 use airgun_model::{EventKind, Mode};
 use airgun_solve::{
     adaptive, euler, modal, ndf, partitioned, tsit45_ndf, AdaptiveSettings, EulerSettings, Formula,
@@ -26,7 +27,8 @@ pub enum Integrator {
     /// finished by the native NDF from the state reached, within as many
     /// steps again ([`airgun_solve::Handover::AfterBudget`]; the shot's
     /// `stiff_steps` and `switches` say so). Every shot that fits in the
-    /// limit is Tsit45's alone, step for step.
+    /// limit is Tsit45's alone, step for step. Tsit45 and that NDF run at
+    /// [`tsit45_tolerance`] of `rtol` and `atol`, tighter above 1e-6.
     Adaptive {
         /// Method.
         method: Method,
@@ -54,7 +56,7 @@ pub enum Integrator {
         /// ([`NdfSettings::stability_limit_detection`]). Default false.
         stability_limit_detection: bool,
         /// Tolerance proportionality: the error test at `rtol (rtol /
-        /// 1e-6)^(1/5)` ([`NdfSettings::tolerance_proportionality`]).
+        /// 1e-9)^(1/5)` ([`NdfSettings::tolerance_proportionality`]).
         /// Default false.
         tolerance_proportionality: bool,
     },
@@ -261,11 +263,15 @@ impl Integrator {
                 } else {
                     String::new()
                 };
-                let (lr, la) = (method.local_tolerance(*rtol), method.local_tolerance(*atol));
+                let local = |tol| match method {
+                    Method::Tsit45 => tsit45_tolerance(tol),
+                    _ => method.local_tolerance(tol),
+                };
+                let (lr, la) = (local(*rtol), local(*atol));
                 let local = if (lr, la) == (*rtol, *atol) {
                     String::new()
                 } else {
-                    format!(" (diffsol given {lr:.1e}, {la:.1e})")
+                    format!(" (run at {lr:.1e}, {la:.1e})")
                 };
                 format!("{method:?}, rtol = {rtol:e}, atol = {atol:e}{local}{ls}")
             }
@@ -376,8 +382,8 @@ impl Integrator {
                 if method == Method::Tsit45 {
                     let budget = max_steps.unwrap_or(d.max_steps);
                     let s = SwitchingSettings {
-                        rtol,
-                        atol,
+                        rtol: tsit45_tolerance(rtol),
+                        atol: tsit45_tolerance(atol),
                         t_end,
                         max_steps: budget.saturating_mul(2),
                         test: SwitchTest {
@@ -648,7 +654,7 @@ pub const CATALOGUE: &[Entry] = &[
     Entry {
         name: "ndf-prop",
         summary: "Native NDF with tolerance proportionality (global error following rtol; \
-                  error test at rtol (rtol / 1e-6)^(1/5))",
+                  error test at rtol (rtol / 1e-9)^(1/5), digits as CVODE's at the same rtol)",
         takes_linear_solver: false,
         build: |o| native_with(Formula::Ndf, o, false, true),
     },

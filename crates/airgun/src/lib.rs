@@ -19,6 +19,7 @@ mod request;
 mod setup;
 mod shot;
 pub mod sweep;
+mod tolerance;
 mod trace;
 pub mod units;
 

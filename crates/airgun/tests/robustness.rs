@@ -488,7 +488,7 @@ fn the_component_bound_does_not_chase_an_error_that_does_not_fall_with_h() {
 
 /// Tsit45 that uses its step limit with its step held by stability is
 /// finished by the NDF from where it stands (the benchmark at 1e-3 takes
-/// 13,540 Tsit45 steps; here 2000 are allowed), step for step Tsit45's up
+/// 75,650 Tsit45 steps; here 2000 are allowed), step for step Tsit45's up
 /// to the budget; and should an explicit method still fail, the advice is
 /// the same method switching to the NDF where the gun is stiff, not
 /// tighter tolerances (which only add steps on a stiff gun), and the

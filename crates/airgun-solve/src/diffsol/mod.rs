@@ -52,8 +52,7 @@ impl Method {
     }
 
     /// The tolerance handed to diffsol for a requested tolerance `tol`
-    /// (applied to rtol and atol alike): `tol` itself, except for Tsit45
-    /// above [`TSIT45_CEILING`] (below) and TR-BDF2,
+    /// (applied to rtol and atol alike): `tol` itself, except for TR-BDF2,
     /// `min(tol, T (tol / T)^(3/2))` with `T` = [`TRBDF2_ANCHOR`], but not
     /// below [`LOCAL_TOLERANCE_FLOOR`] (unless `tol` itself is).
     ///
@@ -70,39 +69,19 @@ impl Method {
     /// within a few times `tol`. The cost: `(tol / T)^(-1/2)` times tighter,
     /// so about `(T / tol)^(1/6)` times the steps (2.2 times at 1e-7).
     ///
-    /// Tsitouras 5(4) is given `T (tol / T)^(1/4)` above `T` =
-    /// [`TSIT45_CEILING`] (3.2e-4 at 1e-2, 1.8e-4 at 1e-3), `tol` from there
-    /// down. On a stiff gun its controller holds the step at the edge of
-    /// its stability region, where the stiff gas modes are not damped but
-    /// kept at an amplitude of the tolerance, and at loose tolerances the
-    /// port law turns that oscillation into spurious flow: on the benchmark
-    /// at 1e-3 the port Mach number peaked at 0.70 (0.35 in the reference),
-    /// the breech at 1544 K (1475 K), and the muzzle velocity was 0.93% low
-    /// (0.76%, 0.19% and 0.014% at diffsol tolerances of 3.2e-4, 2e-4 and
-    /// 1.2e-4). Over the campaign's first 100 guns at 40 elements (`airgun
-    /// campaign --slow --guns 100 --only tsit45 --tolerances 1e-2,1e-3`) the
-    /// median muzzle-velocity error was 2.4e-2 at 1e-2 and 1.2e-2 at 1e-3
-    /// (15 shots at 1e-2 ended otherwise than the reference's), and 3.5e-3
-    /// and 1.9e-3 with this map (none); a power of 1/2 left 1.2e-2 and
-    /// 4.1e-3. The cost: the benchmark takes 10,197 steps at 1e-2 and 13,540
-    /// at 1e-3, against 2265 and 6508 unmapped.
+    /// Tsitouras 5(4) is given `tol`: what a problem at the edge of its
+    /// stability region needs is the caller's to decide (the airgun layer
+    /// tightens it on a stiff gun, `airgun::integrator::tsit45_tolerance`).
     pub fn local_tolerance(self, tol: f64) -> f64 {
         match self {
             Method::TrBdf2 if tol < TRBDF2_ANCHOR => (TRBDF2_ANCHOR
                 * (tol / TRBDF2_ANCHOR).powf(1.5))
             .max(LOCAL_TOLERANCE_FLOOR)
             .min(tol),
-            Method::Tsit45 if tol > TSIT45_CEILING => {
-                TSIT45_CEILING * (tol / TSIT45_CEILING).powf(0.25)
-            }
             _ => tol,
         }
     }
 }
-
-/// The tolerance above which [`Method::local_tolerance`] tightens
-/// Tsitouras 5(4)'s: 1e-4.
-pub const TSIT45_CEILING: f64 = 1e-4;
 
 /// The tolerance from which [`Method::local_tolerance`] tightens TR-BDF2's.
 pub const TRBDF2_ANCHOR: f64 = 1e-5;
@@ -604,28 +583,8 @@ mod tests {
     }
 
     #[test]
-    fn tsit45_is_tightened_above_its_ceiling_and_only_there() {
-        let t = Method::Tsit45;
-        assert_relative_eq!(
-            t.local_tolerance(1e-2),
-            10f64.powf(-3.5),
-            max_relative = 1e-12
-        );
-        assert_relative_eq!(
-            t.local_tolerance(1e-3),
-            10f64.powf(-3.75),
-            max_relative = 1e-12
-        );
-        assert_eq!(t.local_tolerance(TSIT45_CEILING), TSIT45_CEILING);
-        for tol in [1e-5, 1e-7, 1e-12] {
-            assert_eq!(t.local_tolerance(tol), tol);
-        }
-        assert_monotone_and_not_looser(t);
-    }
-
-    #[test]
     fn trbdf2_tightens_its_tolerance_by_the_power_three_halves_below_the_anchor() {
-        for m in [Method::Bdf, Method::Esdirk34] {
+        for m in [Method::Bdf, Method::Esdirk34, Method::Tsit45] {
             for tol in [1e-2, 1e-7, 1e-12] {
                 assert_eq!(m.local_tolerance(tol), tol);
             }

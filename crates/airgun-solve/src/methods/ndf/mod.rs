@@ -120,11 +120,11 @@ pub struct NdfSettings {
     /// tolerance. A test of each step's error at order `q` gives steps of
     /// `tol^(1/(q+1))` and a global error of `tol^(q/(q+1))` (0.83 digits a
     /// decade at order 5; `paper/TESTSET.md`: 0.73 on ROBER, 0.79 on
-    /// OREGO); the power `(q+1)/q` undoes that, as
+    /// OREGO); the power `(1+q)/q` undoes that, as
     /// [`crate::Method::local_tolerance`] does for TR-BDF2 and RADAU5 by a
-    /// power of its own. Looser than asked above the anchor, tighter below,
-    /// unchanged at the default 1e-6. Default `false`: the airgun's shots
-    /// and campaigns keep the plain test.
+    /// power of its own. Looser than asked above the anchor (1e-9), tighter
+    /// below. Default `false`: the airgun's shots and campaigns keep the
+    /// plain test.
     pub tolerance_proportionality: bool,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
@@ -152,8 +152,23 @@ impl Default for NdfSettings {
 }
 
 /// The tolerance at which [`NdfSettings::tolerance_proportionality`] leaves
-/// the tolerances unchanged: the default `rtol`, 1e-6.
-pub const PROPORTIONALITY_ANCHOR: f64 = 1e-6;
+/// the tolerances unchanged: 1e-9.
+///
+/// It sets where the map crosses the requested tolerance, not its slope,
+/// and so the accuracy delivered at a given `rtol`. It was calibrated on
+/// the stiff test set (`paper/TESTSET.md`, `airgun testset --only
+/// ndf-prop,cvode`) so that the NDF's mixed-error digits at each `rtol`
+/// match CVODE's: over the 42 cells of ROBER, HIRES, OREGO, VDPOL, POLLU
+/// and BEAM at 1e-4 to 1e-10, 0.04 digits fewer on average and fewer steps
+/// in every cell (with the anchor at 1e-6: 0.52 digits more, and 5 cells
+/// over CVODE's steps). Measured over a grid of
+/// anchors at order 5: 1e-8 and 5e-10 each leave one problem below 0.9
+/// digits a decade (ROBER 0.88, 0.75), 3e-9 one cell above CVODE's steps
+/// (VDPOL at 1e-10, by 0.4%), 1e-9 and 2e-9 neither. The margins are thin
+/// (least slope 0.92, ROBER; most steps 0.97 of CVODE's, BEAM at 1e-7 and
+/// VDPOL at 1e-10), since a slope fitted to seven tolerances of digits that
+/// scatter by a few tenths moves by about 0.1 with the anchor.
+pub const PROPORTIONALITY_ANCHOR: f64 = 1e-9;
 
 /// The loosest relative tolerance [`NdfSettings::tolerance_proportionality`]
 /// maps to, 1e-2 (at order 5, the map of 2.2e-3): the error test's
@@ -390,19 +405,19 @@ mod tests {
         let (r, a) = proportional(PROPORTIONALITY_ANCHOR, 2e-6, 5);
         assert_relative_eq!(r, PROPORTIONALITY_ANCHOR, max_relative = 1e-14);
         assert_relative_eq!(a, 2e-6, max_relative = 1e-14);
-        let (r, a) = proportional(1e-11, 1e-15, 5);
-        assert_relative_eq!(r, 1e-12, max_relative = 1e-12);
+        let (r, a) = proportional(1e-12, 1e-16, 5);
+        assert_relative_eq!(r, 10f64.powf(-12.6), max_relative = 1e-12);
         assert_relative_eq!(a / r, 1e-4, max_relative = 1e-12);
-        let (r, _) = proportional(1e-3, 1e-3, 5);
-        assert_relative_eq!(r, 10f64.powf(-2.4), max_relative = 1e-12);
+        let (r, _) = proportional(1e-4, 1e-4, 5);
+        assert_relative_eq!(r, 1e-3, max_relative = 1e-12);
         // Not above the ceiling, unless asked for.
         assert_relative_eq!(proportional(5e-3, 5e-3, 5).0, PROPORTIONALITY_CEILING);
         assert_relative_eq!(proportional(0.5, 0.5, 5).0, 0.5);
         // At order 2, the power 3/2.
-        let (r, _) = proportional(1e-8, 1e-8, 2);
-        assert_relative_eq!(r, 1e-9, max_relative = 1e-12);
+        let (r, _) = proportional(1e-11, 1e-11, 2);
+        assert_relative_eq!(r, 1e-12, max_relative = 1e-12);
         // Not below the floor, unless asked for.
-        assert_relative_eq!(proportional(1e-12, 1e-12, 2).0, LOCAL_TOLERANCE_FLOOR);
+        assert_relative_eq!(proportional(1e-12, 1e-12, 1).0, LOCAL_TOLERANCE_FLOOR);
         assert_relative_eq!(proportional(1e-15, 1e-15, 5).0, 1e-15);
     }
 }

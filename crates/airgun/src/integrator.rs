@@ -56,7 +56,8 @@ pub enum Integrator {
         /// ([`NdfSettings::stability_limit_detection`]). Default false.
         stability_limit_detection: bool,
         /// Tolerance proportionality: the error test at `rtol (rtol /
-        /// 1e-9)^(1/5)` ([`NdfSettings::tolerance_proportionality`]).
+        /// 1e-6)^(1/5)` ([`NdfSettings::tolerance_proportionality`], anchored
+        /// at [`GUN_PROPORTIONALITY_ANCHOR`]).
         /// Default false.
         tolerance_proportionality: bool,
     },
@@ -279,6 +280,14 @@ impl Integrator {
     }
 }
 
+/// The anchor of `ndf-prop`'s tolerance proportionality on a gun
+/// ([`airgun_solve::NdfSettings::proportionality_anchor`]): 1e-6, where the
+/// plain NDF's muzzle-velocity error is already 4-5 times rtol. The solver
+/// crate's default, 1e-9, is calibrated on the stiff test set's endpoint
+/// errors against CVODE's; on the benchmark it left 42 / 33 / 4.0 / 8.0 /
+/// 15 / 5.6 / 4.9 times rtol from 1e-3 to 1e-9.
+pub const GUN_PROPORTIONALITY_ANCHOR: f64 = 1e-6;
+
 /// Default Euler step, s: the benchmark muzzle velocity is converged to
 /// better than 0.1% with it (see the README for the measurement).
 pub const DEFAULT_EULER_DT: f64 = 2e-8;
@@ -420,6 +429,7 @@ impl Integrator {
                     atol,
                     stability_limit_detection,
                     tolerance_proportionality,
+                    proportionality_anchor: GUN_PROPORTIONALITY_ANCHOR,
                     t_end,
                     max_steps: max_steps.unwrap_or(d.max_steps),
                     non_stiff_rate: if partial_newton {
@@ -654,7 +664,7 @@ pub const CATALOGUE: &[Entry] = &[
     Entry {
         name: "ndf-prop",
         summary: "Native NDF with tolerance proportionality (global error following rtol; \
-                  error test at rtol (rtol / 1e-9)^(1/5), digits as CVODE's at the same rtol)",
+                  error test at rtol (rtol / 1e-6)^(1/5))",
         takes_linear_solver: false,
         build: |o| native_with(Formula::Ndf, o, false, true),
     },

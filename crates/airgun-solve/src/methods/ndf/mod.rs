@@ -115,17 +115,23 @@ pub struct NdfSettings {
     pub stability_limit_detection: bool,
     /// Tolerance proportionality: the error test runs at the tolerances of
     /// [`NdfSettings::working_tolerances`], `rtol (rtol / A)^(1/q)` with
-    /// `A` = [`PROPORTIONALITY_ANCHOR`] and `q` = `max_order` (and `atol`
+    /// `A` = [`NdfSettings::proportionality_anchor`] and `q` = `max_order` (and `atol`
     /// scaled alike), so that the global error follows the requested
     /// tolerance. A test of each step's error at order `q` gives steps of
     /// `tol^(1/(q+1))` and a global error of `tol^(q/(q+1))` (0.83 digits a
     /// decade at order 5; `paper/TESTSET.md`: 0.73 on ROBER, 0.79 on
     /// OREGO); the power `(1+q)/q` undoes that, as
     /// [`crate::Method::local_tolerance`] does for TR-BDF2 and RADAU5 by a
-    /// power of its own. Looser than asked above the anchor (1e-9), tighter
-    /// below. Default `false`: the airgun's shots and campaigns keep the
-    /// plain test.
+    /// power of its own. Looser than asked above the anchor, tighter below.
+    /// Default `false`: the airgun's shots and campaigns keep the plain
+    /// test.
     pub tolerance_proportionality: bool,
+    /// The anchor `A` of [`NdfSettings::tolerance_proportionality`], the
+    /// relative tolerance it leaves unchanged: it sets the accuracy
+    /// delivered at a given `rtol`, not how it follows `rtol`. Default
+    /// [`PROPORTIONALITY_ANCHOR`], 1e-9 (the stiff test set's digits as
+    /// CVODE's at the same `rtol`); in (0, 1).
+    pub proportionality_anchor: f64,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
 }
@@ -146,13 +152,15 @@ impl Default for NdfSettings {
             h_max: None,
             stability_limit_detection: false,
             tolerance_proportionality: false,
+            proportionality_anchor: PROPORTIONALITY_ANCHOR,
             max_steps: 10_000_000,
         }
     }
 }
 
-/// The tolerance at which [`NdfSettings::tolerance_proportionality`] leaves
-/// the tolerances unchanged: 1e-9.
+/// The default [`NdfSettings::proportionality_anchor`], the tolerance at
+/// which [`NdfSettings::tolerance_proportionality`] leaves the tolerances
+/// unchanged: 1e-9.
 ///
 /// It sets where the map crosses the requested tolerance, not its slope,
 /// and so the accuracy delivered at a given `rtol`. It was calibrated on
@@ -167,7 +175,9 @@ impl Default for NdfSettings {
 /// (VDPOL at 1e-10, by 0.4%), 1e-9 and 2e-9 neither. The margins are thin
 /// (least slope 0.92, ROBER; most steps 0.97 of CVODE's, BEAM at 1e-7 and
 /// VDPOL at 1e-10), since a slope fitted to seven tolerances of digits that
-/// scatter by a few tenths moves by about 0.1 with the anchor.
+/// scatter by a few tenths moves by about 0.1 with the anchor. Another
+/// error measure may want another anchor: the airgun's `ndf-prop` keeps
+/// 1e-6 for the muzzle velocity.
 pub const PROPORTIONALITY_ANCHOR: f64 = 1e-9;
 
 /// The loosest relative tolerance [`NdfSettings::tolerance_proportionality`]
@@ -178,7 +188,7 @@ pub const PROPORTIONALITY_CEILING: f64 = 1e-2;
 impl NdfSettings {
     /// The `(rtol, atol)` of the error test: the settings' own, or with
     /// [`NdfSettings::tolerance_proportionality`] both times
-    /// `(rtol / A)^(1/max_order)` (`A` = [`PROPORTIONALITY_ANCHOR`]), the
+    /// `(rtol / A)^(1/max_order)` (`A` = [`NdfSettings::proportionality_anchor`]), the
     /// relative one not below [`crate::LOCAL_TOLERANCE_FLOOR`] and not above
     /// [`PROPORTIONALITY_CEILING`] unless `rtol` itself is.
     pub fn working_tolerances(&self) -> (f64, f64) {
@@ -186,7 +196,7 @@ impl NdfSettings {
             return (self.rtol, self.atol);
         }
         let power = 1.0 / self.max_order.clamp(1, MAX_ORDER) as f64;
-        let rtol = (self.rtol * (self.rtol / PROPORTIONALITY_ANCHOR).powf(power))
+        let rtol = (self.rtol * (self.rtol / self.proportionality_anchor).powf(power))
             .min(PROPORTIONALITY_CEILING.max(self.rtol))
             .max(LOCAL_TOLERANCE_FLOOR.min(self.rtol));
         (rtol, self.atol * rtol / self.rtol)
@@ -221,6 +231,12 @@ impl NdfSettings {
                 self.component_bound >= 1.0,
             )?;
         }
+        require(
+            "proportionality_anchor",
+            self.proportionality_anchor,
+            "> 0 and < 1",
+            self.proportionality_anchor > 0.0 && self.proportionality_anchor < 1.0,
+        )?;
         if let Some(h) = self.h_max {
             require("h_max", h, "> 0 s", h > 0.0)?;
         }
@@ -410,6 +426,20 @@ mod tests {
         assert_relative_eq!(a / r, 1e-4, max_relative = 1e-12);
         let (r, _) = proportional(1e-4, 1e-4, 5);
         assert_relative_eq!(r, 1e-3, max_relative = 1e-12);
+        // Another anchor: unchanged there.
+        let at_1e6 = NdfSettings {
+            rtol: 1e-6,
+            atol: 1e-6,
+            tolerance_proportionality: true,
+            proportionality_anchor: 1e-6,
+            ..NdfSettings::default()
+        };
+        assert_relative_eq!(at_1e6.working_tolerances().0, 1e-6, max_relative = 1e-14);
+        let bad = NdfSettings {
+            proportionality_anchor: 0.0,
+            ..at_1e6
+        };
+        assert!(bad.validate().is_err());
         // Not above the ceiling, unless asked for.
         assert_relative_eq!(proportional(5e-3, 5e-3, 5).0, PROPORTIONALITY_CEILING);
         assert_relative_eq!(proportional(0.5, 0.5, 5).0, 0.5);

@@ -67,7 +67,7 @@ study-quick:
 # Regenerate validation/CAMPAIGN.md: random valid guns, every integrator, rtol = atol
 # in {1e-2, 1e-3, 1e-5, 1e-7, 1e-9}, 40 and 400 elements (issue 15): GUNS guns at 40
 # elements for the native NDF/BDF and diffsol's BDF, a tenth at 400 elements; a tenth
-# and a hundredth for the slower methods (157 s at 300 guns on 2 cores in the last run).
+# and a hundredth for the slower methods (509 s at 300 guns on 2 cores in the last run, beside another campaign).
 campaign GUNS="300":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --out validation
 
@@ -86,7 +86,7 @@ campaign-slow GUNS="1000" ONLY="partitioned,modal,esdirk34":
 
 # The slow campaign's two costliest methods, TR-BDF2 (its tightened tolerance at 1e-9) and
 # Tsit45 (explicit: its stiff guns run to the 10^6-step limit, then the NDF), written to
-# validation/campaign-slowest/CAMPAIGN.md (39 minutes at 10^3 guns on 2 cores).
+# validation/campaign-slowest/CAMPAIGN.md (58 minutes at 10^3 guns on 2 cores).
 campaign-slowest GUNS="1000" ONLY="trbdf2,tsit45":
     cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-slowest
 
@@ -98,7 +98,7 @@ campaign-budget GUNS="1000":
 
 # Tsit45 switching to the native NDF where its step is held by stability (tsit45-ndf)
 # at GUNS/10 guns at 40 elements and GUNS/100 at 400 (Plan::full's share of a slow
-# method), written to validation/campaign-switching/CAMPAIGN.md (32 s at 10^4 on 2 cores in the last run).
+# method), written to validation/campaign-switching/CAMPAIGN.md (64 s at 10^4 on 2 cores in the last run, beside another campaign).
 campaign-switching GUNS="10000":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only tsit45-ndf --out validation/campaign-switching
 

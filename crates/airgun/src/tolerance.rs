@@ -22,12 +22,21 @@ pub const TSIT45_CEILING: f64 = 1e-6;
 /// (`airgun campaign --show 0 --elements 400`) at 1e-5: port Mach 0.45
 /// (0.17), error 1.6e-4. Median muzzle-velocity errors over the 10^3 guns
 /// of `validation/campaign-slowest` at 1e-2 / 1e-3 / 1e-5: 2.6e-2 / 1.2e-2
-/// unmapped, 4.3e-3 / 2.5e-3 / 1.6e-4 with this map's ceiling at 1e-4
-/// (the last above 10 x rtol), and the ceiling at 1e-6 is measured in
-/// that file. The cost is in the README's integrator table and
-/// `paper/NUMERICS.md`: loose tolerances cost about what 1e-5 does, since
-/// below the ceiling the explicit method's step is mostly held by
-/// stability anyway.
+/// / 1.6e-4 unmapped, 4.3e-3 / 2.5e-3 / 1.6e-4 with the ceiling at 1e-4,
+/// and with this map 2.3e-4 / 6.2e-5 / 1.2e-5 (gun 0 at 400 elements:
+/// 1.4e-4 / 1.3e-4 / 4.1e-5). The cost: the benchmark takes 51,156 /
+/// 75,650 / 130,674 steps at 1e-2 / 1e-3 / 1e-5 (2265 / 6508 / 56,264
+/// unmapped), since below the ceiling the explicit method's step is held
+/// by stability for most of the shot anyway.
+///
+/// Left as it is: the bias is not a smooth function of the tolerance. Gun
+/// 0 at 400 elements, error against the NDF at 1e-9 by requested tolerance
+/// (given to Tsit45 in brackets where mapped): 1e-7: 4.5e-7; 2e-7: 2.2e-6;
+/// 4e-7: 2.6e-6; 6e-7: 4.7e-5; 8e-7: 1.5e-5; 1e-6: 3.2e-5; 1.2e-6
+/// (1.05e-6): 1.0e-7; 1.5e-6 (1.11e-6): 4.1e-5; 2e-6 (1.19e-6): 2.1e-5;
+/// 3e-6 (1.32e-6): 3.1e-6; 1e-5 (1.78e-6): 4.1e-5. So from 2e-7 to 2e-6
+/// that gun errs up to 78 times rtol (at 6e-7), and a lower ceiling would
+/// move that band, not remove it. A stiff gun is `tsit45-ndf`'s.
 pub fn tsit45_tolerance(tol: f64) -> f64 {
     if tol > TSIT45_CEILING {
         TSIT45_CEILING * (tol / TSIT45_CEILING).powf(0.25)

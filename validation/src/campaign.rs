@@ -347,6 +347,37 @@ impl Plan {
     }
 }
 
+impl Plan {
+    /// Only the integrators `names` (catalogue names): those of the plan
+    /// with their guns, in the plan's order, then any other catalogue
+    /// integrator with the guns of the plan's first (in [`Plan::full`] the
+    /// fast methods', `guns` at 40 elements and a tenth at 400), in the order
+    /// given. Names not in the catalogue are left out (the CLI refuses them
+    /// first). Euler takes each tolerance as its step, s.
+    pub fn only(mut self, names: &[String]) -> Self {
+        let first = self
+            .integrators
+            .first()
+            .map(|(_, c)| c.clone())
+            .unwrap_or_default();
+        let mut kept: Vec<(&'static str, Vec<usize>)> = self
+            .integrators
+            .iter()
+            .filter(|(name, _)| names.iter().any(|n| n == name))
+            .cloned()
+            .collect();
+        for n in names {
+            if let Some(e) = integrator::entry(n) {
+                if !kept.iter().any(|(name, _)| *name == e.name) {
+                    kept.push((e.name, first.clone()));
+                }
+            }
+        }
+        self.integrators = kept;
+        self
+    }
+}
+
 /// The methods [`Plan::full`] fires at a tenth and a hundredth of its guns.
 pub const SLOW: [&str; 6] = [
     "partitioned",

@@ -35,3 +35,23 @@ fn random_guns_are_drawn_reproducibly_and_every_shot_finishes() {
     let md = airgun_validation::campaign_markdown(&c);
     assert!(md.contains("| 40 | ndf | 1e-5 | 6 |"), "{md}");
 }
+
+/// `--only` keeps the plan's integrators with their guns and in its order,
+/// and adds catalogue integrators the plan does not fire with the guns of
+/// its fast methods (it used to drop them, and fire nothing).
+#[test]
+fn only_keeps_the_plans_integrators_and_adds_the_others_with_the_fast_guns() {
+    let names: Vec<String> = ["ndf-stald", "tsit45", "ndf", "no-such", "ndf-stald"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let plan = Plan::full(1000).only(&names);
+    assert_eq!(
+        plan.integrators,
+        vec![
+            ("ndf", vec![1000, 100]),
+            ("tsit45", vec![100, 10]),
+            ("ndf-stald", vec![1000, 100]),
+        ]
+    );
+}

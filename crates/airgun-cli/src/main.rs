@@ -223,7 +223,9 @@ struct CampaignArgs {
     #[arg(long, default_value_t = 40)]
     elements: usize,
     /// Fire only these integrators (catalogue names, comma-separated; the
-    /// summary then covers only them).
+    /// summary then covers only them). One the campaign does not fire by
+    /// default (ndf-stald, ndf-prop, euler, cvode) gets the guns of its fast
+    /// methods; euler takes each tolerance as its step, s.
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
     /// Fire only at these tolerances (rtol = atol, comma-separated; default
@@ -495,8 +497,7 @@ fn campaign(a: CampaignArgs) -> Result<()> {
                 anyhow::bail!("--only: no integrator named '{name}'");
             }
         }
-        plan.integrators
-            .retain(|(name, _)| a.only.iter().any(|o| o == name));
+        plan = plan.only(&a.only);
     }
     if !a.tolerances.is_empty() {
         if let Some(t) = a

@@ -181,7 +181,8 @@ impl Default for NdfSettings {
 pub const PROPORTIONALITY_ANCHOR: f64 = 1e-9;
 
 /// The loosest relative tolerance [`NdfSettings::tolerance_proportionality`]
-/// maps to, 1e-2 (at order 5, the map of 2.2e-3): the error test's
+/// maps to, 1e-2 (at order 5 and the default anchor, the map of 6.8e-4;
+/// of 2.2e-3 at 1e-6): the error test's
 /// tolerance stays well below 1 whatever `rtol` is asked.
 pub const PROPORTIONALITY_CEILING: f64 = 1e-2;
 

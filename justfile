@@ -102,6 +102,23 @@ campaign-budget GUNS="1000":
 campaign-switching GUNS="10000":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only tsit45-ndf --out validation/campaign-switching
 
+# The native NDF's variants the campaign does not fire by default, with stability-limit
+# detection (ndf-stald) and with tolerance proportionality (ndf-prop), at GUNS guns at 40
+# elements and a tenth at 400, written to validation/campaign-native/CAMPAIGN.md (779 s at
+# 10^4 guns on 2 cores, beside CI).
+campaign-native GUNS="10000":
+    cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only ndf-stald,ndf-prop --out validation/campaign-native
+
+# SUNDIALS CVODE (cargo feature cvode) at GUNS guns at 40 elements and a tenth at 400,
+# written to validation/campaign-cvode/CAMPAIGN.md.
+campaign-cvode GUNS="10000":
+    cargo run --release -p airgun-cli --features cvode -- campaign --guns {{GUNS}} --only cvode --out validation/campaign-cvode
+
+# The paper's explicit Euler at its default step, 2e-8 s (the campaign's tolerance is
+# Euler's step), at GUNS guns at 40 elements, written to validation/campaign-euler/CAMPAIGN.md.
+campaign-euler GUNS="1000":
+    cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only euler --tolerances 2e-8 --out validation/campaign-euler
+
 # The small campaign (a few seconds), written to target/campaign-small.
 campaign-small:
     cargo run --release -p airgun-cli -- campaign --small --out target/campaign-small

@@ -110,14 +110,16 @@ campaign-native GUNS="10000":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only ndf-stald,ndf-prop --out validation/campaign-native
 
 # SUNDIALS CVODE (cargo feature cvode) at GUNS guns at 40 elements and a tenth at 400,
-# written to validation/campaign-cvode/CAMPAIGN.md.
+# written to validation/campaign-cvode/CAMPAIGN.md (not yet run to the end: at 10^4 guns
+# it had not finished in 30 minutes).
 campaign-cvode GUNS="10000":
     cargo run --release -p airgun-cli --features cvode -- campaign --guns {{GUNS}} --only cvode --out validation/campaign-cvode
 
 # The paper's explicit Euler at its default step, 2e-8 s (the campaign's tolerance is
-# Euler's step), at GUNS guns at 40 elements, written to validation/campaign-euler/CAMPAIGN.md.
+# Euler's step) with the methods' own step limit of 10^7 (a shot to 50 ms takes 2.5 million), at
+# GUNS guns at 40 elements, written to validation/campaign-euler/CAMPAIGN.md.
 campaign-euler GUNS="1000":
-    cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only euler --tolerances 2e-8 --out validation/campaign-euler
+    cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only euler --tolerances 2e-8 --step-limit 10000000 --out validation/campaign-euler
 
 # The small campaign (a few seconds), written to target/campaign-small.
 campaign-small:

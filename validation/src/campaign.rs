@@ -345,9 +345,7 @@ impl Plan {
             ..Self::full(guns)
         }
     }
-}
 
-impl Plan {
     /// Only the integrators `names` (catalogue names): those of the plan
     /// with their guns, in the plan's order, then any other catalogue
     /// integrator with the guns of the plan's first (in [`Plan::full`] the

@@ -104,8 +104,8 @@ campaign-switching GUNS="10000":
 
 # The native NDF's variants the campaign does not fire by default, with stability-limit
 # detection (ndf-stald) and with tolerance proportionality (ndf-prop), at GUNS guns at 40
-# elements and a tenth at 400, written to validation/campaign-native/CAMPAIGN.md (779 s at
-# 10^4 guns on 2 cores, beside CI).
+# elements and a tenth at 400, written to validation/campaign-native/CAMPAIGN.md (809 s at
+# 10^4 guns on 2 cores).
 campaign-native GUNS="10000":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only ndf-stald,ndf-prop --out validation/campaign-native
 
@@ -117,7 +117,8 @@ campaign-cvode GUNS="10000":
 
 # The paper's explicit Euler at its default step, 2e-8 s (the campaign's tolerance is
 # Euler's step) with the methods' own step limit of 10^7 (a shot to 50 ms takes 2.5 million), at
-# GUNS guns at 40 elements, written to validation/campaign-euler/CAMPAIGN.md.
+# GUNS guns at 40 elements, written to validation/campaign-euler/CAMPAIGN.md (197 s). A shot
+# whose step leaves the domain is fired again at the step its failure names.
 campaign-euler GUNS="1000":
     cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only euler --tolerances 2e-8 --step-limit 10000000 --out validation/campaign-euler
 

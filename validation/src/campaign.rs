@@ -215,7 +215,17 @@ pub struct Trial {
     /// ([`airgun::Integrator::Adaptive`]); not set for `tsit45-ndf`, which
     /// switches by design.
     pub handed_over: bool,
+    /// Euler: the step the shot was fired at when it is smaller than
+    /// [`Trial::tol`]: the campaign's step left the domain and the shot was
+    /// fired again at the step the failure named
+    /// ([`airgun::solve::SolveError::step_that_fits`]), up to
+    /// [`EULER_REFIRES`] times.
+    pub refired_step: Option<f64>,
 }
+
+/// How often an Euler shot that left the domain is fired again at the step
+/// its failure named (the "Euler at a step it accepts").
+pub const EULER_REFIRES: usize = 4;
 
 /// Fire `setup` with `integrator`.
 fn trial(
@@ -225,17 +235,38 @@ fn trial(
     tol: f64,
     max_steps: Option<u64>,
 ) -> Trial {
-    let settings = ShotSettings {
+    let mut settings = ShotSettings {
         integrator,
         max_steps,
         ..ShotSettings::default()
     };
     let switches_by_design = matches!(settings.integrator, Integrator::Switching { .. });
     let start = std::time::Instant::now();
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        let model = d.setup.model()?;
-        fire(&model, &settings)
-    }));
+    let mut refired_step = None;
+    let mut result;
+    let mut refires = 0;
+    loop {
+        result = catch_unwind(AssertUnwindSafe(|| {
+            let model = d.setup.model()?;
+            fire(&model, &settings)
+        }));
+        let fits = match &result {
+            Ok(Err(airgun::Error::Solve(e))) => e.step_that_fits(),
+            _ => None,
+        };
+        match (fits, &mut settings.integrator) {
+            (Some(h), Integrator::Euler { dt }) if refires < EULER_REFIRES => {
+                // The same span at the smaller step takes more steps.
+                settings.max_steps = settings
+                    .max_steps
+                    .map(|m| (m as f64 * *dt / h).ceil() as u64);
+                *dt = h;
+                refired_step = Some(h);
+                refires += 1;
+            }
+            _ => break,
+        }
+    }
     let handed_over = matches!(&result, Ok(Ok(s)) if s.stats.switches > 0 && !switches_by_design);
     let (class, velocity, closure) = match result {
         Err(_) => (Class::Panic, f64::NAN, f64::NAN),
@@ -270,6 +301,7 @@ fn trial(
         closure,
         wall: start.elapsed().as_secs_f64(),
         handed_over,
+        refired_step,
     }
 }
 

@@ -74,6 +74,8 @@ pub fn markdown(c: &Campaign) -> String {
     // Cells where an explicit method handed shots to the NDF at its step
     // limit: the row of the hand-over table.
     let mut handovers = Vec::new();
+    // Cells where Euler shots were fired again at a smaller step.
+    let mut refires = Vec::new();
     let order: Vec<&str> = c.plan.integrators.iter().map(|p| p.0).collect();
     let mut keys: Vec<_> = cells.keys().copied().collect();
     keys.sort_by_key(|k| (k.0, order.iter().position(|o| *o == k.1), k.2));
@@ -90,6 +92,18 @@ pub fn markdown(c: &Campaign) -> String {
         if handed > 0 {
             handovers.push(format!(
                 "| {n} | {name} | {tol:.0e} | {handed} | {} |",
+                idx.len()
+            ));
+        }
+        let refired: Vec<f64> = idx
+            .iter()
+            .filter_map(|&i| c.trials[i].1.refired_step)
+            .collect();
+        if !refired.is_empty() {
+            let smallest = refired.iter().copied().fold(f64::INFINITY, f64::min);
+            refires.push(format!(
+                "| {n} | {name} | {tol:.0e} | {} | {} | {smallest:.1e} |",
+                refired.len(),
                 idx.len()
             ));
         }
@@ -149,6 +163,18 @@ pub fn markdown(c: &Campaign) -> String {
                 .map_or("10^7".to_string(), |m| format!("{m} steps"))
         );
         for row in &handovers {
+            let _ = writeln!(o, "{row}");
+        }
+    }
+    if !refires.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nEuler shots whose step left the domain, fired again at the step the failure \
+             named (up to {} times; the table above counts the last firing):\n\n\
+             | n | integrator | step | fired again | of shots | smallest step (s) |\n|---|---|---|---|---|---|",
+            crate::campaign::EULER_REFIRES
+        );
+        for row in &refires {
             let _ = writeln!(o, "{row}");
         }
     }

@@ -55,3 +55,39 @@ fn only_keeps_the_plans_integrators_and_adds_the_others_with_the_fast_guns() {
         ]
     );
 }
+
+/// Euler at the paper's step leaves the domain on a few guns (the breech's
+/// gas mass or energy goes negative); the campaign fires those again at the
+/// step the failure names, so every shot of the cell gets an answer "at a
+/// step it accepts". Guns 26 and 29 of seed 15 are two such guns.
+#[test]
+fn euler_shots_that_leave_the_domain_are_fired_again_at_the_step_named() {
+    let plan = Plan {
+        seed: 15,
+        integrators: vec![("euler", vec![30])],
+        tolerances: vec![2e-8],
+        elements: vec![40],
+        max_steps: Some(10_000_000),
+    };
+    let c = run(&plan).unwrap();
+    for (_, t) in &c.trials {
+        assert!(
+            !matches!(t.class, Class::Panic | Class::NonFinite | Class::Failure(_)),
+            "gun {}: {:?}",
+            t.gun,
+            t.class
+        );
+        if let Some(h) = t.refired_step {
+            assert!(h < 2e-8, "gun {}: refired at {h}", t.gun);
+        }
+    }
+    let refired: Vec<usize> = c
+        .trials
+        .iter()
+        .filter(|(_, t)| t.refired_step.is_some())
+        .map(|(_, t)| t.gun)
+        .collect();
+    assert_eq!(refired, vec![26, 29]);
+    let md = airgun_validation::campaign_markdown(&c);
+    assert!(md.contains("| 40 | euler | 2e-8 | 2 | 30 |"), "{md}");
+}

@@ -49,6 +49,29 @@ pub enum SolveError {
         /// Phase and last accepted state, from [`crate::HybridSystem::describe`].
         context: String,
     },
+    /// A fixed-step method's step left the system's domain: it cannot
+    /// shrink its step, so it stops and names the step that would have
+    /// stayed in ([`SolveError::step_that_fits`]).
+    #[error(
+        "the integrator failed at t = {t:.6e} s after {steps} steps: explicit Euler's fixed step \
+         dt = {dt:.3e} s leaves the domain ({what}); {}; {context}",
+        fits_advice(*.fits)
+    )]
+    FixedStepLeftDomain {
+        /// Time at the start of the step, s.
+        t: f64,
+        /// Steps taken so far.
+        steps: u64,
+        /// The fixed step, s.
+        dt: f64,
+        /// The largest step found by halving `dt` whose end state the
+        /// system accepts, s (`None`: none down to 1e-18 of `dt`).
+        fits: Option<f64>,
+        /// The system's description of the refused state.
+        what: String,
+        /// Phase and state at the start of the step.
+        context: String,
+    },
     /// The step budget was exhausted.
     #[error("step limit of {max_steps} steps reached at t = {t:.6e} s")]
     StepLimit {
@@ -57,6 +80,29 @@ pub enum SolveError {
         /// Time reached, s.
         t: f64,
     },
+}
+
+impl SolveError {
+    /// For [`SolveError::FixedStepLeftDomain`]: the step that stays in the
+    /// domain where the fixed one left it, s.
+    pub fn step_that_fits(&self) -> Option<f64> {
+        match self {
+            Self::FixedStepLeftDomain { fits, .. } => *fits,
+            _ => None,
+        }
+    }
+}
+
+/// The advice of [`SolveError::FixedStepLeftDomain`].
+fn fits_advice(fits: Option<f64>) -> String {
+    fits.map_or(
+        "no step down to 1e-18 of it stays in the domain".to_string(),
+        |h| {
+            format!(
+                "a step of {h:.3e} s stays in it here (try --dt {h:.0e} or smaller, or an adaptive integrator)"
+            )
+        },
+    )
 }
 
 /// `Ok` if `value` is finite and `ok` holds, else a [`SolveError::BadSetting`]

@@ -63,8 +63,12 @@ fn euler_leaving_the_domain_names_a_step_that_stays_in_it() {
     };
     let err = euler(&Decay(K), 0.0, &[1.0], (), &s, |_, _, _| {}).unwrap_err();
     let msg = err.to_string();
-    assert!(matches!(err, SolveError::Integrator { .. }), "{msg}");
+    assert!(
+        matches!(err, SolveError::FixedStepLeftDomain { .. }),
+        "{msg}"
+    );
     assert!(msg.contains("mass = "), "{msg}");
+    assert_eq!(err.step_that_fits(), Some(7.5e-4));
     // 1 - h K >= 0 needs h <= 1e-3 s: halving 3e-3 s gives 7.5e-4 s.
     assert!(msg.contains("a step of 7.500e-4 s stays in it"), "{msg}");
     // With that step the run goes through.

@@ -55,9 +55,10 @@ pub enum Integrator {
         /// Stability-limit detection at orders 3-5
         /// ([`NdfSettings::stability_limit_detection`]). Default false.
         stability_limit_detection: bool,
-        /// Tolerance proportionality: the error test at `rtol (rtol /
-        /// 1e-6)^(1/5)` ([`NdfSettings::tolerance_proportionality`], anchored
-        /// at [`GUN_PROPORTIONALITY_ANCHOR`]).
+        /// Tolerance proportionality: the error test at `rtol min(1, (rtol /
+        /// 1e-6)^(1/5))` ([`NdfSettings::tolerance_proportionality`], anchored
+        /// at [`GUN_PROPORTIONALITY_ANCHOR`], tightening only:
+        /// [`NdfSettings::proportionality_max_loosening`] = 1).
         /// Default false.
         tolerance_proportionality: bool,
     },
@@ -285,7 +286,10 @@ impl Integrator {
 /// plain NDF's muzzle-velocity error is already 4-5 times rtol. The solver
 /// crate's default, 1e-9, is calibrated on the stiff test set's endpoint
 /// errors against CVODE's; on the benchmark it left 42 / 33 / 4.0 / 8.0 /
-/// 15 / 5.6 / 4.9 times rtol from 1e-3 to 1e-9.
+/// 15 / 5.6 / 4.9 times rtol from 1e-3 to 1e-9. Above the anchor the map
+/// is not applied on a gun (it only tightens): loosened 4 times at 1e-3, it
+/// left the 400-element campaign's median error at 1.1e-2 (11 x rtol),
+/// where the plain test's is 1.9e-3.
 pub const GUN_PROPORTIONALITY_ANCHOR: f64 = 1e-6;
 
 /// Default Euler step, s: the benchmark muzzle velocity is converged to
@@ -430,6 +434,7 @@ impl Integrator {
                     stability_limit_detection,
                     tolerance_proportionality,
                     proportionality_anchor: GUN_PROPORTIONALITY_ANCHOR,
+                    proportionality_max_loosening: 1.0,
                     t_end,
                     max_steps: max_steps.unwrap_or(d.max_steps),
                     non_stiff_rate: if partial_newton {
@@ -664,7 +669,7 @@ pub const CATALOGUE: &[Entry] = &[
     Entry {
         name: "ndf-prop",
         summary: "Native NDF with tolerance proportionality (global error following rtol; \
-                  error test at rtol (rtol / 1e-6)^(1/5))",
+                  error test at rtol (rtol / 1e-6)^(1/5) below 1e-6, at rtol above)",
         takes_linear_solver: false,
         build: |o| native_with(Formula::Ndf, o, false, true),
     },

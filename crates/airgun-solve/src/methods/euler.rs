@@ -159,17 +159,12 @@ impl<S: HybridSystem> Stepper<S> for EulerStepper {
                 break;
             }
         }
-        let advice = fits.map_or(
-            "no step down to 1e-18 of it stays in the domain".to_string(),
-            |h| format!("a step of {h:.3e} s stays in it here (try --dt {h:.0e} or smaller, or an adaptive integrator)"),
-        );
-        SolveError::Integrator {
+        SolveError::FixedStepLeftDomain {
             t,
             steps: self.stats.steps,
-            what: format!(
-                "explicit Euler's fixed step dt = {:.3e} s leaves the domain ({what}); {advice}",
-                self.h
-            ),
+            dt: self.h,
+            fits,
+            what,
             context: sys.describe(mode, t, y),
         }
     }

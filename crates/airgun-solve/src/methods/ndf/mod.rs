@@ -132,6 +132,12 @@ pub struct NdfSettings {
     /// [`PROPORTIONALITY_ANCHOR`], 1e-9 (the stiff test set's digits as
     /// CVODE's at the same `rtol`); in (0, 1).
     pub proportionality_anchor: f64,
+    /// The most [`NdfSettings::tolerance_proportionality`] may loosen the
+    /// tolerances, as a factor of the requested ones (>= 1). Default
+    /// infinity: only [`PROPORTIONALITY_CEILING`] bounds it; 1: the map only
+    /// tightens (below the anchor), as on a gun, where the plain test at a
+    /// loose `rtol` already errs by up to a few times `rtol`.
+    pub proportionality_max_loosening: f64,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
 }
@@ -153,6 +159,7 @@ impl Default for NdfSettings {
             stability_limit_detection: false,
             tolerance_proportionality: false,
             proportionality_anchor: PROPORTIONALITY_ANCHOR,
+            proportionality_max_loosening: f64::INFINITY,
             max_steps: 10_000_000,
         }
     }
@@ -190,8 +197,9 @@ impl NdfSettings {
     /// The `(rtol, atol)` of the error test: the settings' own, or with
     /// [`NdfSettings::tolerance_proportionality`] both times
     /// `(rtol / A)^(1/max_order)` (`A` = [`NdfSettings::proportionality_anchor`]), the
-    /// relative one not below [`crate::LOCAL_TOLERANCE_FLOOR`] and not above
-    /// [`PROPORTIONALITY_CEILING`] unless `rtol` itself is.
+    /// relative one not below [`crate::LOCAL_TOLERANCE_FLOOR`], not above
+    /// [`PROPORTIONALITY_CEILING`] unless `rtol` itself is, and not above
+    /// [`NdfSettings::proportionality_max_loosening`] times `rtol`.
     pub fn working_tolerances(&self) -> (f64, f64) {
         if !self.tolerance_proportionality {
             return (self.rtol, self.atol);
@@ -199,6 +207,7 @@ impl NdfSettings {
         let power = 1.0 / self.max_order.clamp(1, MAX_ORDER) as f64;
         let rtol = (self.rtol * (self.rtol / self.proportionality_anchor).powf(power))
             .min(PROPORTIONALITY_CEILING.max(self.rtol))
+            .min(self.rtol * self.proportionality_max_loosening)
             .max(LOCAL_TOLERANCE_FLOOR.min(self.rtol));
         (rtol, self.atol * rtol / self.rtol)
     }
@@ -238,6 +247,14 @@ impl NdfSettings {
             "> 0 and < 1",
             self.proportionality_anchor > 0.0 && self.proportionality_anchor < 1.0,
         )?;
+        if self.proportionality_max_loosening != f64::INFINITY {
+            require(
+                "proportionality_max_loosening",
+                self.proportionality_max_loosening,
+                ">= 1 (infinity: no bound but the ceiling)",
+                self.proportionality_max_loosening >= 1.0,
+            )?;
+        }
         if let Some(h) = self.h_max {
             require("h_max", h, "> 0 s", h > 0.0)?;
         }
@@ -438,9 +455,26 @@ mod tests {
         assert_relative_eq!(at_1e6.working_tolerances().0, 1e-6, max_relative = 1e-14);
         let bad = NdfSettings {
             proportionality_anchor: 0.0,
-            ..at_1e6
+            ..at_1e6.clone()
         };
         assert!(bad.validate().is_err());
+        // Tighten-only: unchanged above the anchor, the map below it.
+        let tighten = |rtol: f64| {
+            NdfSettings {
+                rtol,
+                atol: rtol,
+                proportionality_max_loosening: 1.0,
+                ..at_1e6.clone()
+            }
+            .working_tolerances()
+        };
+        assert_eq!(tighten(1e-3), (1e-3, 1e-3));
+        assert_relative_eq!(tighten(1e-11).0, 1e-12, max_relative = 1e-12);
+        let loose = NdfSettings {
+            proportionality_max_loosening: 0.5,
+            ..at_1e6.clone()
+        };
+        assert!(loose.validate().is_err());
         // Not above the ceiling, unless asked for.
         assert_relative_eq!(proportional(5e-3, 5e-3, 5).0, PROPORTIONALITY_CEILING);
         assert_relative_eq!(proportional(0.5, 0.5, 5).0, 0.5);

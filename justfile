@@ -110,9 +110,8 @@ campaign-native GUNS="10000":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only ndf-stald,ndf-prop --out validation/campaign-native
 
 # SUNDIALS CVODE (cargo feature cvode) at GUNS guns at 40 elements and a tenth at 400,
-# written to validation/campaign-cvode/CAMPAIGN.md (not yet run to the end: at 10^4 guns
-# it had not finished in 30 minutes).
-campaign-cvode GUNS="10000":
+# written to validation/campaign-cvode/CAMPAIGN.md (556 s at 10^3 guns).
+campaign-cvode GUNS="1000":
     cargo run --release -p airgun-cli --features cvode -- campaign --guns {{GUNS}} --only cvode --out validation/campaign-cvode
 
 # The paper's explicit Euler at its default step, 2e-8 s (the campaign's tolerance is

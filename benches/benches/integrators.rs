@@ -55,13 +55,14 @@ fn shot40(c: &mut Criterion) {
             },
         ),
         // SUNDIALS CVODE at the native NDF's default tolerance (its error
-        // there: 1.9e-7 against 1e-6 for the others' settings here).
+        // there: 3.3e-7 against 1e-6 for the others' settings here).
         #[cfg(feature = "cvode")]
         (
             "cvode",
             Integrator::Cvode {
                 rtol: 1e-7,
                 atol: 1e-7,
+                defaults: false,
             },
         ),
     ];
@@ -138,6 +139,7 @@ fn elements(c: &mut Criterion) {
             Integrator::Cvode {
                 rtol: 1e-7,
                 atol: 1e-7,
+                defaults: false,
             },
         ));
         for (name, integ) in cases {

@@ -91,3 +91,35 @@ fn euler_shots_that_leave_the_domain_are_fired_again_at_the_step_named() {
     let md = airgun_validation::campaign_markdown(&c);
     assert!(md.contains("| 40 | euler | 2e-8 | 2 | 30 |"), "{md}");
 }
+
+/// CVODE at its defaults stalls on campaign gun 0 (seed 15, 40 elements) at
+/// 1e-3: the gas sits near equal pressures across the port for 18 ms and
+/// the breech gas's error estimate is Newton's residue, so the step holds
+/// at 1e-8 s (2.09 million steps to the muzzle). With the gun's settings
+/// (Newton to 1e-3 of the tolerance, a new matrix every step, the second
+/// step at most 100 times the first) it fires in a few hundred; and gun 1
+/// at 1e-2, whose piston restarts from rest with its net force just above
+/// the seal friction, no longer chatters.
+#[cfg(feature = "cvode")]
+#[test]
+fn cvode_on_a_gun_fires_where_its_defaults_stall_or_chatter() {
+    use airgun::{fire, Integrator, ShotSettings};
+    let (guns, _) = draw(15 ^ 40, 2, 40);
+    let shoot = |gun: usize, tol: f64, defaults: bool, max_steps: u64| {
+        let model = guns[gun].setup.model().unwrap();
+        let settings = ShotSettings {
+            integrator: Integrator::Cvode {
+                rtol: tol,
+                atol: tol,
+                defaults,
+            },
+            max_steps: Some(max_steps),
+            ..ShotSettings::default()
+        };
+        fire(&model, &settings)
+    };
+    let strict = shoot(0, 1e-3, false, 100_000).unwrap();
+    assert!(strict.stats.steps < 5_000, "{} steps", strict.stats.steps);
+    assert!(shoot(0, 1e-3, true, 100_000).is_err());
+    assert!(shoot(1, 1e-2, false, 100_000).is_ok());
+}

@@ -86,6 +86,42 @@ fn bad_settings_are_refused_and_a_time_limit_is_reached() {
         ),
         "{err}"
     );
+    for (field, bad) in [
+        (
+            "newton_coefficient",
+            CvodeSettings {
+                newton_coefficient: 1.0,
+                ..CvodeSettings::default()
+            },
+        ),
+        (
+            "first_step_growth",
+            CvodeSettings {
+                first_step_growth: 0.5,
+                ..CvodeSettings::default()
+            },
+        ),
+    ] {
+        let err = cvode(&Osc, 0.0, &[1.0, 0.0, 1.0], (), &bad, |_, _, _| {}).unwrap_err();
+        assert!(
+            matches!(err, SolveError::BadSetting { field: f, .. } if f == field),
+            "{err}"
+        );
+    }
+    // The gun's stricter Newton and first-step growth run the same problem.
+    let strict = CvodeSettings {
+        newton_coefficient: 1e-3,
+        newton_matrix_every_step: true,
+        first_step_growth: 100.0,
+        ..settings(1e-8, 0.3)
+    };
+    let sol = cvode(&Osc, 0.0, &[1.0, 0.0, 1.0], (), &strict, |_, _, _| {}).unwrap();
+    assert_eq!(sol.stop, StopReason::TimeLimit);
+    assert!(
+        sol.stats.jacobian_evals >= sol.stats.steps,
+        "{:?}",
+        sol.stats
+    );
     // Stopping before the event: the stop time is honoured exactly.
     let sol = cvode(
         &Osc,

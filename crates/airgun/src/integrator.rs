@@ -107,8 +107,38 @@ pub enum Integrator {
         rtol: f64,
         /// Absolute tolerance in units of [`airgun_model::Model::scales`].
         atol: f64,
+        /// CVODE's own defaults (`cvode-defaults`) instead of the gun's
+        /// (`cvode`): [`GUN_CVODE_NEWTON_COEFFICIENT`] with the Newton matrix
+        /// at every step, and [`GUN_CVODE_FIRST_STEP_GROWTH`].
+        defaults: bool,
     },
 }
+
+/// CVODE's nonlinear convergence coefficient on a gun
+/// ([`airgun_solve::CvodeSettings::newton_coefficient`]), with the Newton
+/// matrix evaluated at every step: 1e-3 (CVODE's default 0.1, with its
+/// matrix reuse). At CVODE's defaults, guns whose gas sits near equal
+/// pressures across the port (the breech's tiny volume, on the regularised
+/// port law) hold a constant step of 1e-9 to 1e-8 s for tens of
+/// milliseconds: the error estimate of the breech gas is Newton's residue,
+/// not the truncation error, and does not fall with the step. The benchmark
+/// at 1e-3 took 19,599 steps (492 with these settings); campaign gun 0 at
+/// 1e-3, 2.09 million (321). Measured on 100 campaign guns at 40 and 10 at
+/// 400 elements, five tolerances (550 shots): 67 used up 10^6 steps at the
+/// defaults; none with these settings (coefficient 3e-2 alone: 1; 1e-2 with
+/// a matrix every step: 6).
+pub const GUN_CVODE_NEWTON_COEFFICIENT: f64 = 1e-3;
+
+/// The most CVODE's second step may grow over its first on a gun
+/// ([`airgun_solve::CvodeSettings::first_step_growth`]): 100 (CVODE's
+/// default 1e4). CVODE restarts at order 1 after every event; a piston
+/// released from rest with its net force just above the seal friction took
+/// a first step of 8e-10 s and a second of 3.7e-6 s, over which the force
+/// fell below the friction, and the linear interpolant of that step put the
+/// reversal 1e-10 s into it, where the force still drives the piston on: the
+/// same reversal 100 times in a row (5 of 550 campaign shots at 1e-2 and
+/// 1e-3, 100 guns). With 100 (and 10) none.
+pub const GUN_CVODE_FIRST_STEP_GROWTH: f64 = 100.0;
 
 impl Integrator {
     /// A diffsol method with `linear_solver` at `rtol` and `atol`.
@@ -176,7 +206,9 @@ impl Integrator {
                 *a = atol;
             }
             #[cfg(feature = "cvode")]
-            Self::Cvode { rtol: r, atol: a } => {
+            Self::Cvode {
+                rtol: r, atol: a, ..
+            } => {
                 *r = rtol;
                 *a = atol;
             }
@@ -194,7 +226,7 @@ impl Integrator {
             | Self::Modal { rtol, atol }
             | Self::Switching { rtol, atol } => Some((rtol, atol)),
             #[cfg(feature = "cvode")]
-            Self::Cvode { rtol, atol } => Some((rtol, atol)),
+            Self::Cvode { rtol, atol, .. } => Some((rtol, atol)),
         }
     }
 
@@ -209,8 +241,13 @@ impl Integrator {
                 format!("Tsit45 switching to the native NDF where stiff, rtol = {rtol:e}, atol = {atol:e}")
             }
             #[cfg(feature = "cvode")]
-            Integrator::Cvode { rtol, atol } => {
-                format!("SUNDIALS CVODE BDF, rtol = {rtol:e}, atol = {atol:e}")
+            Integrator::Cvode {
+                rtol,
+                atol,
+                defaults,
+            } => {
+                let newton = if *defaults { ", CVODE's defaults" } else { "" };
+                format!("SUNDIALS CVODE BDF, rtol = {rtol:e}, atol = {atol:e}{newton}")
             }
             Integrator::Ndf {
                 formula,
@@ -491,11 +528,26 @@ impl Integrator {
                 tsit45_ndf(sys, 0.0, y0, mode0, &s, observe)
             }
             #[cfg(feature = "cvode")]
-            Integrator::Cvode { rtol, atol } => {
+            Integrator::Cvode {
+                rtol,
+                atol,
+                defaults,
+            } => {
                 let d = airgun_solve::CvodeSettings::default();
                 let s = airgun_solve::CvodeSettings {
                     rtol,
                     atol,
+                    newton_coefficient: if defaults {
+                        d.newton_coefficient
+                    } else {
+                        GUN_CVODE_NEWTON_COEFFICIENT
+                    },
+                    newton_matrix_every_step: !defaults,
+                    first_step_growth: if defaults {
+                        d.first_step_growth
+                    } else {
+                        GUN_CVODE_FIRST_STEP_GROWTH
+                    },
                     t_end,
                     max_steps: max_steps.unwrap_or(d.max_steps),
                     ..d
@@ -694,11 +746,26 @@ pub const CATALOGUE: &[Entry] = &[
     Entry {
         name: "cvode",
         summary: "SUNDIALS CVODE BDF (orders 1-5) with the analytic Jacobian on the bordered \
-                  solver and its own root finding, implicit (reference)",
+                  solver and its own root finding, implicit (reference); Newton to 1e-3 of the \
+                  tolerance with a new matrix every step, second step at most 100 x the first",
         takes_linear_solver: false,
         build: |o| Integrator::Cvode {
             rtol: o.rtol,
             atol: o.atol,
+            defaults: false,
+        },
+    },
+    #[cfg(feature = "cvode")]
+    Entry {
+        name: "cvode-defaults",
+        summary: "cvode with CVODE's own defaults (Newton coefficient 0.1, matrix reuse, second \
+                  step up to 1e4 x the first): stalls at steps of 1e-9 s on guns whose gas sits \
+                  near equal pressures",
+        takes_linear_solver: false,
+        build: |o| Integrator::Cvode {
+            rtol: o.rtol,
+            atol: o.atol,
+            defaults: true,
         },
     },
 ];

@@ -304,6 +304,7 @@ fn cvode_matches_the_native_ndf_and_follows_its_tolerance() {
             Integrator::Cvode {
                 rtol: tol,
                 atol: tol,
+                defaults: false,
             },
         )
     };

@@ -80,8 +80,13 @@ unsafe fn guarded<S: HybridSystem>(
     }
 }
 
-/// `ydot = f(mode, t, y)`; a non-finite value is a recoverable failure (1):
-/// CVODE retries with a smaller step.
+/// `ydot = f(mode, t, y)`; a state the system refuses
+/// ([`HybridSystem::check`]: negative gas mass or energy, ...) or a
+/// non-finite rate is a recoverable failure (1): CVODE retries with a
+/// smaller step. (With the rates of refused states let through, Newton
+/// iterates and step-size estimates built on them sent CVODE's trial steps
+/// to states with -10^15 kg of gas, and the run ended in repeated
+/// convergence failures: campaign guns 294, 385, 597 and 739.)
 pub(super) unsafe extern "C" fn rhs<S: HybridSystem>(
     t: f64,
     y: sun::N_Vector,
@@ -90,6 +95,10 @@ pub(super) unsafe extern "C" fn rhs<S: HybridSystem>(
 ) -> c_int {
     guarded::<S>(data, |ctx| {
         let (y, dy) = (slice(y, ctx.n), slice(ydot, ctx.n));
+        if let Err(what) = ctx.sys.check(&ctx.mode, t, y) {
+            ctx.failure = Some(format!("the state at t = {t:.6e} s was refused: {what}"));
+            return 1;
+        }
         ctx.sys.rhs(&ctx.mode, t, y, dy);
         if dy.iter().all(|v| v.is_finite()) {
             0

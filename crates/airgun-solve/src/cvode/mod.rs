@@ -50,6 +50,19 @@ pub struct CvodeSettings {
     /// lowers the order when it sees the step limited by stability near the
     /// imaginary axis. Default false (CVODE's default).
     pub stability_limit_detection: bool,
+    /// CVODE's nonlinear convergence coefficient (`CVodeSetNonlinConvCoef`):
+    /// Newton stops once its estimated error is below this fraction of the
+    /// error test's tolerance. Default 0.1 (CVODE's); in (0, 1).
+    pub newton_coefficient: f64,
+    /// Evaluate the Jacobian and factor the Newton matrix at every step
+    /// (`CVodeSetLSetupFrequency(1)`, `CVodeSetJacEvalFrequency(1)`) instead
+    /// of CVODE's reuse (a new matrix every 20 steps or when `gamma` moved
+    /// by 30%, a new Jacobian every 50). Default false (CVODE's).
+    pub newton_matrix_every_step: bool,
+    /// The most the second step of a run (and of every segment after an
+    /// event) may grow over the first (`CVodeSetEtaMaxFirstStep`). Default
+    /// 1e4 (CVODE's); > 1.
+    pub first_step_growth: f64,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
 }
@@ -63,6 +76,9 @@ impl Default for CvodeSettings {
             h0: None,
             max_order: 5,
             stability_limit_detection: false,
+            newton_coefficient: 0.1,
+            newton_matrix_every_step: false,
+            first_step_growth: 1e4,
             max_steps: 10_000_000,
         }
     }
@@ -77,6 +93,18 @@ impl CvodeSettings {
             self.max_order as f64,
             "1 to 5",
             (1..=5).contains(&self.max_order),
+        )?;
+        require(
+            "newton_coefficient",
+            self.newton_coefficient,
+            "> 0 and < 1",
+            self.newton_coefficient > 0.0 && self.newton_coefficient < 1.0,
+        )?;
+        require(
+            "first_step_growth",
+            self.first_step_growth,
+            "> 1",
+            self.first_step_growth > 1.0,
         )
     }
 }

@@ -200,6 +200,28 @@ impl<'a, S: HybridSystem> CvodeStepper<'a, S> {
                     "CVodeSetStabLimDet",
                     err,
                 )?;
+                check_flag(
+                    sun::CVodeSetNonlinConvCoef(mem, s.newton_coefficient),
+                    "CVodeSetNonlinConvCoef",
+                    err,
+                )?;
+                check_flag(
+                    sun::CVodeSetEtaMaxFirstStep(mem, s.first_step_growth),
+                    "CVodeSetEtaMaxFirstStep",
+                    err,
+                )?;
+                if s.newton_matrix_every_step {
+                    check_flag(
+                        sun::CVodeSetLSetupFrequency(mem, 1),
+                        "CVodeSetLSetupFrequency",
+                        err,
+                    )?;
+                    check_flag(
+                        sun::CVodeSetJacEvalFrequency(mem, 1),
+                        "CVodeSetJacEvalFrequency",
+                        err,
+                    )?;
+                }
                 if callbacks::slice(self.constraints, n)
                     .iter()
                     .any(|&c| c != 0.0)

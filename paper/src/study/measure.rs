@@ -60,9 +60,11 @@ pub const MODAL: Scheme = s("modal", "modal", LinearSolverKind::Bordered);
 /// The paper's explicit Euler (tolerance = step, s).
 pub const EULER: Scheme = s("euler", "euler", LinearSolverKind::Bordered);
 
-/// SUNDIALS CVODE's BDF on the bordered solver (feature `cvode`).
+/// SUNDIALS CVODE's BDF on the bordered solver (feature `cvode`), at
+/// CVODE's own defaults (`cvode-defaults`): the reference as an analyst
+/// would run it.
 #[cfg(feature = "cvode")]
-pub const CVODE: Scheme = s("cvode", "cvode", LinearSolverKind::Bordered);
+pub const CVODE: Scheme = s("cvode", "cvode-defaults", LinearSolverKind::Bordered);
 
 /// Every integrator and linear solver of the study.
 pub const SCHEMES: &[Scheme] = &[

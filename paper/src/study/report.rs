@@ -954,7 +954,10 @@ fn cvode_section(w: &mut String, s: &Study) {
     );
     let _ = writeln!(
         w,
-        "`--integrator cvode` (cargo feature `cvode`): CVODE 7.1.1's BDF (orders 1-5) built from \
+        "`--integrator cvode-defaults` (cargo feature `cvode`; labelled `cvode` here): CVODE \
+         7.1.1's BDF (orders 1-5) at its own defaults (Newton coefficient 0.1, matrix reuse, \
+         first-step growth 1e4; `cvode`, the gun's settings for robustness on random guns, \
+         evaluates the matrix at every step), built from \
          the source `sundials-sys` bundles, with the model's analytic Jacobian through a \
          linear-system function (CVODE decides when to evaluate it again), a direct linear \
          solver wrapping the same bordered factorisation the native NDF uses, its own root \

@@ -127,6 +127,7 @@ pub enum Integrator {
 /// 400 elements, five tolerances (550 shots): 67 used up 10^6 steps at the
 /// defaults; none with these settings (coefficient 3e-2 alone: 1; 1e-2 with
 /// a matrix every step: 6).
+#[cfg(feature = "cvode")]
 pub const GUN_CVODE_NEWTON_COEFFICIENT: f64 = 1e-3;
 
 /// The most CVODE's second step may grow over its first on a gun
@@ -138,6 +139,7 @@ pub const GUN_CVODE_NEWTON_COEFFICIENT: f64 = 1e-3;
 /// reversal 1e-10 s into it, where the force still drives the piston on: the
 /// same reversal 100 times in a row (5 of 550 campaign shots at 1e-2 and
 /// 1e-3, 100 guns). With 100 (and 10) none.
+#[cfg(feature = "cvode")]
 pub const GUN_CVODE_FIRST_STEP_GROWTH: f64 = 100.0;
 
 impl Integrator {

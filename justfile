@@ -110,9 +110,10 @@ campaign-native GUNS="10000":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only ndf-stald,ndf-prop --out validation/campaign-native
 
 # SUNDIALS CVODE (cargo feature cvode) at GUNS guns at 40 elements and a tenth at 400,
-# written to validation/campaign-cvode/CAMPAIGN.md (556 s at 10^3 guns).
+# with the methods' own step limit of 10^7, written to validation/campaign-cvode/CAMPAIGN.md
+# (715 s at 10^3 guns beside CI; at the usual 10^6 steps, 556 s and 7 shots at the limit).
 campaign-cvode GUNS="1000":
-    cargo run --release -p airgun-cli --features cvode -- campaign --guns {{GUNS}} --only cvode --out validation/campaign-cvode
+    cargo run --release -p airgun-cli --features cvode -- campaign --guns {{GUNS}} --only cvode --step-limit 10000000 --out validation/campaign-cvode
 
 # The paper's explicit Euler at its default step, 2e-8 s (the campaign's tolerance is
 # Euler's step) with the methods' own step limit of 10^7 (a shot to 50 ms takes 2.5 million), at

@@ -536,23 +536,22 @@ impl Integrator {
                 defaults,
             } => {
                 let d = airgun_solve::CvodeSettings::default();
+                let base = if defaults {
+                    d
+                } else {
+                    airgun_solve::CvodeSettings {
+                        newton_coefficient: GUN_CVODE_NEWTON_COEFFICIENT,
+                        newton_matrix_every_step: true,
+                        first_step_growth: GUN_CVODE_FIRST_STEP_GROWTH,
+                        ..d
+                    }
+                };
                 let s = airgun_solve::CvodeSettings {
                     rtol,
                     atol,
-                    newton_coefficient: if defaults {
-                        d.newton_coefficient
-                    } else {
-                        GUN_CVODE_NEWTON_COEFFICIENT
-                    },
-                    newton_matrix_every_step: !defaults,
-                    first_step_growth: if defaults {
-                        d.first_step_growth
-                    } else {
-                        GUN_CVODE_FIRST_STEP_GROWTH
-                    },
                     t_end,
-                    max_steps: max_steps.unwrap_or(d.max_steps),
-                    ..d
+                    max_steps: max_steps.unwrap_or(base.max_steps),
+                    ..base
                 };
                 airgun_solve::cvode(sys, 0.0, y0, mode0, &s, observe)
             }

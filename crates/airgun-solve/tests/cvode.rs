@@ -171,3 +171,20 @@ fn output_at_requested_times_comes_from_cvodes_interpolant() {
         );
     }
 }
+
+/// The error-weight callback of `block_as_one_component` computes CVODE's
+/// own weights where the system has no non-stiff block (factors 1): the
+/// same steps and the same answer, to the last bit.
+#[test]
+fn block_weights_without_a_block_are_cvodes_own() {
+    let plain = settings(1e-8, 0.3);
+    let weighted = CvodeSettings {
+        block_as_one_component: true,
+        ..plain.clone()
+    };
+    let run = |s: &CvodeSettings| cvode(&Osc, 0.0, &[1.0, 0.0, 1.0], (), s, |_, _, _| {}).unwrap();
+    let (a, b) = (run(&plain), run(&weighted));
+    assert_eq!(a.stats.steps, b.stats.steps);
+    assert_eq!(a.stats.rhs_evals, b.stats.rhs_evals);
+    assert_eq!(a.y, b.y);
+}

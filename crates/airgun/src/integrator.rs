@@ -109,7 +109,13 @@ pub enum Integrator {
         atol: f64,
         /// CVODE's own defaults (`cvode-defaults`) instead of the gun's
         /// (`cvode`): [`GUN_CVODE_NEWTON_COEFFICIENT`] with the Newton matrix
-        /// at every step, and [`GUN_CVODE_FIRST_STEP_GROWTH`].
+        /// at every step, [`GUN_CVODE_FIRST_STEP_GROWTH`], and the spring's
+        /// interior held as a whole to the tolerance of one component
+        /// ([`airgun_solve::CvodeSettings::block_as_one_component`]: without
+        /// it the spring's highest modes, which CVODE's orders 3 and 4 let
+        /// grow at their stability limit, took +2.4e-3 of the initial energy
+        /// on the benchmark at 400 elements and rtol = atol = 1e-5; with it
+        /// 6.0e-6, in 13% more steps).
         defaults: bool,
     },
 }
@@ -543,6 +549,7 @@ impl Integrator {
                         newton_coefficient: GUN_CVODE_NEWTON_COEFFICIENT,
                         newton_matrix_every_step: true,
                         first_step_growth: GUN_CVODE_FIRST_STEP_GROWTH,
+                        block_as_one_component: true,
                         ..d
                     }
                 };
@@ -748,7 +755,8 @@ pub const CATALOGUE: &[Entry] = &[
         name: "cvode",
         summary: "SUNDIALS CVODE BDF (orders 1-5) with the analytic Jacobian on the bordered \
                   solver and its own root finding, implicit (reference); Newton to 1e-3 of the \
-                  tolerance with a new matrix every step, second step at most 100 x the first",
+                  tolerance with a new matrix every step, second step at most 100 x the first, the \
+                  spring's interior held as a whole to one component's tolerance",
         takes_linear_solver: false,
         build: |o| Integrator::Cvode {
             rtol: o.rtol,
@@ -760,7 +768,7 @@ pub const CATALOGUE: &[Entry] = &[
     Entry {
         name: "cvode-defaults",
         summary: "cvode with CVODE's own defaults (Newton coefficient 0.1, matrix reuse, second \
-                  step up to 1e4 x the first): stalls at steps of 1e-9 s on guns whose gas sits \
+                  step up to 1e4 x the first, plain error weights): stalls at steps of 1e-9 s on guns whose gas sits \
                   near equal pressures",
         takes_linear_solver: false,
         build: |o| Integrator::Cvode {

@@ -326,3 +326,29 @@ fn cvode_matches_the_native_ndf_and_follows_its_tolerance() {
     // Loose: an answer, not a failure (measured 213.37 m/s at 1e-3).
     assert!(rel(cvode(1e-3).muzzle_velocity, reference.muzzle_velocity) < 0.02);
 }
+
+/// CVODE on a 400-element spring: with the spring's interior held as a whole
+/// to one component's tolerance (the gun's `cvode`), the energy its highest
+/// modes take at the stability limit of orders 3 and 4 stays within the
+/// tolerance. Measured at rtol = atol = 1e-5: closure 6.0e-6 of the initial
+/// energy in 8925 steps, muzzle velocity 3e-8 from the reference; with
+/// CVODE's plain weights (and otherwise the same settings) +2.4e-3 in 7877
+/// steps.
+#[cfg(feature = "cvode")]
+#[test]
+fn cvode_keeps_the_spring_modes_energy_within_the_tolerance() {
+    let m = model_with(&["model.elements=400"]);
+    let s = shot(
+        &m,
+        Integrator::Cvode {
+            rtol: 1e-5,
+            atol: 1e-5,
+            defaults: false,
+        },
+    );
+    let closure = s.energy.closure / s.energy.start_total;
+    assert!(closure.abs() < 1e-4, "closure {closure:e} of E0");
+    let reference = shot(&m, Integrator::ndf(1e-9));
+    let r = rel(s.muzzle_velocity, reference.muzzle_velocity);
+    assert!(r < 1e-5, "{r:e}");
+}

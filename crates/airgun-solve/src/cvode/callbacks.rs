@@ -30,6 +30,16 @@ pub(super) struct Context<'a, S: HybridSystem> {
     pub factorisations: u64,
     /// Why the last callback failed, or CVODE's last error message.
     pub failure: Option<String>,
+    /// The error weights of [`error_weights`]: the relative tolerance, the
+    /// absolute tolerance and the factor of each component.
+    pub weights: Option<ErrorWeights>,
+}
+
+/// What [`error_weights`] computes CVODE's weights from.
+pub(super) struct ErrorWeights {
+    pub rtol: f64,
+    pub atol: Vec<f64>,
+    pub factor: Vec<f64>,
 }
 
 impl<'a, S: HybridSystem> Context<'a, S> {
@@ -50,6 +60,7 @@ impl<'a, S: HybridSystem> Context<'a, S> {
             jacobian_evals: 0,
             factorisations: 0,
             failure: None,
+            weights: None,
         }
     }
 }
@@ -107,6 +118,33 @@ pub(super) unsafe extern "C" fn rhs<S: HybridSystem>(
                 "the right-hand side is not finite at t = {t:.6e} s"
             ));
             1
+        }
+    })
+}
+
+/// CVODE's error weights (`CVodeWFtolerances`): `factor_i / (rtol |y_i| +
+/// atol_i)`; a weight that is not positive and finite (a non-finite state)
+/// fails the call.
+pub(super) unsafe extern "C" fn error_weights<S: HybridSystem>(
+    y: sun::N_Vector,
+    ewt: sun::N_Vector,
+    data: *mut c_void,
+) -> c_int {
+    guarded::<S>(data, |ctx| {
+        let (y, ewt) = (slice(y, ctx.n), slice(ewt, ctx.n));
+        let Some(w) = ctx.weights.as_ref() else {
+            return -1;
+        };
+        let mut ok = true;
+        for (((e, y), a), f) in ewt.iter_mut().zip(y.iter()).zip(&w.atol).zip(&w.factor) {
+            *e = f / (w.rtol * y.abs() + a);
+            ok &= e.is_finite() && *e > 0.0;
+        }
+        if ok {
+            0
+        } else {
+            ctx.failure = Some("an error weight is not positive and finite".into());
+            -1
         }
     })
 }

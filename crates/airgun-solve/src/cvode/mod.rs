@@ -19,7 +19,10 @@
 //! * [`HybridSystem::positive_components`] as CVODE inequality constraints
 //!   (`>= 0`): a step whose corrected state leaves the domain is retried
 //!   smaller by CVODE itself;
-//! * absolute tolerances `atol * scales` per component.
+//! * absolute tolerances `atol * scales` per component, and optionally
+//!   ([`CvodeSettings::block_as_one_component`]) error weights through
+//!   `CVodeWFtolerances` that hold the non-stiff block's error as a whole
+//!   to the tolerance of one component.
 //!
 //! CVODE takes one internal step per [`crate::Stepper::step`] (`CV_ONE_STEP`, with
 //! the stop time at `t_end`); after an event it is reinitialised at the
@@ -63,6 +66,27 @@ pub struct CvodeSettings {
     /// event) may grow over the first (`CVodeSetEtaMaxFirstStep`). Default
     /// 1e4 (CVODE's); > 1.
     pub first_step_growth: f64,
+    /// Hold the error of the system's non-stiff block
+    /// ([`HybridSystem::non_stiff_block`], the spring's interior on a gun)
+    /// as a whole to the tolerance of one component: its error weights are
+    /// multiplied by the square root of the block's size (through
+    /// `CVodeWFtolerances`, weights `sqrt(n_b) / (rtol |y_i| + atol_i)`), so
+    /// that the sum of its squared weighted errors, not each of them, is
+    /// what counts like one component in CVODE's RMS norm, and the error the
+    /// block may carry does not grow with its size. Default false (CVODE's
+    /// plain weights `1 / (rtol |y_i| + atol_i)`).
+    ///
+    /// Why: on an undamped chain CVODE's step is held by the stability of
+    /// orders 3 and 4 near the imaginary axis (the benchmark at 400
+    /// elements and rtol = atol = 1e-5: 7877 steps, 5200 of them at order 3
+    /// with the step fixed at 1.09e-6 s for 6 ms), and the chain's highest
+    /// modes grow until the error test holds them. The energy they take is
+    /// not in the ledger: the closure was +2.4e-3 of the initial energy
+    /// (the second difference of the node velocities 4.6 m/s RMS against
+    /// the reference's 1e-3 at 8 ms). With this weighting: 6.0e-6, in 8925
+    /// steps. Maximum order 2 (A-stable) instead gave -3.4e-4 with a
+    /// muzzle-velocity error of 1.6e-4; stability-limit detection 1.4e-3.
+    pub block_as_one_component: bool,
     /// Step-count cap. Default 10 million.
     pub max_steps: u64,
 }
@@ -79,6 +103,7 @@ impl Default for CvodeSettings {
             newton_coefficient: 0.1,
             newton_matrix_every_step: false,
             first_step_growth: 1e4,
+            block_as_one_component: false,
             max_steps: 10_000_000,
         }
     }

@@ -3,7 +3,8 @@
 //! at a time (see the module documentation of `cvode`).
 
 use super::callbacks::{
-    self, keep_error, linear_system, new_matrix, new_solver, rhs, roots, Context,
+    self, error_weights, keep_error, linear_system, new_matrix, new_solver, rhs, roots, Context,
+    ErrorWeights,
 };
 use super::CvodeSettings;
 use crate::error::{SolveError, SolveResult};
@@ -134,6 +135,20 @@ impl<'a, S: HybridSystem> CvodeStepper<'a, S> {
             for (t, s) in tol.iter_mut().zip(&scales) {
                 *t = settings.atol * s;
             }
+            if settings.block_as_one_component {
+                let mut factor = vec![1.0; n];
+                if let Some(block) = sys.non_stiff_block() {
+                    let f = (block.components.len() as f64).sqrt();
+                    for &i in &block.components {
+                        factor[i] = f;
+                    }
+                }
+                stepper.ctx.weights = Some(ErrorWeights {
+                    rtol: settings.rtol,
+                    atol: tol.to_vec(),
+                    factor,
+                });
+            }
             let c = callbacks::slice(constraints, n);
             c.fill(0.0);
             for i in sys.positive_components() {
@@ -175,6 +190,13 @@ impl<'a, S: HybridSystem> CvodeStepper<'a, S> {
                     "CVodeSVtolerances",
                     err,
                 )?;
+                if self.ctx.weights.is_some() {
+                    check_flag(
+                        sun::CVodeWFtolerances(mem, Some(error_weights::<S>)),
+                        "CVodeWFtolerances",
+                        err,
+                    )?;
+                }
                 check_flag(
                     sun::CVodeSetLinearSolver(mem, self.ls, self.a),
                     "CVodeSetLinearSolver",

@@ -34,8 +34,11 @@ pub fn partitioned_at_1e6() -> Integrator {
 }
 
 /// The modal scheme at rtol = atol = 1e-7, its fastest setting reaching
-/// 1e-6 on the benchmark (measured errors: 5.2e-9 relative at 40 elements,
-/// 1.7e-8 at 10,000).
+/// 1e-6 on the benchmark at 10,000 elements (`paper/NUMERICS.md` sections 2
+/// and 5, run of 2026-12-24: 4.35e-8 relative there, 1.28e-8 at 40
+/// elements; at 1e-6, 1.26e-7 and 2.5e-8, slower at both counts; at 1e-5,
+/// 1.6e-6 at 10,000 elements, and at 40 elements 2.9e-7 in 5.1 ms against
+/// 7.9 ms at 1e-7).
 pub fn modal_at_1e6() -> Integrator {
     Integrator::Modal {
         rtol: 1e-7,

@@ -79,7 +79,7 @@ campaign-fast GUNS="10000" ONLY="ndf,native-bdf,bdf":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-fast
 
 # The campaign of the slow methods at GUNS guns at 40 elements: the partitioned and modal
-# schemes and ESDIRK34 (ONLY), written to validation/campaign-slow/CAMPAIGN.md (18 minutes
+# schemes and ESDIRK34 (ONLY), written to validation/campaign-slow/CAMPAIGN.md (12 minutes
 # at 10^3 guns on 2 cores).
 campaign-slow GUNS="1000" ONLY="partitioned,modal,esdirk34":
     cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-slow
@@ -111,7 +111,7 @@ campaign-native GUNS="10000":
 
 # SUNDIALS CVODE (cargo feature cvode) at GUNS guns at 40 elements and a tenth at 400,
 # with the methods' own step limit of 10^7, written to validation/campaign-cvode/CAMPAIGN.md
-# (715 s at 10^3 guns beside CI; at the usual 10^6 steps, 556 s and 7 shots at the limit).
+# (314 s at 10^3 guns; at the usual 10^6 steps, 439 s beside CI and 2 shots at the limit).
 campaign-cvode GUNS="1000":
     cargo run --release -p airgun-cli --features cvode -- campaign --guns {{GUNS}} --only cvode --step-limit 10000000 --out validation/campaign-cvode
 

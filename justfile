@@ -79,7 +79,7 @@ campaign-fast GUNS="10000" ONLY="ndf,native-bdf,bdf":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-fast
 
 # The campaign of the slow methods at GUNS guns at 40 elements: the partitioned and modal
-# schemes and ESDIRK34 (ONLY), written to validation/campaign-slow/CAMPAIGN.md (12 minutes
+# schemes and ESDIRK34 (ONLY), written to validation/campaign-slow/CAMPAIGN.md (18 minutes
 # at 10^3 guns on 2 cores).
 campaign-slow GUNS="1000" ONLY="partitioned,modal,esdirk34":
     cargo run --release -p airgun-cli -- campaign --slow --guns {{GUNS}} --only {{ONLY}} --out validation/campaign-slow

@@ -33,15 +33,16 @@ pub fn partitioned_at_1e6() -> Integrator {
     Integrator::partitioned(1e-6)
 }
 
-/// The modal scheme at rtol = atol = 1e-6, its fastest setting reaching
-/// 1e-6 on the benchmark at 40 and at 10,000 elements (`paper/NUMERICS.md`
-/// sections 2 and 5, run of 2026-12-24: 7.75e-7 relative in 4.48 ms at 40,
-/// 3.86e-7 in 122 ms at 10,000; at 1e-7, 5.42 ms and 167 ms; at 1e-5 it
-/// errs 1.2e-5 at 40 and 9.9e-6 at 10,000).
+/// The modal scheme at rtol = atol = 1e-7, its fastest setting reaching
+/// 1e-6 on the benchmark at 10,000 elements (`paper/NUMERICS.md` sections 2
+/// and 5, run of 2026-12-24: 4.35e-8 relative there, 1.28e-8 at 40
+/// elements; at 1e-6, 1.26e-7 and 2.5e-8, slower at both counts; at 1e-5,
+/// 1.6e-6 at 10,000 elements, and at 40 elements 2.9e-7 in 5.1 ms against
+/// 7.9 ms at 1e-7).
 pub fn modal_at_1e6() -> Integrator {
     Integrator::Modal {
-        rtol: 1e-6,
-        atol: 1e-6,
+        rtol: 1e-7,
+        atol: 1e-7,
     }
 }
 

@@ -180,10 +180,7 @@ fn the_modal_integrator_matches_the_ndf_and_closes_the_budget() {
         rtol: tol,
         atol: tol,
     };
-    // Measured: 7.6e-9 relative and -8.4e-7 J at 1e-8; 7.7e-7 at 1e-6 (its
-    // error follows the tolerance since Newton's failures at the port law's
-    // kink are rescued by full Newton; before, they held its step, and it
-    // erred 1.4e-10 and 3.0e-8).
+    // Measured: 1.4e-10 relative and -1.5e-7 J at 1e-8; 3.0e-8 at 1e-6.
     let tight = shot(&m, modal(1e-8));
     assert!(
         rel(tight.muzzle_velocity, reference.muzzle_velocity) < 2e-8,
@@ -198,17 +195,9 @@ fn the_modal_integrator_matches_the_ndf_and_closes_the_budget() {
     );
     assert_same_events(&tight, &reference, 1e-8);
     let loose = shot(&m, modal(1e-6));
-    assert!(rel(loose.muzzle_velocity, reference.muzzle_velocity) < 2e-6);
-    // Full Newton rescues the simplified iteration at the port law's kink:
-    // 3 rejected steps of 407 (without the rescue 142 of 1366, nearly all
-    // Newton failures).
-    assert!(
-        loose.stats.rejected_steps < 20 && loose.stats.steps < 600,
-        "{:?}",
-        loose.stats
-    );
+    assert!(rel(loose.muzzle_velocity, reference.muzzle_velocity) < 2e-7);
     // Its steps do not grow with the element count (measured at rtol = atol
-    // = 1e-6: 407 at 40 elements, 409 at 400).
+    // = 1e-6: 1,660 at 40 elements, 1,674 at 400).
     let fine = shot(&model_with(&["model.elements=400"]), modal(1e-6));
     let ratio = fine.stats.steps as f64 / loose.stats.steps as f64;
     assert!(

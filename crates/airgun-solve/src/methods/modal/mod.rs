@@ -16,15 +16,7 @@
 //! in full. Newton starts from the last step's collocation polynomial,
 //! extrapolated; the Jacobian is kept across steps while Newton contracts
 //! fast, and the components no equation reads (the ledger) are split off
-//! the Newton matrix exactly, so only the coupled block is factorised. When
-//! the simplified iteration fails with a Jacobian fresh at the step's start
-//! (at the port law's kink near equal pressures), full Newton with each
-//! stage's own Jacobian, damped, takes over before the step is cut
-//! (`step/full.rs`): on the benchmark at 40 elements and rtol = atol =
-//! 1e-6 the step count fell from 1366 (142 rejected) to 407 (3 rejected),
-//! and the error from a fortieth of the tolerance to 0.8 of it (at 1e-5,
-//! 78 of the 80 rejections had been Newton failures, each cutting the step
-//! by 4). No
+//! the Newton matrix exactly, so only the coupled block is factorised. No
 //! step restriction comes from the chain: the step is set
 //! by the rest's error alone and does not grow with the number of nodes
 //! (`paper/NUMERICS.md` section 5 measures it from 10 to 10,000 nodes); a

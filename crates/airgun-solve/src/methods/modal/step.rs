@@ -7,8 +7,6 @@
 //! the rest together in which the chain's last node is the affine function
 //! of the end's stage positions that the modes give.
 
-mod full;
-
 use super::modes::Modes;
 use super::ModalSettings;
 use crate::hybrid::{HybridSystem, LinearChain, Stats};
@@ -65,10 +63,6 @@ pub(crate) struct ModalRadau<'a, S: HybridSystem> {
     /// node's position and velocity.
     jac: Vec<f64>,
     jl: Vec<[f64; 2]>,
-    /// Each stage's own Jacobian of the rest (full Newton, `full.rs`).
-    jac_stages: Vec<f64>,
-    /// Full Newton's residual, last iterate and simplified increment.
-    full_work: Vec<f64>,
     /// Factors of the two-stage Newton matrix and of the error filter; the
     /// components no equation reads (the ledger's quadratures) are split
     /// off exactly, so only the rest's coupled block is factorised.
@@ -184,8 +178,6 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
             jvals: vec![0.0; pat.len()],
             jac: vec![0.0; m * m],
             jl: vec![[0.0; 2]; m],
-            jac_stages: vec![0.0; 2 * m * m],
-            full_work: vec![0.0; 6 * m],
             lu: PassiveLu::new(2 * m, &stage_passive),
             filter: PassiveLu::new(m, &passive),
             yw: vec![0.0; dim],
@@ -332,24 +324,17 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         }
     }
 
-    /// Assemble the Newton matrix `I - h (A (x) J_eff)` of both stages into
-    /// `mat`, the Jacobian of stage `l`'s column block being the step's
-    /// (`jac`) or, with `per_stage`, that stage's own (`jac_stages`, full
-    /// Newton).
+    /// Factorise the Newton matrix `I - h (A (x) J_eff)` of both stages and
+    /// the error filter for steps of `h` (recorded in `factored`).
     // Stage and row indices as in `a_ij`.
     #[allow(clippy::needless_range_loop)]
-    fn assemble(&mut self, h: f64, cp: &Coupling, per_stage: bool) {
+    fn factor(&mut self, h: f64, cp: &Coupling) -> bool {
         let m = self.rest.len();
         let mm = 2 * m;
         let ex = self.end.0;
         self.mat.fill(0.0);
         for i in 0..2 {
             for l in 0..2 {
-                let jac = if per_stage {
-                    &self.jac_stages[l * m * m..(l + 1) * m * m]
-                } else {
-                    &self.jac[..]
-                };
                 for r in 0..m {
                     let row =
                         &mut self.mat[(i * m + r) * mm + l * m..(i * m + r) * mm + (l + 1) * m];
@@ -357,7 +342,7 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
                     for j in 0..2 {
                         let a = h * A[i][j];
                         if j == l {
-                            for (x, jv) in row.iter_mut().zip(&jac[r * m..(r + 1) * m]) {
+                            for (x, jv) in row.iter_mut().zip(&self.jac[r * m..(r + 1) * m]) {
                                 *x -= a * jv;
                             }
                         }
@@ -370,14 +355,6 @@ impl<'a, S: HybridSystem> ModalRadau<'a, S> {
         for k in 0..mm {
             self.mat[k * mm + k] += 1.0;
         }
-    }
-
-    /// Factorise the Newton matrix of both stages ([`ModalRadau::assemble`])
-    /// and the error filter for steps of `h` (recorded in `factored`).
-    fn factor(&mut self, h: f64, cp: &Coupling) -> bool {
-        let m = self.rest.len();
-        let ex = self.end.0;
-        self.assemble(h, cp, false);
         self.stats.factorisations += 1;
         if self.lu.refactor(&self.mat).is_err() {
             self.factored = None;
@@ -516,17 +493,6 @@ impl<S: HybridSystem> Attempt<S> for ModalRadau<'_, S> {
             }
             self.predict(h, true);
             converged = self.newton(mode, t, h, &cp);
-        }
-        if converged.is_none() {
-            // Full Newton from the prediction (`full.rs`); its factors are
-            // not those of `factored`.
-            self.stats.newton_failures += 1;
-            self.predict(h, true);
-            let ok = self.newton_full(mode, t, h, &cp);
-            self.factored = None;
-            if ok {
-                converged = Some(1.0);
-            }
         }
         if converged.is_none() && self.prev.is_some() && self.locating {
             self.stats.newton_failures += 1;

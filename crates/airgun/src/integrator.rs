@@ -254,8 +254,8 @@ impl Integrator {
                 atol,
                 defaults,
             } => {
-                let newton = if *defaults { ", CVODE's defaults" } else { "" };
-                format!("SUNDIALS CVODE BDF, rtol = {rtol:e}, atol = {atol:e}{newton}")
+                let which = if *defaults { ", CVODE's defaults" } else { "" };
+                format!("SUNDIALS CVODE BDF, rtol = {rtol:e}, atol = {atol:e}{which}")
             }
             Integrator::Ndf {
                 formula,
@@ -768,8 +768,8 @@ pub const CATALOGUE: &[Entry] = &[
     Entry {
         name: "cvode-defaults",
         summary: "cvode with CVODE's own defaults (Newton coefficient 0.1, matrix reuse, second \
-                  step up to 1e4 x the first, plain error weights): stalls at steps of 1e-9 s on guns whose gas sits \
-                  near equal pressures",
+                  step up to 1e4 x the first, plain error weights): stalls at steps of 1e-9 s on \
+                  guns whose gas sits near equal pressures",
         takes_linear_solver: false,
         build: |o| Integrator::Cvode {
             rtol: o.rtol,

@@ -291,6 +291,16 @@ fn a_loose_tolerance_gives_a_loose_answer_not_a_failure() {
     }
 }
 
+/// The gun's CVODE (`--integrator cvode`) at rtol = atol = `tol`.
+#[cfg(feature = "cvode")]
+fn gun_cvode(tol: f64) -> Integrator {
+    Integrator::Cvode {
+        rtol: tol,
+        atol: tol,
+        defaults: false,
+    }
+}
+
 /// SUNDIALS CVODE (feature `cvode`): its own root finding gives the same
 /// events, and its answer converges to the native NDF's tight reference.
 #[cfg(feature = "cvode")]
@@ -298,16 +308,7 @@ fn a_loose_tolerance_gives_a_loose_answer_not_a_failure() {
 fn cvode_matches_the_native_ndf_and_follows_its_tolerance() {
     let m = model_with(&[]);
     let reference = shot(&m, Integrator::ndf(1e-11));
-    let cvode = |tol: f64| {
-        shot(
-            &m,
-            Integrator::Cvode {
-                rtol: tol,
-                atol: tol,
-                defaults: false,
-            },
-        )
-    };
+    let cvode = |tol: f64| shot(&m, gun_cvode(tol));
     let tight = cvode(1e-10);
     // Measured: 6.3e-10 relative, closure 6.2e-8 J.
     let r = rel(tight.muzzle_velocity, reference.muzzle_velocity);
@@ -338,14 +339,7 @@ fn cvode_matches_the_native_ndf_and_follows_its_tolerance() {
 #[test]
 fn cvode_keeps_the_spring_modes_energy_within_the_tolerance() {
     let m = model_with(&["model.elements=400"]);
-    let s = shot(
-        &m,
-        Integrator::Cvode {
-            rtol: 1e-5,
-            atol: 1e-5,
-            defaults: false,
-        },
-    );
+    let s = shot(&m, gun_cvode(1e-5));
     let closure = s.energy.closure / s.energy.start_total;
     assert!(closure.abs() < 1e-4, "closure {closure:e} of E0");
     let reference = shot(&m, Integrator::ndf(1e-9));

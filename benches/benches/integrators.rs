@@ -7,7 +7,8 @@
 //!   side (target: 100x).
 //! * `elements`: cost per shot from 10 to 10,000 elements for each
 //!   integrator and linear solver where affordable (the 10,000-element case
-//!   runs the partitioned scheme, the native NDF and the modal scheme; every integrator up to
+//!   runs the partitioned scheme, the native NDF, the modal scheme and the
+//!   NDF / modal composite; every integrator up to
 //!   10,000 is in the study, `paper/NUMERICS.md` section 5).
 
 use airgun::solve::{LinearSolverKind as L, Method as M};
@@ -24,6 +25,7 @@ fn shot40(c: &mut Criterion) {
     let cases = [
         ("ndf", best_at_1e6()),
         ("modal", modal_at_1e6()),
+        ("ndf_modal", ndf_modal_at_1e6()),
         ("bdf_bordered", diffsol_bdf_at_1e6()),
         (
             "bdf_sparse",
@@ -103,6 +105,7 @@ fn elements(c: &mut Criterion) {
         let mut cases: Vec<(&str, Integrator)> = vec![
             ("ndf", best_at_1e6()),
             ("modal", modal_at_1e6()),
+            ("ndf_modal", ndf_modal_at_1e6()),
             ("bdf_bordered", diffsol_bdf_at_1e6()),
             ("partitioned", partitioned_at_1e6()),
         ];
@@ -163,6 +166,7 @@ fn elements_10k(c: &mut Criterion) {
         ("partitioned", partitioned_at_1e6()),
         ("ndf", best_at_1e6()),
         ("modal", modal_at_1e6()),
+        ("ndf_modal", ndf_modal_at_1e6()),
     ] {
         g.bench_with_input(BenchmarkId::new(name, 10_000), &10_000, |b, _| {
             b.iter(|| black_box(shoot(&m, &integ).muzzle_velocity))

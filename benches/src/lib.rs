@@ -46,6 +46,17 @@ pub fn modal_at_1e6() -> Integrator {
     }
 }
 
+/// The NDF / modal composite at rtol = atol = 1e-7, the native NDF's
+/// setting: at 40 elements it is the NDF throughout (its switching test
+/// never calls for the modal scheme there), at 10,000 elements the modal
+/// scheme after the first 50 steps (`paper/NUMERICS.md` section 5).
+pub fn ndf_modal_at_1e6() -> Integrator {
+    Integrator::NdfModal {
+        rtol: 1e-7,
+        atol: 1e-7,
+    }
+}
+
 /// Euler at the step whose budget closure matches the paper's 0.0033 J, s.
 pub const EULER_PAPER_DT: f64 = 2.4e-8;
 

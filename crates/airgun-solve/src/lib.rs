@@ -106,4 +106,6 @@ pub use methods::ndf::{
     PROPORTIONALITY_CEILING,
 };
 pub use methods::partitioned::{partitioned, PartitionedSettings, PartitionedStepper};
-pub use methods::switching::{Handover, SpectralRadius, SwitchTest, Switching, RADIUS_ITERATIONS};
+pub use methods::switching::{
+    ndf_modal, Handover, NdfModalSettings, SpectralRadius, SwitchTest, Switching, RADIUS_ITERATIONS,
+};

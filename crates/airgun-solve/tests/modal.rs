@@ -2,7 +2,10 @@
 //! heavy end mass, with a stiff relaxation watching the end and a terminal
 //! event at the end's first zero crossing.
 
-use airgun_solve::{modal, HybridSystem, Jump, LinearChain, ModalSettings, SolveError, StopReason};
+use airgun_solve::{
+    modal, ndf, ndf_modal, HybridSystem, Jump, LinearChain, ModalSettings, NdfModalSettings,
+    NdfSettings, SolveError, StopReason, SwitchTest,
+};
 use approx::assert_relative_eq;
 
 mod common;
@@ -225,4 +228,114 @@ fn refuses_a_system_without_a_chain() {
         ),
         "{err}"
     );
+}
+
+/// The chain's highest frequency is the largest eigenvalue of its
+/// fixed-fixed stiffness matrix over the node mass (the end held).
+#[test]
+fn omega_max_is_the_chains_highest_eigenfrequency() {
+    let a = DMatrix::from_fn(N, N, |i, j| match i.abs_diff(j) {
+        0 => 2.0 * K / MASS,
+        1 => -K / MASS,
+        _ => 0.0,
+    });
+    let top = SymmetricEigen::new(a).eigenvalues.max().sqrt();
+    let chain = Chain.linear_chain().expect("a chain");
+    assert_relative_eq!(chain.omega_max(), top, max_relative = 1e-12);
+}
+
+fn run_switched(
+    tol: f64,
+    t_end: f64,
+    test: SwitchTest,
+) -> airgun_solve::Solution<(), &'static str> {
+    let s = NdfModalSettings {
+        rtol: tol,
+        atol: tol,
+        t_end,
+        test,
+        ..NdfModalSettings::default()
+    };
+    ndf_modal(&Chain, 0.0, &initial(), (), &s, |_, _, _| {}).expect("the switched scheme runs")
+}
+
+/// The NDF / modal composite on the released chain: with a test that
+/// never switches it is the NDF step for step; with one that switches at
+/// every check it runs mostly modal; both match the closed form.
+#[test]
+fn ndf_modal_is_the_ndf_until_it_switches_and_matches_the_modes() {
+    let t_end = 2e-3;
+    let want = exact(t_end);
+    let never = SwitchTest {
+        to_stiff: f64::MAX,
+        ..NdfModalSettings::TEST
+    };
+    let sol = run_switched(1e-8, t_end, never);
+    let ndf_alone = ndf(
+        &Chain,
+        0.0,
+        &initial(),
+        (),
+        &NdfSettings {
+            rtol: 1e-8,
+            atol: 1e-8,
+            t_end,
+            ..NdfSettings::default()
+        },
+        |_, _, _| {},
+    )
+    .expect("the NDF runs");
+    assert_eq!(sol.stats.switches, 0);
+    assert_eq!(sol.stats.steps, ndf_alone.stats.steps);
+    assert_eq!(sol.y, ndf_alone.y);
+    let always = SwitchTest {
+        to_stiff: f64::MIN_POSITIVE,
+        to_non_stiff: 0.0,
+        ..NdfModalSettings::TEST
+    };
+    let switched = run_switched(1e-8, t_end, always);
+    assert_eq!(switched.stats.switches, 1);
+    assert!(
+        switched.stats.stiff_steps > switched.stats.steps / 2,
+        "{:?}",
+        switched.stats
+    );
+    for s in [&sol, &switched] {
+        assert_eq!(s.stop, StopReason::TimeLimit);
+        let err = (0..N)
+            .map(|i| (s.y[i] - want[i]).abs())
+            .chain([(s.y[2 * N] - want[N]).abs()])
+            .fold(0.0, f64::max);
+        assert!(err < 1e-6, "{err:e} after {:?}", s.stats);
+    }
+}
+
+/// A negative threshold is refused by name; the thresholds' order is free
+/// (they apply to two different methods' steps).
+#[test]
+fn ndf_modal_checks_its_test() {
+    let bad = SwitchTest {
+        to_non_stiff: -1.0,
+        ..NdfModalSettings::TEST
+    };
+    let s = NdfModalSettings {
+        test: bad,
+        ..NdfModalSettings::default()
+    };
+    let err = ndf_modal(&Chain, 0.0, &initial(), (), &s, |_, _, _| {}).expect_err("refused");
+    assert!(err.to_string().contains("to_non_stiff"), "{err}");
+    NdfModalSettings::default()
+        .validate()
+        .expect("the default test, back above forth");
+    assert!(NdfModalSettings::TEST.validate().is_err());
+    let err = ndf_modal(
+        &Bare,
+        0.0,
+        &[1.0],
+        (),
+        &NdfModalSettings::default(),
+        |_, _, _| {},
+    )
+    .expect_err("no chain");
+    assert!(err.to_string().contains("linear chain"), "{err}");
 }

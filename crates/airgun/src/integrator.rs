@@ -7,9 +7,10 @@ use crate::hybrid::Hybrid;
 pub use crate::tolerance::{tsit45_tolerance, TSIT45_CEILING};
 use airgun_model::{EventKind, Mode};
 use airgun_solve::{
-    adaptive, euler, modal, ndf, partitioned, tsit45_ndf, AdaptiveSettings, EulerSettings, Formula,
-    Handover, HybridSystem, LinearSolverKind, LogPositive, Method, ModalSettings, NdfSettings,
-    PartitionedSettings, Solution, SolveResult, SwitchTest, SwitchingSettings,
+    adaptive, euler, modal, ndf, ndf_modal, partitioned, tsit45_ndf, AdaptiveSettings,
+    EulerSettings, Formula, Handover, HybridSystem, LinearSolverKind, LogPositive, Method,
+    ModalSettings, NdfModalSettings, NdfSettings, PartitionedSettings, Solution, SolveResult,
+    SwitchTest, SwitchingSettings,
 };
 
 /// Integrator and its settings.
@@ -84,6 +85,15 @@ pub enum Integrator {
     /// guide friction, a force table, a lumped spring) is integrated by the
     /// native NDF at the same tolerances instead.
     Modal {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance in units of [`airgun_model::Model::scales`].
+        atol: f64,
+    },
+    /// The native NDF where its step resolves the spring's highest mode and
+    /// the modal scheme where it does not ([`airgun_solve::ndf_modal`]); the
+    /// native NDF alone where the spring is not a linear chain.
+    NdfModal {
         /// Relative tolerance.
         rtol: f64,
         /// Absolute tolerance in units of [`airgun_model::Model::scales`].
@@ -209,6 +219,7 @@ impl Integrator {
                 rtol: r, atol: a, ..
             }
             | Self::Modal { rtol: r, atol: a }
+            | Self::NdfModal { rtol: r, atol: a }
             | Self::Switching { rtol: r, atol: a } => {
                 *r = rtol;
                 *a = atol;
@@ -232,6 +243,7 @@ impl Integrator {
             | Self::Ndf { rtol, atol, .. }
             | Self::Partitioned { rtol, atol, .. }
             | Self::Modal { rtol, atol }
+            | Self::NdfModal { rtol, atol }
             | Self::Switching { rtol, atol } => Some((rtol, atol)),
             #[cfg(feature = "cvode")]
             Self::Cvode { rtol, atol, .. } => Some((rtol, atol)),
@@ -244,6 +256,9 @@ impl Integrator {
             Integrator::Euler { dt } => format!("explicit Euler, dt = {dt:e} s"),
             Integrator::Modal { rtol, atol } => {
                 format!("modal spring / Radau IIA, rtol = {rtol:e}, atol = {atol:e}")
+            }
+            Integrator::NdfModal { rtol, atol } => {
+                format!("native NDF / modal where the spring is stiff, rtol = {rtol:e}, atol = {atol:e}")
             }
             Integrator::Switching { rtol, atol } => {
                 format!("Tsit45 switching to the native NDF where stiff, rtol = {rtol:e}, atol = {atol:e}")
@@ -524,6 +539,21 @@ impl Integrator {
                 };
                 modal(sys, 0.0, y0, mode0, &s, observe)
             }
+            Integrator::NdfModal { rtol, atol } => {
+                if sys.linear_chain().is_none() {
+                    let fallback = Integrator::native(Formula::Ndf, rtol, atol);
+                    return fallback.run_on(sys, (y0, mode0), (t_end, max_steps), observe);
+                }
+                let d = NdfModalSettings::default();
+                let s = NdfModalSettings {
+                    rtol,
+                    atol,
+                    t_end,
+                    max_steps: max_steps.unwrap_or(d.max_steps),
+                    ..d
+                };
+                ndf_modal(sys, 0.0, y0, mode0, &s, observe)
+            }
             Integrator::Switching { rtol, atol } => {
                 let d = SwitchingSettings::default();
                 let s = SwitchingSettings {
@@ -746,6 +776,17 @@ pub const CATALOGUE: &[Entry] = &[
                   the spring is not a linear chain)",
         takes_linear_solver: false,
         build: |o| Integrator::Modal {
+            rtol: o.rtol,
+            atol: o.atol,
+        },
+    },
+    Entry {
+        name: "ndf-modal",
+        summary: "The native NDF where its step resolves the spring's highest mode, the modal \
+                  scheme where it does not (switching on the mean step times omega_max: to modal \
+                  at 0.4, back at 0.2)",
+        takes_linear_solver: false,
+        build: |o| Integrator::NdfModal {
             rtol: o.rtol,
             atol: o.atol,
         },

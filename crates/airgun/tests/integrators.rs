@@ -224,6 +224,69 @@ fn the_modal_integrator_falls_back_to_the_ndf_without_a_linear_chain() {
 }
 
 #[test]
+fn the_ndf_modal_composite_is_the_ndf_at_40_elements_and_modal_at_1000() {
+    let both = Integrator::NdfModal {
+        rtol: 1e-7,
+        atol: 1e-7,
+    };
+    // 40 elements: the NDF's step resolves the spring, no trial of the
+    // modal scheme, the NDF's shot to the bit.
+    let m = model_with(&[]);
+    let (a, ndf) = (shot(&m, both.clone()), shot(&m, Integrator::ndf(1e-7)));
+    assert_eq!(a.stats.switches, 0);
+    assert_eq!(a.stats.steps, ndf.stats.steps);
+    assert_eq!(a.muzzle_velocity, ndf.muzzle_velocity);
+    // 1000 elements: the modal scheme for nearly all of the shot, and the
+    // answer of the modal scheme at a tight tolerance (measured: 1 switch,
+    // 1,390 of 1,440 steps modal, 5.0e-8 relative, closure -2.3e-7 of E0;
+    // the NDF alone takes 12,024 steps).
+    let fine = model_with(&["model.elements=1000"]);
+    let a = shot(&fine, both);
+    let reference = shot(
+        &fine,
+        Integrator::Modal {
+            rtol: 1e-10,
+            atol: 1e-10,
+        },
+    );
+    assert_eq!(a.stats.switches, 1, "{:?}", a.stats);
+    assert!(
+        a.stats.stiff_steps * 10 > a.stats.steps * 9,
+        "{:?}",
+        a.stats
+    );
+    let r = rel(a.muzzle_velocity, reference.muzzle_velocity);
+    assert!(
+        r < 1e-7,
+        "{} vs {}",
+        a.muzzle_velocity,
+        reference.muzzle_velocity
+    );
+    let e0 = a.energy.start_total;
+    assert!(
+        a.energy.closure.abs() < 1e-6 * e0,
+        "closure {} J",
+        a.energy.closure
+    );
+    assert_same_events(&a, &reference, 1e-7);
+}
+
+#[test]
+fn the_ndf_modal_composite_is_the_ndf_without_a_linear_chain() {
+    let m = model_with(&["spring.guide_friction_kgf=0.3"]);
+    let both = shot(
+        &m,
+        Integrator::NdfModal {
+            rtol: 1e-7,
+            atol: 1e-7,
+        },
+    );
+    let ndf = shot(&m, Integrator::ndf(1e-7));
+    assert_eq!(both.muzzle_velocity, ndf.muzzle_velocity);
+    assert_eq!(both.stats.steps, ndf.stats.steps);
+}
+
+#[test]
 fn the_native_ndf_and_bdf_match_diffsol_close_the_budget_and_survive_loose_tolerances() {
     use airgun::solve::Formula;
     let m = model_with(&[]);

@@ -57,6 +57,9 @@ pub const PARTITIONED: Scheme = s("partitioned", "partitioned", LinearSolverKind
 pub const NDF: Scheme = s("ndf", "ndf", LinearSolverKind::Bordered);
 /// The modal scheme (the spring's interior exact in its modes, Radau IIA).
 pub const MODAL: Scheme = s("modal", "modal", LinearSolverKind::Bordered);
+/// The native NDF where its step resolves the spring's highest mode, the
+/// modal scheme where it does not.
+pub const NDF_MODAL: Scheme = s("ndf-modal", "ndf-modal", LinearSolverKind::Bordered);
 /// The paper's explicit Euler (tolerance = step, s).
 pub const EULER: Scheme = s("euler", "euler", LinearSolverKind::Bordered);
 
@@ -77,6 +80,7 @@ pub const SCHEMES: &[Scheme] = &[
     PARTITIONED,
     NDF,
     MODAL,
+    NDF_MODAL,
     EULER,
     #[cfg(feature = "cvode")]
     CVODE,

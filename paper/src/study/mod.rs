@@ -9,8 +9,8 @@ mod sections;
 
 pub use figures::write_figures;
 use measure::{
-    Scheme, BDF_BORDERED, BDF_DENSE, BDF_SPARSE, ESDIRK34_BORDERED, MODAL, NDF, PARTITIONED,
-    TRBDF2_BORDERED, TSIT45,
+    Scheme, BDF_BORDERED, BDF_DENSE, BDF_SPARSE, ESDIRK34_BORDERED, MODAL, NDF, NDF_MODAL,
+    PARTITIONED, TRBDF2_BORDERED, TSIT45,
 };
 pub use report::{markdown, write_data};
 pub use sections::{run, Study};
@@ -90,6 +90,7 @@ impl StudyConfig {
                 (PARTITIONED, tols(3, 9)),
                 (NDF, tols(3, 10)),
                 (MODAL, tols(3, 10)),
+                (NDF_MODAL, tols(3, 10)),
                 #[cfg(feature = "cvode")]
                 (measure::CVODE, tols(3, 10)),
             ],
@@ -105,6 +106,7 @@ impl StudyConfig {
                         (PARTITIONED, tols(4, 8)),
                         (NDF, tols(3, 9)),
                         (MODAL, tols(4, 9)),
+                        (NDF_MODAL, tols(4, 9)),
                         #[cfg(feature = "cvode")]
                         (measure::CVODE, tols(3, 9)),
                     ],
@@ -118,6 +120,7 @@ impl StudyConfig {
                         (PARTITIONED, tols(5, 8)),
                         (NDF, tols(5, 8)),
                         (MODAL, tols(5, 8)),
+                        (NDF_MODAL, tols(5, 8)),
                         #[cfg(feature = "cvode")]
                         (measure::CVODE, tols(5, 8)),
                     ],
@@ -134,9 +137,14 @@ impl StudyConfig {
                 PARTITIONED,
                 NDF,
                 MODAL,
+                NDF_MODAL,
             ],
             cost_accuracy: 1e-6,
-            cost_check: vec![(MODAL, tols(5, 7)), (PARTITIONED, tols(6, 7))],
+            cost_check: vec![
+                (MODAL, tols(5, 7)),
+                (NDF_MODAL, tols(6, 7)),
+                (PARTITIONED, tols(6, 7)),
+            ],
             euler_counts: vec![10, 20, 40, 80, 160, 320, 640],
             surge_counts: vec![64, 256, 1024],
             dry: (160, tols(3, 7)),

@@ -3,7 +3,7 @@
 
 use super::measure::{
     loglog_fit, omega_max, rel, Run, Scheme, BDF_BORDERED, ESDIRK34_BORDERED, EULER_PAPER_DT,
-    MODAL, NDF, PARTITIONED, TSIT45,
+    MODAL, NDF, NDF_MODAL, PARTITIONED, TSIT45,
 };
 use super::sections::Study;
 use crate::{PaperError, Result};
@@ -480,6 +480,33 @@ fn cost_section(w: &mut String, s: &Study) {
          the piston, gas and pellet (the ledger's quadratures, read by no equation, are split \
          off exactly), kept with its Jacobian while Newton contracts at a rate of at most 0.1.\n",
         describe(MODAL)
+    );
+    let switched: Vec<String> = s
+        .cost
+        .iter()
+        .filter(|r| r.scheme == NDF_MODAL)
+        .filter_map(|r| {
+            let st = &r.shot.as_ref().ok()?.stats;
+            Some(format!(
+                "n = {}: {} switches, {} of {} steps modal",
+                r.n, st.switches, st.stiff_steps, st.steps
+            ))
+        })
+        .collect();
+    let _ = writeln!(
+        w,
+        "\n* **The NDF / modal composite** (`airgun_solve::ndf_modal`) runs the native NDF while \
+         its mean step over 25 steps stays below 0.4 / omega_max (the chain's highest frequency, \
+         `LinearChain::omega_max`), where the NDF's step resolves the chain's fastest mode and its \
+         cheaper steps win, and tries the modal scheme once it has been at or above that at two \
+         checks in a row. The trial goes back to the NDF where the modal scheme's mean step since \
+         the switch is at most 1.5 / omega_max, too short to pay for its dearer steps, and each \
+         return makes the next trial wait four times as many checks. Measured: {}.\n",
+        if switched.is_empty() {
+            "not measured".to_string()
+        } else {
+            switched.join("; ")
+        }
     );
     let _ = writeln!(
         w,

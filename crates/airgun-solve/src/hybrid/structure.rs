@@ -54,3 +54,13 @@ pub struct LinearChain {
     /// Position and velocity indices of the driven end.
     pub end: (usize, usize),
 }
+
+impl LinearChain {
+    /// The chain's highest natural frequency with both ends held,
+    /// `omega_N = 2 sqrt(k / m) sin(pi N / (2 (N + 1)))`, rad/s.
+    pub fn omega_max(&self) -> f64 {
+        let n = self.pos.len() as f64;
+        2.0 * (self.stiffness / self.mass).sqrt()
+            * (std::f64::consts::PI * n / (2.0 * (n + 1.0))).sin()
+    }
+}

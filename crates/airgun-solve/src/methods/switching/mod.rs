@@ -28,8 +28,10 @@
 //! method's alone, step for step, and one that does not, on a stiff
 //! problem, is finished rather than failed (`airgun`'s plain `tsit45`).
 
+mod chain;
 mod radius;
 
+pub use self::chain::{ndf_modal, NdfModalSettings};
 pub use self::radius::{SpectralRadius, RADIUS_ITERATIONS};
 
 use crate::error::{require, SolveError, SolveResult};
@@ -59,6 +61,15 @@ pub struct SwitchTest {
     pub to_non_stiff: f64,
     /// Checks in a row that must agree before a switch. Default 2.
     pub confirmations: u32,
+    /// The stiff method runs as a trial (where only its own steps tell
+    /// whether it pays, [`crate::ndf_modal`]): the switch back is decided
+    /// on its mean step since the switch (events included) instead of the
+    /// last windows', and each switch back doubles the checks in a row that
+    /// the next switch to the stiff method needs by four (on the benchmark
+    /// at 128 elements and rtol 1e-7, [`crate::ndf_modal`] takes 4.2 ms
+    /// with 4 switches against 5.0 ms with 8 by doubling; the NDF alone
+    /// 3.8 ms). Default false.
+    pub trial: bool,
     /// Whether the test runs from the start, both ways, or only as a
     /// fallback once the explicit method has used a budget of steps.
     /// Default [`Handover::Both`].
@@ -89,14 +100,27 @@ impl Default for SwitchTest {
             to_stiff: 0.6,
             to_non_stiff: 0.3,
             confirmations: 2,
+            trial: false,
             handover: Handover::Both,
         }
     }
 }
 
 impl SwitchTest {
-    /// Check the test's settings.
+    /// Check the test's settings, [`SwitchTest::to_non_stiff`] below
+    /// [`SwitchTest::to_stiff`] (both methods' steps on one scale).
     pub fn validate(&self) -> SolveResult<()> {
+        self.validate_each()?;
+        require(
+            "to_non_stiff",
+            self.to_non_stiff,
+            "in [0, to_stiff)",
+            self.to_non_stiff < self.to_stiff,
+        )
+    }
+
+    /// Check each setting on its own.
+    pub(crate) fn validate_each(&self) -> SolveResult<()> {
         require(
             "check_every",
             self.check_every as f64,
@@ -112,8 +136,8 @@ impl SwitchTest {
         require(
             "to_non_stiff",
             self.to_non_stiff,
-            "in [0, to_stiff)",
-            (0.0..self.to_stiff).contains(&self.to_non_stiff),
+            "finite and >= 0",
+            self.to_non_stiff.is_finite() && self.to_non_stiff >= 0.0,
         )?;
         require(
             "confirmations",
@@ -147,6 +171,16 @@ enum Active {
     Stiff,
 }
 
+/// The `|lambda|` the test multiplies the mean step by.
+#[derive(Clone, Debug)]
+enum Stiffness {
+    /// Estimated at every check by power iteration on the Jacobian.
+    Radius(SpectralRadius),
+    /// Known and fixed for the run, 1/s (the highest frequency of a
+    /// [`crate::LinearChain`], for [`ndf_modal`]).
+    Fixed(f64),
+}
+
 /// A non-stiff method `A` and a stiff method `B` as one [`Stepper`] that
 /// changes between them by [`SwitchTest`] (see the module documentation).
 /// The run starts with `A`.
@@ -155,11 +189,15 @@ pub struct Switching<A, B> {
     stiff: B,
     active: Active,
     test: SwitchTest,
-    radius: SpectralRadius,
+    stiffness: Stiffness,
     /// Start of the steps since the last check, s, and their count.
     window: (f64, u64),
     /// Checks in a row that called for a switch.
     votes: u32,
+    /// Checks in a row the next switch to the stiff method needs.
+    wait: u32,
+    /// Time of the last switch and the accepted steps since.
+    since_switch: (f64, u64),
     /// `h |lambda|` at the last check (0 before the first check since the
     /// last restart or switch).
     last_h_lambda: f64,
@@ -175,14 +213,33 @@ impl<A, B> Switching<A, B> {
     /// `non_stiff` and `stiff` for `sys` with `test` (checked by
     /// [`SwitchTest::validate`]).
     pub fn new<S: HybridSystem>(sys: &S, non_stiff: A, stiff: B, test: SwitchTest) -> Self {
+        Self::with(
+            non_stiff,
+            stiff,
+            test,
+            Stiffness::Radius(SpectralRadius::new(sys)),
+        )
+    }
+
+    /// `non_stiff` and `stiff` with `test`, where the `|lambda|` of the test
+    /// is `omega`, 1/s, for the whole run (no Jacobian): `A` is then the
+    /// method whose step resolves the motion at frequency `omega`, `B` one
+    /// whose step does not have to.
+    pub fn on_frequency(non_stiff: A, stiff: B, test: SwitchTest, omega: f64) -> Self {
+        Self::with(non_stiff, stiff, test, Stiffness::Fixed(omega))
+    }
+
+    fn with(non_stiff: A, stiff: B, test: SwitchTest, stiffness: Stiffness) -> Self {
         Self {
             non_stiff,
             stiff,
             active: Active::NonStiff,
             test,
-            radius: SpectralRadius::new(sys),
+            stiffness,
             window: (f64::NAN, 0),
             votes: 0,
+            wait: test.confirmations,
+            since_switch: (f64::NAN, 0),
             last_h_lambda: 0.0,
             pending: false,
             switches: 0,
@@ -199,7 +256,9 @@ impl<A, B> Switching<A, B> {
     {
         let (a, b) = (self.non_stiff.stats(), self.stiff.stats());
         let mut s = a.plus(b);
-        s.jacobian_evals += self.radius.jacobian_evals;
+        if let Stiffness::Radius(r) = &self.stiffness {
+            s.jacobian_evals += r.jacobian_evals;
+        }
         s.stiff_steps = b.steps;
         s.switches = self.switches;
         self.stats = s;
@@ -263,9 +322,15 @@ where
             self.pending = false;
             self.active = match self.active {
                 Active::NonStiff => Active::Stiff,
-                Active::Stiff => Active::NonStiff,
+                Active::Stiff => {
+                    if self.test.trial {
+                        self.wait = self.wait.saturating_mul(4);
+                    }
+                    Active::NonStiff
+                }
             };
             self.switches += 1;
+            self.since_switch = (t, 0);
             self.reset_test(t);
             active!(self, m => m.restart(sys, mode, t, y, t_end))?;
         }
@@ -321,24 +386,37 @@ where
             }
         }
         self.window.1 += 1;
+        self.since_switch.1 += 1;
         let (t0, steps) = self.window;
         if steps >= self.test.check_every {
             let h_mean = (t - t0) / steps as f64;
-            let rho = self.radius.estimate(sys, mode, t, y);
+            let rho = match &mut self.stiffness {
+                Stiffness::Radius(r) => r.estimate(sys, mode, t, y),
+                Stiffness::Fixed(omega) => *omega,
+            };
             // The larger of this check's and the last one's: at its
             // stability limit the explicit method's stiff components flip
             // sign from step to step, and where `df/dy` depends on them (the
             // port law near equal pressures) the estimate at every other
             // check is the smaller (the benchmark at rtol 1e-3: 1.8e6 and
             // 6.3e5 1/s by turns).
-            let hl = (h_mean * rho).max(self.last_h_lambda);
+            let hl = if self.test.trial && self.active == Active::Stiff {
+                let (ts, n) = self.since_switch;
+                (t - ts) / n as f64 * rho
+            } else {
+                (h_mean * rho).max(self.last_h_lambda)
+            };
             self.last_h_lambda = h_mean * rho;
             let vote = match self.active {
                 Active::NonStiff => hl >= self.test.to_stiff,
                 Active::Stiff => hl <= self.test.to_non_stiff,
             };
             self.votes = if vote { self.votes + 1 } else { 0 };
-            if self.votes >= self.test.confirmations {
+            let needed = match self.active {
+                Active::NonStiff => self.wait,
+                Active::Stiff => self.test.confirmations,
+            };
+            if self.votes >= needed {
                 self.pending = true;
             }
             self.open_window(t);

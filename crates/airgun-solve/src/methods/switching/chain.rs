@@ -1,0 +1,112 @@
+//! The native NDF where its step resolves a linear chain's fastest mode,
+//! the modal scheme where it does not ([`ndf_modal`]).
+
+use crate::error::{require_adaptive, SolveError, SolveResult};
+use crate::hybrid::{integrate, HybridSystem, Limits, SolutionOf};
+use crate::methods::modal::{ModalSettings, ModalStepper};
+use crate::methods::ndf::{NdfSettings, NdfStepper};
+use crate::methods::switching::{SwitchTest, Switching};
+
+/// Settings of [`ndf_modal`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct NdfModalSettings {
+    /// Relative tolerance of both methods. Default 1e-6.
+    pub rtol: f64,
+    /// Absolute tolerance of both methods, in units of
+    /// [`HybridSystem::scales`]. Default 1e-6.
+    pub atol: f64,
+    /// Final time, s. Default 0.05.
+    pub t_end: f64,
+    /// Largest first step, s; `None` (the default):
+    /// [`crate::hybrid::FIRST_STEP_OF_SPAN`] of the span.
+    pub h0: Option<f64>,
+    /// Step-count cap, both methods' steps together. Default 10 million.
+    pub max_steps: u64,
+    /// When to switch, with `omega_max` of the chain as `|lambda|`. Default
+    /// [`NdfModalSettings::TEST`].
+    pub test: SwitchTest,
+}
+
+impl NdfModalSettings {
+    /// The default test: to the modal scheme where the NDF's mean step is
+    /// at least `0.4 / omega_max`, back where the modal scheme's is at most
+    /// `0.2 / omega_max`, every 25 steps, two checks in a row.
+    pub const TEST: SwitchTest = SwitchTest {
+        check_every: 25,
+        to_stiff: 0.4,
+        to_non_stiff: 1.5,
+        confirmations: 2,
+        trial: true,
+        handover: crate::methods::switching::Handover::Both,
+    };
+
+    /// Check the settings.
+    pub fn validate(&self) -> SolveResult<()> {
+        require_adaptive(self.rtol, self.atol, self.t_end, self.h0)?;
+        self.test.validate_each()
+    }
+}
+
+impl Default for NdfModalSettings {
+    fn default() -> Self {
+        let d = ModalSettings::default();
+        Self {
+            rtol: d.rtol,
+            atol: d.atol,
+            t_end: d.t_end,
+            h0: d.h0,
+            max_steps: d.max_steps,
+            test: Self::TEST,
+        }
+    }
+}
+
+/// Integrate `sys` with the native NDF ([`crate::ndf`]) where its step
+/// resolves the fastest mode of the system's linear chain and with the
+/// modal scheme ([`crate::modal`]) where it does not, by the rule of
+/// [`Switching`] with `|lambda|` the chain's highest frequency
+/// ([`crate::LinearChain::omega_max`]). Both methods run at their default
+/// settings and the same tolerances. `sys.linear_chain()` must be `Some`.
+pub fn ndf_modal<S: HybridSystem>(
+    sys: &S,
+    t0: f64,
+    y0: &[f64],
+    mode0: S::Mode,
+    settings: &NdfModalSettings,
+    observe: impl FnMut(f64, &[f64], &S::Mode),
+) -> SolveResult<SolutionOf<S>> {
+    settings.validate()?;
+    let chain = sys.linear_chain().ok_or(SolveError::BadSetting {
+        field: "integrator",
+        value: f64::NAN,
+        allowed: "a system with a linear chain (HybridSystem::linear_chain)",
+    })?;
+    let ndf = NdfSettings {
+        rtol: settings.rtol,
+        atol: settings.atol,
+        t_end: settings.t_end,
+        h0: settings.h0,
+        max_steps: settings.max_steps,
+        ..NdfSettings::default()
+    };
+    ndf.validate()?;
+    let modal = ModalSettings {
+        rtol: settings.rtol,
+        atol: settings.atol,
+        t_end: settings.t_end,
+        h0: settings.h0,
+        max_steps: settings.max_steps,
+        ..ModalSettings::default()
+    };
+    let mut stepper = Switching::on_frequency(
+        NdfStepper::new(sys, &ndf),
+        ModalStepper::new(sys, &modal)?,
+        settings.test,
+        chain.omega_max(),
+    );
+    let limits = Limits {
+        t_end: settings.t_end,
+        max_steps: settings.max_steps,
+    };
+    integrate(sys, &mut stepper, (t0, y0, mode0), &limits, observe)
+}

@@ -102,6 +102,11 @@ campaign-budget GUNS="1000":
 campaign-switching GUNS="10000":
     cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only tsit45-ndf --out validation/campaign-switching
 
+# The NDF / modal composite (ndf-modal) at GUNS guns at 40 elements and a tenth at 400,
+# written to validation/campaign-ndf-modal/CAMPAIGN.md.
+campaign-ndf-modal GUNS="10000":
+    cargo run --release -p airgun-cli -- campaign --guns {{GUNS}} --only ndf-modal --out validation/campaign-ndf-modal
+
 # The native NDF's variants the campaign does not fire by default, with stability-limit
 # detection (ndf-stald) and with tolerance proportionality (ndf-prop), at GUNS guns at 40
 # elements and a tenth at 400, written to validation/campaign-native/CAMPAIGN.md (809 s at

@@ -487,8 +487,9 @@ fn cost_section(w: &mut String, s: &Study) {
         .filter(|r| r.scheme == NDF_MODAL)
         .filter_map(|r| {
             let st = &r.shot.as_ref().ok()?.stats;
+            let plural = if st.switches == 1 { "" } else { "es" };
             Some(format!(
-                "n = {}: {} switches, {} of {} steps modal",
+                "n = {}: {} switch{plural}, {} of {} steps modal",
                 r.n, st.switches, st.stiff_steps, st.steps
             ))
         })
@@ -499,9 +500,9 @@ fn cost_section(w: &mut String, s: &Study) {
          its mean step over 25 steps stays below 0.4 / omega_max (the chain's highest frequency, \
          `LinearChain::omega_max`), where the NDF's step resolves the chain's fastest mode and its \
          cheaper steps win, and tries the modal scheme once it has been at or above that at two \
-         checks in a row. The trial goes back to the NDF where the modal scheme's mean step since \
-         the switch is at most 1.5 / omega_max, too short to pay for its dearer steps, and each \
-         return makes the next trial wait four times as many checks. Measured: {}.\n",
+         checks in a row. The trial goes back to the NDF at the first check where the modal scheme's \
+         mean step since the switch is at most 1.5 / omega_max, too short to pay for its dearer \
+         steps, and each return makes the next trial wait four times as many checks. Measured: {}.\n",
         if switched.is_empty() {
             "not measured".to_string()
         } else {

@@ -28,9 +28,16 @@ pub struct NdfModalSettings {
 }
 
 impl NdfModalSettings {
-    /// The default test: to the modal scheme where the NDF's mean step is
-    /// at least `0.4 / omega_max`, back where the modal scheme's is at most
-    /// `0.2 / omega_max`, every 25 steps, two checks in a row.
+    /// The default test: every 25 accepted steps, to the modal scheme where
+    /// the NDF's mean step has been at least `0.4 / omega_max` at two
+    /// checks in a row (the NDF's step is then about where the chain's
+    /// fastest mode holds it: from 0.25 to 0.8 / omega_max on the benchmark
+    /// at 256 to 4096 elements, and the campaign's guns reach 0.6 at 40
+    /// elements too, so this alone cannot tell whether the modal scheme
+    /// pays); back at the first check where the modal scheme's mean step
+    /// since the switch is at most `1.5 / omega_max` (its steps cost 2 to 5
+    /// times the NDF's, `paper/NUMERICS.md` section 5), the next trial
+    /// waiting four times as many checks ([`SwitchTest::trial`]).
     pub const TEST: SwitchTest = SwitchTest {
         check_every: 25,
         to_stiff: 0.4,

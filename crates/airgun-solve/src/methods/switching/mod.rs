@@ -63,12 +63,14 @@ pub struct SwitchTest {
     pub confirmations: u32,
     /// The stiff method runs as a trial (where only its own steps tell
     /// whether it pays, [`crate::ndf_modal`]): the switch back is decided
-    /// on its mean step since the switch (events included) instead of the
-    /// last windows', and each switch back doubles the checks in a row that
-    /// the next switch to the stiff method needs by four (on the benchmark
-    /// at 128 elements and rtol 1e-7, [`crate::ndf_modal`] takes 4.2 ms
-    /// with 4 switches against 5.0 ms with 8 by doubling; the NDF alone
-    /// 3.8 ms). Default false.
+    /// at one check, on its mean step since the switch (events included)
+    /// instead of the last windows', and each switch back multiplies the
+    /// checks in a row that the next switch to the stiff method needs by
+    /// four. Measured under [`crate::ndf_modal`] on campaign guns 0-39 at
+    /// rtol 1e-5 and 1e-7 (80 shots, wall time summed): 206 ms at 40
+    /// elements (the NDF alone 178, the modal scheme 1384) and 4.30 s at 400
+    /// (NDF 8.63, modal 3.83); deciding the trial at two checks, 222 ms and
+    /// 4.68 s; multiplying by 16, 197 ms and 4.70 s. Default false.
     pub trial: bool,
     /// Whether the test runs from the start, both ways, or only as a
     /// fallback once the explicit method has used a budget of steps.
@@ -249,11 +251,23 @@ impl<A, B> Switching<A, B> {
 }
 
 impl<A, B> Switching<A, B> {
+    /// Whether the counters are the first method's alone: no switch yet and
+    /// no Jacobians of the test's own ([`Stiffness::Fixed`]). Then
+    /// [`Stepper::stats`] hands out the first method's, and a run that never
+    /// switches costs what that method alone costs (the benchmark at 40
+    /// elements under [`crate::ndf_modal`]).
+    fn first_alone(&self) -> bool {
+        self.switches == 0 && matches!(self.stiffness, Stiffness::Fixed(_))
+    }
+
     fn refresh<S: HybridSystem>(&mut self)
     where
         A: Stepper<S>,
         B: Stepper<S>,
     {
+        if self.first_alone() {
+            return;
+        }
         let (a, b) = (self.non_stiff.stats(), self.stiff.stats());
         let mut s = a.plus(b);
         if let Stiffness::Radius(r) = &self.stiffness {
@@ -414,6 +428,9 @@ where
             self.votes = if vote { self.votes + 1 } else { 0 };
             let needed = match self.active {
                 Active::NonStiff => self.wait,
+                // The trial's mean since the switch is a vote of all its
+                // steps: one check decides.
+                Active::Stiff if self.test.trial => 1,
                 Active::Stiff => self.test.confirmations,
             };
             if self.votes >= needed {
@@ -460,6 +477,9 @@ where
     }
 
     fn stats(&self) -> &Stats {
+        if self.first_alone() {
+            return self.non_stiff.stats();
+        }
         &self.stats
     }
 

@@ -240,7 +240,10 @@ fn trial(
         max_steps,
         ..ShotSettings::default()
     };
-    let switches_by_design = matches!(settings.integrator, Integrator::Switching { .. });
+    let switches_by_design = matches!(
+        settings.integrator,
+        Integrator::Switching { .. } | Integrator::NdfModal { .. }
+    );
     let start = std::time::Instant::now();
     let mut refired_step = None;
     let mut result;

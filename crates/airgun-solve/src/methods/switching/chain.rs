@@ -2,7 +2,7 @@
 //! the modal scheme where it does not ([`ndf_modal`]).
 
 use crate::error::{require_adaptive, SolveError, SolveResult};
-use crate::hybrid::{integrate, HybridSystem, Limits, SolutionOf};
+use crate::hybrid::{integrate, HybridSystem, Limits, SolutionOf, Stats, Stepper};
 use crate::methods::modal::{ModalSettings, ModalStepper};
 use crate::methods::ndf::{NdfSettings, NdfStepper};
 use crate::methods::switching::{SwitchTest, Switching};
@@ -105,9 +105,15 @@ pub fn ndf_modal<S: HybridSystem>(
         max_steps: settings.max_steps,
         ..ModalSettings::default()
     };
+    modal.validate()?;
     let mut stepper = Switching::on_frequency(
         NdfStepper::new(sys, &ndf),
-        ModalStepper::new(sys, &modal)?,
+        Deferred {
+            sys,
+            settings: modal,
+            stepper: None,
+            none: Stats::default(),
+        },
         settings.test,
         chain.omega_max(),
     );
@@ -116,4 +122,129 @@ pub fn ndf_modal<S: HybridSystem>(
         max_steps: settings.max_steps,
     };
     integrate(sys, &mut stepper, (t0, y0, mode0), &limits, observe)
+}
+
+/// The modal stepper, built at its first restart (the first switch to it):
+/// a run that never switches does not pay for the modes' tables and the
+/// transform's plan (the benchmark at 40 elements).
+struct Deferred<'a, S: HybridSystem> {
+    sys: &'a S,
+    settings: ModalSettings,
+    stepper: Option<ModalStepper<'a, S>>,
+    /// The counters before it is built.
+    none: Stats,
+}
+
+impl<S: HybridSystem> Deferred<'_, S> {
+    /// The error of a call before the first restart ([`Switching`] makes
+    /// none).
+    fn unbuilt(t: f64) -> SolveError {
+        SolveError::BadSetting {
+            field: "ndf_modal",
+            value: t,
+            allowed: "a modal stepper restarted before it steps",
+        }
+    }
+}
+
+impl<'a, S: HybridSystem> Stepper<S> for Deferred<'a, S> {
+    fn restart(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        t_end: f64,
+    ) -> SolveResult<()> {
+        if self.stepper.is_none() {
+            self.stepper = Some(ModalStepper::new(self.sys, &self.settings)?);
+        }
+        match &mut self.stepper {
+            Some(m) => m.restart(sys, mode, t, y, t_end),
+            None => Err(Self::unbuilt(t)),
+        }
+    }
+
+    fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
+        match &mut self.stepper {
+            Some(m) => m.step(sys, mode, t, y, t_end),
+            None => Err(Self::unbuilt(t)),
+        }
+    }
+
+    fn y_new(&self) -> &[f64] {
+        self.stepper.as_ref().map_or(&[], |m| m.y_new())
+    }
+
+    fn take_y_new(&mut self, y: &mut Vec<f64>) {
+        if let Some(m) = &mut self.stepper {
+            m.take_y_new(y);
+        }
+    }
+
+    fn locate(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        t_new: f64,
+        g_a: &[f64],
+        g_b: &[f64],
+        out: &mut [f64],
+    ) -> SolveResult<(usize, f64)> {
+        match &mut self.stepper {
+            Some(m) => m.locate(sys, mode, t, y, t_new, g_a, g_b, out),
+            None => Err(Self::unbuilt(t)),
+        }
+    }
+
+    fn accept(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64]) {
+        if let Some(m) = &mut self.stepper {
+            m.accept(sys, mode, t, y);
+        }
+    }
+
+    fn limit_next_step(&mut self, h: f64) {
+        if let Some(m) = &mut self.stepper {
+            Stepper::<S>::limit_next_step(m, h);
+        }
+    }
+
+    fn own_root(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        t: f64,
+        y: &[f64],
+        out: &mut [f64],
+    ) -> Option<SolveResult<Option<(usize, f64)>>> {
+        self.stepper.as_mut()?.own_root(sys, mode, t, y, out)
+    }
+
+    fn refused(
+        &mut self,
+        sys: &S,
+        mode: &S::Mode,
+        (t, y): (f64, &[f64]),
+        t_new: f64,
+        what: String,
+    ) -> SolveError {
+        match &mut self.stepper {
+            Some(m) => m.refused(sys, mode, (t, y), t_new, what),
+            None => Self::unbuilt(t),
+        }
+    }
+
+    fn checks_states(&self) -> bool {
+        self.stepper.as_ref().is_some_and(|m| m.checks_states())
+    }
+
+    fn stats(&self) -> &Stats {
+        self.stepper.as_ref().map_or(&self.none, |m| m.stats())
+    }
+
+    fn interpolate(&self, t: f64, out: &mut [f64]) -> bool {
+        self.stepper.as_ref().is_some_and(|m| m.interpolate(t, out))
+    }
 }

@@ -34,7 +34,9 @@
 //!   changing between them where an estimate of `h |lambda|` by power
 //!   iteration, [`SpectralRadius`], says the explicit step is held by its
 //!   stability, as LSODA does; [`tsit45_ndf`] runs it with diffsol's
-//!   Tsit45 and the native NDF).
+//!   Tsit45 and the native NDF; [`ndf_modal`] with the native NDF and the
+//!   modal scheme, on a linear chain's highest frequency and a trial of the
+//!   modal scheme that decides whether it pays).
 //! * `linalg/`: banded and dense LU, the banded-plus-border factorisation
 //!   ([`BorderedFactor`]), the same after eliminating two-entry rows
 //!   ([`ReducedFactor`]), the partial Newton matrix.
@@ -50,8 +52,8 @@
 //!   [`BorderedLu`].
 //!
 //! Every method returns the same [`Solution`] with its typed event list and
-//! [`Stats`]; [`euler`], [`ndf`], [`partitioned`], [`adaptive`] and
-//! [`tsit45_ndf`] are the entry points with their settings.
+//! [`Stats`]; [`euler`], [`ndf`], [`partitioned`], [`modal`], [`adaptive`],
+//! [`tsit45_ndf`] and [`ndf_modal`] are the entry points with their settings.
 //!
 //! # Adding an integrator
 //!

@@ -27,6 +27,12 @@
 //! stiff method for good: a run that fits in the budget is the explicit
 //! method's alone, step for step, and one that does not, on a stiff
 //! problem, is finished rather than failed (`airgun`'s plain `tsit45`).
+//!
+//! [`Switching::on_frequency`] replaces the estimate by a frequency known
+//! for the run, and [`SwitchTest::trial`] makes the stiff method a trial
+//! judged on its own mean step: [`ndf_modal`], where the native NDF's step
+//! near a linear chain's fastest period does not tell whether the modal
+//! scheme's longer, dearer steps pay, and only a trial does.
 
 mod chain;
 mod radius;

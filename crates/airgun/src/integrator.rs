@@ -436,6 +436,14 @@ impl Integrator {
         (t_end, max_steps): (f64, Option<u64>),
         observe: impl FnMut(f64, &[f64], &Mode),
     ) -> SolveResult<Solution<Mode, EventKind>> {
+        if let Integrator::Modal { rtol, atol } | Integrator::NdfModal { rtol, atol } = *self {
+            // Both need the spring's interior as a linear chain; without
+            // one, the native NDF at the same tolerances.
+            if sys.linear_chain().is_none() {
+                let fallback = Integrator::native(Formula::Ndf, rtol, atol);
+                return fallback.run_on(sys, (y0, mode0), (t_end, max_steps), observe);
+            }
+        }
         match *self {
             Integrator::Euler { dt } => {
                 let s = EulerSettings {
@@ -525,10 +533,6 @@ impl Integrator {
                 partitioned(sys, 0.0, y0, mode0, &s, observe)
             }
             Integrator::Modal { rtol, atol } => {
-                if sys.linear_chain().is_none() {
-                    let fallback = Integrator::native(Formula::Ndf, rtol, atol);
-                    return fallback.run_on(sys, (y0, mode0), (t_end, max_steps), observe);
-                }
                 let d = ModalSettings::default();
                 let s = ModalSettings {
                     rtol,
@@ -540,10 +544,6 @@ impl Integrator {
                 modal(sys, 0.0, y0, mode0, &s, observe)
             }
             Integrator::NdfModal { rtol, atol } => {
-                if sys.linear_chain().is_none() {
-                    let fallback = Integrator::native(Formula::Ndf, rtol, atol);
-                    return fallback.run_on(sys, (y0, mode0), (t_end, max_steps), observe);
-                }
                 let d = NdfModalSettings::default();
                 let s = NdfModalSettings {
                     rtol,

@@ -209,18 +209,23 @@ fn the_modal_integrator_matches_the_ndf_and_closes_the_budget() {
 }
 
 #[test]
-fn the_modal_integrator_falls_back_to_the_ndf_without_a_linear_chain() {
+fn the_modal_integrators_fall_back_to_the_ndf_without_a_linear_chain() {
     let m = model_with(&["spring.guide_friction_kgf=0.3"]);
-    let modal = shot(
-        &m,
+    let ndf = shot(&m, Integrator::ndf(1e-7));
+    for integrator in [
         Integrator::Modal {
             rtol: 1e-7,
             atol: 1e-7,
         },
-    );
-    let ndf = shot(&m, Integrator::ndf(1e-7));
-    assert_eq!(modal.muzzle_velocity, ndf.muzzle_velocity);
-    assert_eq!(modal.stats.steps, ndf.stats.steps);
+        Integrator::NdfModal {
+            rtol: 1e-7,
+            atol: 1e-7,
+        },
+    ] {
+        let chain = shot(&m, integrator);
+        assert_eq!(chain.muzzle_velocity, ndf.muzzle_velocity);
+        assert_eq!(chain.stats.steps, ndf.stats.steps);
+    }
 }
 
 #[test]
@@ -269,21 +274,6 @@ fn the_ndf_modal_composite_is_the_ndf_at_40_elements_and_modal_at_1000() {
         a.energy.closure
     );
     assert_same_events(&a, &reference, 1e-7);
-}
-
-#[test]
-fn the_ndf_modal_composite_is_the_ndf_without_a_linear_chain() {
-    let m = model_with(&["spring.guide_friction_kgf=0.3"]);
-    let both = shot(
-        &m,
-        Integrator::NdfModal {
-            rtol: 1e-7,
-            atol: 1e-7,
-        },
-    );
-    let ndf = shot(&m, Integrator::ndf(1e-7));
-    assert_eq!(both.muzzle_velocity, ndf.muzzle_velocity);
-    assert_eq!(both.stats.steps, ndf.stats.steps);
 }
 
 #[test]

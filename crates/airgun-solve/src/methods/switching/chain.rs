@@ -135,7 +135,7 @@ struct Deferred<'a, S: HybridSystem> {
     none: Stats,
 }
 
-impl<S: HybridSystem> Deferred<'_, S> {
+impl<'a, S: HybridSystem> Deferred<'a, S> {
     /// The error of a call before the first restart ([`Switching`] makes
     /// none).
     fn unbuilt(t: f64) -> SolveError {
@@ -144,6 +144,11 @@ impl<S: HybridSystem> Deferred<'_, S> {
             value: t,
             allowed: "a modal stepper restarted before it steps",
         }
+    }
+
+    /// The stepper, or the error of a call at `t` before it was built.
+    fn built(&mut self, t: f64) -> SolveResult<&mut ModalStepper<'a, S>> {
+        self.stepper.as_mut().ok_or_else(|| Self::unbuilt(t))
     }
 }
 
@@ -159,17 +164,11 @@ impl<'a, S: HybridSystem> Stepper<S> for Deferred<'a, S> {
         if self.stepper.is_none() {
             self.stepper = Some(ModalStepper::new(self.sys, &self.settings)?);
         }
-        match &mut self.stepper {
-            Some(m) => m.restart(sys, mode, t, y, t_end),
-            None => Err(Self::unbuilt(t)),
-        }
+        self.built(t)?.restart(sys, mode, t, y, t_end)
     }
 
     fn step(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64], t_end: f64) -> SolveResult<f64> {
-        match &mut self.stepper {
-            Some(m) => m.step(sys, mode, t, y, t_end),
-            None => Err(Self::unbuilt(t)),
-        }
+        self.built(t)?.step(sys, mode, t, y, t_end)
     }
 
     fn y_new(&self) -> &[f64] {
@@ -193,10 +192,7 @@ impl<'a, S: HybridSystem> Stepper<S> for Deferred<'a, S> {
         g_b: &[f64],
         out: &mut [f64],
     ) -> SolveResult<(usize, f64)> {
-        match &mut self.stepper {
-            Some(m) => m.locate(sys, mode, t, y, t_new, g_a, g_b, out),
-            None => Err(Self::unbuilt(t)),
-        }
+        self.built(t)?.locate(sys, mode, t, y, t_new, g_a, g_b, out)
     }
 
     fn accept(&mut self, sys: &S, mode: &S::Mode, t: f64, y: &[f64]) {
